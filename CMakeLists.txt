@@ -1,0 +1,64 @@
+# Vitreo: Enhanced ChainMail simulation of the vitreous humor, rendered off-screen.
+cmake_minimum_required(VERSION 3.25)
+project(Vitreo VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+# RelWithDebInfo defaults to -O2; the ChainMail and image kernels want the vectoriser of -O3.
+set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O3 -g -DNDEBUG")
+
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+
+option(VITREO_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(VITREO_BENCHMARKS "Build the Google Benchmark executables" ON)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_C_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+# --- Dependencies: all Debian 12 packages, found through CMake's config/find modules.
+find_path(VITREO_OPENVDB_MODULE_DIR FindOpenVDB.cmake
+  PATHS /usr/lib/x86_64-linux-gnu/cmake/OpenVDB /usr/lib/cmake/OpenVDB /usr/local/lib/cmake/OpenVDB
+  REQUIRED)
+list(APPEND CMAKE_MODULE_PATH ${VITREO_OPENVDB_MODULE_DIR})
+find_package(OpenVDB REQUIRED)
+find_package(TBB REQUIRED)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(assimp REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(Threads REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OSMesa REQUIRED IMPORTED_TARGET osmesa)
+find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
+find_package(GTest REQUIRED)
+if(VITREO_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+endif()
+
+# --- Shared compile settings.
+add_library(vitreo_warnings INTERFACE)
+target_compile_options(vitreo_warnings INTERFACE -Wall -Wextra -Wno-deprecated-declarations
+  # GCC 12 reports false -Wrestrict overlaps in inlined std::string concatenation at -O3.
+  $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
+if(VITREO_SANITIZE)
+  target_compile_options(vitreo_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
+                                                   -fno-sanitize-recover=undefined)
+  target_link_options(vitreo_warnings INTERFACE -fsanitize=address,undefined)
+endif()
+
+enable_testing()
+
+add_subdirectory(core)
+add_subdirectory(render)
+add_subdirectory(tools)
+add_subdirectory(tests)

@@ -1,0 +1,6 @@
+# vitreo_core: Enhanced ChainMail (and Gibson's ChainMail) on sparse OpenVDB grids. No GL.
+file(GLOB VITREO_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_library(vitreo_core STATIC ${VITREO_CORE_SOURCES})
+target_include_directories(vitreo_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(vitreo_core PUBLIC OpenVDB::openvdb Eigen3::Eigen TBB::tbb
+                                  PRIVATE vitreo_warnings)

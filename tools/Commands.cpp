@@ -1,0 +1,16 @@
+#include "tools/Commands.h"
+
+#include <array>
+
+namespace vitreo {
+
+std::span<const Command> commands() {
+    // Keep one line per command; each file adds its own line.
+    static const std::array table{
+        Command{"render", "render a scene (default: the built-in vitrectomy) to a PNG sequence",
+                runRender},
+    };
+    return table;
+}
+
+}  // namespace vitreo

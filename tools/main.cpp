@@ -1,0 +1,60 @@
+// vitreo: the command-line program. Typed errors from every library are caught here, once,
+// and printed as one line with a non-zero exit code.
+#include <cstdio>
+#include <exception>
+#include <iostream>
+#include <string>
+
+#include "tools/Commands.h"
+#include "tools/Error.h"
+#include "tools/Version.h"
+
+namespace {
+
+void printHelp() {
+    std::cout << "usage: vitreo COMMAND [options]\n\n"
+                 "Simulates the vitreous humor during a vitrectomy (Enhanced ChainMail on a\n"
+                 "sparse OpenVDB grid) and renders it off-screen with the lamp's shadows.\n\n"
+                 "commands:\n";
+    for (const vitreo::Command& c : vitreo::commands()) {
+        std::string name = c.name;
+        std::cout << "  " << name << std::string(name.size() < 14 ? 14 - name.size() : 1, ' ')
+                  << c.summary << "\n";
+    }
+    std::cout << "\noptions:\n"
+                 "  -h, --help    show this help; `vitreo COMMAND --help` shows a command's options\n"
+                 "  --version     print the version and exit\n";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    const vitreo::Args all(argv + 1, argv + argc);
+    try {
+        if (all.empty()) {
+            printHelp();
+            return 2;
+        }
+        const std::string& name = all.front();
+        if (name == "-h" || name == "--help" || name == "help") {
+            printHelp();
+            return 0;
+        }
+        if (name == "--version") {
+            std::cout << "vitreo " << vitreo::kVersion << "\n";
+            return 0;
+        }
+        for (const vitreo::Command& c : vitreo::commands())
+            if (name == c.name) return c.run(vitreo::Args(all.begin() + 1, all.end()));
+        throw vitreo::UsageError("unknown command '" + name + "'");
+    } catch (const vitreo::UsageError& e) {
+        std::cerr << "vitreo: error: " << e.what() << " (see vitreo --help)\n";
+        return 2;
+    } catch (const std::bad_alloc&) {
+        std::cerr << "vitreo: error: out of memory\n";
+        return 1;
+    } catch (const std::exception& e) {
+        std::cerr << "vitreo: error: " << e.what() << "\n";
+        return 1;
+    }
+}
