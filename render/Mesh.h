@@ -1,0 +1,52 @@
+// Triangle meshes with simple materials, placed in the world.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace vitreo::render {
+
+struct Mesh {
+    std::vector<Eigen::Vector3f> positions;  // object space, mm
+    std::vector<Eigen::Vector3f> normals;    // per vertex, unit
+    std::vector<Eigen::Vector2f> uvs;        // empty or one per vertex
+    std::vector<uint32_t> indices;           // triangles
+
+    std::size_t triangleCount() const { return indices.size() / 3; }
+};
+
+/// Loads OBJ, PLY, STL, glTF, ... through assimp, all parts merged into one mesh (with smooth
+/// normals where the file has none). Throws RenderError naming the file.
+Mesh loadMesh(const std::string& path);
+
+/// A UV sphere around the origin; normals point outwards.
+Mesh makeSphere(float radiusMm, int segments = 48, int rings = 24);
+/// A closed cylinder along +z from z = 0 to z = lengthMm.
+Mesh makeCylinder(float radiusMm, float lengthMm, int segments = 32);
+/// A square in the z = 0 plane, centred on the origin, normal +z.
+Mesh makeQuad(float sizeMm);
+
+struct SurfaceMaterial {
+    Eigen::Vector3f baseColor{0.8f, 0.8f, 0.8f};  // linear RGB albedo
+    float specular = 0.2f;
+    float shininess = 32.0f;
+    bool castsShadow = true;
+    /// Paint the retina's fundus (optic disc, macula, vessels) procedurally instead of
+    /// baseColor. The object is taken as a globe around its origin whose posterior pole (the
+    /// fovea) lies along `fundusAxis` (object space); the disc sits 15 degrees nasal (+x).
+    bool proceduralFundus = false;
+    Eigen::Vector3f fundusAxis{0.0f, 0.0f, -1.0f};
+    /// Optional colour texture (PNG/JPEG, sRGB), read through the mesh's uvs.
+    std::optional<std::string> texturePath;
+};
+
+struct MeshInstance {
+    const Mesh* mesh = nullptr;  // must outlive the renderer's use of it (until setMeshes again)
+    Eigen::Affine3f worldFromObject = Eigen::Affine3f::Identity();
+    SurfaceMaterial material;
+};
+
+}  // namespace vitreo::render

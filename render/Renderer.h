@@ -1,0 +1,82 @@
+// The off-screen GLSL renderer: the lamp's shadow map over the instruments, the lamp's
+// transmittance through the gel (a light-space 3D texture from a compute shader), the opaque
+// meshes, then the gel ray-marched front to back over them, read back as sRGB RGBA.
+#pragma once
+
+#include <Eigen/Core>
+#include <memory>
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "render/Camera.h"
+#include "render/GlContext.h"
+#include "render/Light.h"
+#include "render/Mesh.h"
+#include "render/TransferFunction.h"
+#include "render/Volume.h"
+
+namespace vitreo::render {
+
+/// CV_8UC4 sRGB RGBA (alpha = 1 - transmittance of the pixel, linear), rows top-down; or
+/// CV_32FC4 linear RGBA from Renderer::renderLinear.
+using Image = cv::Mat;
+
+struct RenderSettings {
+    int width = 640;
+    int height = 480;
+    /// Ray-march step along camera rays, in voxels.
+    float stepVoxels = 1.0f;
+    /// Step of the march towards the lamp that fills the light volume, in voxels.
+    float shadowStepVoxels = 2.0f;
+    /// Light-volume resolution: the volume's dims divided down until the largest is at most
+    /// this (each light volume voxel then covers 1, 2, ... grid voxels).
+    int lightVolumeMaxDim = 96;
+    int shadowMapSize = 1024;
+    /// Edge of the blocks of the empty-space-skipping occupancy grid, in voxels.
+    int occupancyBlock = 8;
+    /// Rays stop once every channel's transmittance falls below this.
+    float minTransmittance = 1.0f / 512.0f;
+    /// Linear RGBA behind everything (alpha 0: transparent where nothing is hit).
+    Eigen::Vector4f background{0.0f, 0.0f, 0.0f, 0.0f};
+    /// Count volume samples (slightly slower); see FrameStats::volumeSamples.
+    bool countSamples = false;
+};
+
+/// Wall-clock milliseconds of the last frame's passes (after glFinish) and its sample count.
+struct FrameStats {
+    double shadowMapMs = 0, lightVolumeMs = 0, meshMs = 0, volumeMs = 0, readbackMs = 0;
+    double totalMs = 0;
+    double volumeSamples = 0;  // only with RenderSettings::countSamples
+};
+
+class Renderer {
+public:
+    /// Compiles the shaders (throws GlError naming the shader file with the driver's log) and
+    /// allocates the frame buffers. Throws RenderError for a zero or negative image size.
+    Renderer(GlContext& context, RenderSettings settings);
+    ~Renderer();
+    Renderer(const Renderer&) = delete;
+    Renderer& operator=(const Renderer&) = delete;
+
+    const RenderSettings& settings() const;
+
+    /// Uploads the gel (R16F 3D texture plus its occupancy grid); nullptr or an empty volume
+    /// removes it. A volume of the same dims as the last one is updated in place.
+    void setVolume(const VolumeData* volume);
+    void setTransferFunction(const TransferFunction& transfer);
+    /// Replaces the meshes; uploads each distinct Mesh once (keyed by its address).
+    void setMeshes(std::vector<MeshInstance> instances);
+
+    /// Renders one frame: CV_8UC4 sRGB RGBA. Throws RenderError for invalid lights or camera.
+    Image render(const Camera& camera, const Lights& lights);
+    /// The same frame as CV_32FC4 linear RGBA (alpha = 1 - transmittance).
+    Image renderLinear(const Camera& camera, const Lights& lights);
+
+    const FrameStats& lastFrameStats() const;
+
+private:
+    struct State;
+    std::unique_ptr<State> mState;
+};
+
+}  // namespace vitreo::render

@@ -1,0 +1,30 @@
+// Density -> optical properties of the gel (Beer-Lambert: transmittance = exp(-sigma_t * L)).
+#pragma once
+
+#include <Eigen/Core>
+
+namespace vitreo::render {
+
+/// Linear in density: sigma_a = density * absorption, sigma_s = density * scattering (per mm,
+/// RGB); extinction sigma_t = sigma_a + sigma_s, single-scattering albedo sigma_s / sigma_t.
+/// vdb_render's -absorb/-scatter are per voxel: divide them by the voxel size in mm.
+struct TransferFunction {
+    Eigen::Vector3f absorption{0.05f, 0.05f, 0.05f};  // per mm per unit density
+    Eigen::Vector3f scattering{0.1f, 0.1f, 0.1f};     // per mm per unit density
+    /// Densities below this are treated as empty (like vdb_render's -cutoff).
+    float densityCutoff = 0.005f;
+    /// Henyey-Greenstein anisotropy in [-0.95, 0.95]; 0 scatters evenly (phase normalised to 1,
+    /// as in vdb_render). Forward scattering (> 0) makes the lamp's cone glow towards its tip.
+    float anisotropy = 0.0f;
+    /// Gradient-based highlights where the lamp reflects off gel surfaces (Blinn-Phong on the
+    /// density gradient); 0 turns them off.
+    float specular = 0.0f;
+    float shininess = 40.0f;
+    /// Density change per voxel at which a sample counts fully as a surface.
+    float gradientForFullSurface = 0.2f;
+    /// Along the lamp's shadow rays, attenuation divided by (1 + gain * distance in voxels),
+    /// imitating multiple scattering (vdb_render's -gain); 0 is plain Beer-Lambert.
+    float shadowGain = 0.0f;
+};
+
+}  // namespace vitreo::render
