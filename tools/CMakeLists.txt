@@ -7,8 +7,9 @@ list(REMOVE_ITEM VITREO_APP_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
 
 add_library(vitreo_app STATIC ${VITREO_APP_SOURCES})
 target_include_directories(vitreo_app PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/generated)
+target_compile_definitions(vitreo_app PRIVATE VITREO_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
 target_link_libraries(vitreo_app PUBLIC vitreo_core vitreo_render nlohmann_json::nlohmann_json
-                                        ${OpenCV_LIBS} TBB::tbb PRIVATE vitreo_warnings)
+                                        ${OpenCV_LIBS} TBB::tbb PRIVATE assimp::assimp vitreo_warnings)
 
 add_executable(vitreo main.cpp)
 target_link_libraries(vitreo PRIVATE vitreo_app vitreo_warnings)

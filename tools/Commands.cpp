@@ -9,6 +9,8 @@ std::span<const Command> commands() {
     static const std::array table{
         Command{"render", "render a scene (default: the built-in vitrectomy) to a PNG sequence",
                 runRender},
+        Command{"make-meshes", "generate the instrument meshes the example scenes load",
+                runMakeMeshes},
     };
     return table;
 }

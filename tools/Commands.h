@@ -26,5 +26,6 @@ int runDiff(const Args& args);
 int runDeform2d(const Args& args);
 int runShadowStudy(const Args& args);
 int runFarm(const Args& args);
+int runMakeMeshes(const Args& args);
 
 }  // namespace vitreo

@@ -1,0 +1,109 @@
+// Scene files: the examples load; every kind of bad input is one InputError naming the file and
+// the place (line:column or JSON pointer) and what was expected.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "tools/Error.h"
+#include "tools/Scene.h"
+
+namespace fs = std::filesystem;
+using vitreo::InputError;
+
+namespace {
+
+fs::path scenesDir() { return fs::path(VITREO_SOURCE_DIR) / "scenes"; }
+
+// Writes `text` as a scene next to the examples (so relative mesh paths resolve) and returns
+// the message loadScene throws.
+std::string errorOf(const std::string& text) {
+    const fs::path file = fs::path(VITREO_BINARY_DIR) / "test-scenes" / "bad.json";
+    fs::create_directories(file.parent_path());
+    fs::create_directories(file.parent_path() / "meshes");
+    fs::copy_file(scenesDir() / "meshes" / "vitrector.obj",
+                  file.parent_path() / "meshes" / "vitrector.obj",
+                  fs::copy_options::overwrite_existing);
+    std::ofstream(file) << text;
+    try {
+        vitreo::loadScene(file);
+    } catch (const InputError& e) {
+        return e.what();
+    }
+    return "no error";
+}
+
+const char* kHead = R"({ "format": "vitreo-scene", "version": 1, )";
+
+}  // namespace
+
+TEST(Scene, EveryExampleLoads) {
+    int count = 0;
+    for (const auto& entry : fs::directory_iterator(scenesDir())) {
+        if (entry.path().extension() != ".json" || entry.path().filename() == "scene.schema.json")
+            continue;
+        SCOPED_TRACE(entry.path().string());
+        const vitreo::Scene s = vitreo::loadScene(entry.path());
+        EXPECT_GT(s.frames, 0);
+        EXPECT_FALSE(s.camera.empty());
+        ++count;
+    }
+    EXPECT_GE(count, 1);
+    EXPECT_TRUE(fs::exists(vitreo::defaultScenePath()));
+}
+
+TEST(Scene, SyntaxErrorNamesLineAndColumn) {
+    const std::string e = errorOf("{\n  \"format\": \"vitreo-scene\",\n  \"version\": 1,,\n}");
+    EXPECT_NE(e.find("bad.json:3:"), std::string::npos) << e;
+}
+
+TEST(Scene, WrongTypeNamesJsonPointer) {
+    const std::string e = errorOf(std::string(kHead) + R"("render": { "width": "wide" } })");
+    EXPECT_NE(e.find("/render/width: expected an integer"), std::string::npos) << e;
+}
+
+TEST(Scene, UnknownKeyIsATypo) {
+    const std::string e = errorOf(std::string(kHead) + R"("timeline": { "frame": 3 } })");
+    EXPECT_NE(e.find("/timeline/frame: unknown key"), std::string::npos) << e;
+}
+
+TEST(Scene, OutOfRangeValues) {
+    EXPECT_NE(errorOf(std::string(kHead) + R"("eye": { "globe_diameter_mm": -3 } })")
+                  .find("/eye/globe_diameter_mm: expected a number in"),
+              std::string::npos);
+    const std::string cone = errorOf(std::string(kHead) + R"("instruments": [
+        { "type": "light_pipe", "lamp": { "cone_angle_deg": 200 },
+          "keyframes": [ { "tip_mm": [0, 0, 0], "direction": [0, 0, -1] } ] } ] })");
+    EXPECT_NE(cone.find("/instruments/0/lamp/cone_angle_deg"), std::string::npos) << cone;
+    const std::string outside = errorOf(std::string(kHead) + R"("instruments": [
+        { "type": "vitrector",
+          "keyframes": [ { "tip_mm": [0, 0, 30], "direction": [0, 0, -1] } ] } ] })");
+    EXPECT_NE(outside.find("/instruments/0/keyframes/0/tip_mm"), std::string::npos) << outside;
+}
+
+TEST(Scene, MissingMeshFile) {
+    const std::string e = errorOf(std::string(kHead) + R"("instruments": [
+        { "type": "vitrector", "mesh": "meshes/nope.obj",
+          "keyframes": [ { "tip_mm": [0, 0, 0], "direction": [0, 0, -1] } ] } ] })");
+    EXPECT_NE(e.find("/instruments/0/mesh: file not found"), std::string::npos) << e;
+}
+
+TEST(Scene, WrongFormatOrVersion) {
+    EXPECT_NE(errorOf(R"({ "format": "other", "version": 1 })").find("/format"), std::string::npos);
+    EXPECT_NE(errorOf(R"({ "format": "vitreo-scene", "version": 7 })").find("/version"),
+              std::string::npos);
+}
+
+TEST(Scene, PosesInterpolateThroughKeysAndFollowThePort) {
+    const vitreo::Scene s = vitreo::loadScene(vitreo::defaultScenePath());
+    const vitreo::InstrumentSpec& v = s.instruments.at(0);
+    ASSERT_TRUE(v.portMm.has_value());
+    for (const vitreo::PoseKey& k : v.keys) {
+        const vitreo::PoseKey p = vitreo::poseAt(v.keys, k.timeS);
+        EXPECT_LT((p.tipMm - k.tipMm).norm(), 1e-9);
+        EXPECT_NEAR(p.direction.dot((k.tipMm - *v.portMm).normalized()), 1.0, 1e-9);
+    }
+    // Between keys the path is smooth: no jump larger than the keys' spacing.
+    const vitreo::PoseKey a = vitreo::poseAt(v.keys, 0.35), b = vitreo::poseAt(v.keys, 0.36);
+    EXPECT_LT((a.tipMm - b.tipMm).norm(), 0.1);
+}
