@@ -1,0 +1,41 @@
+// Draws a scene's frame: the eye's meshes, the instruments at their poses, the light pipe's
+// lamp, the microscope light and the deformed gel, through vitreo_render.
+#pragma once
+
+#include <openvdb/openvdb.h>
+
+#include <memory>
+#include <vector>
+
+#include "render/Renderer.h"
+#include "tools/EyeModel.h"
+#include "tools/Scene.h"
+
+namespace vitreo {
+
+class SceneRenderer {
+public:
+    SceneRenderer(const Scene& scene, render::GlBackend backend, int width, int height);
+    ~SceneRenderer();
+
+    /// Renders the gel `density` (may be null: meshes only) with the instruments at `poses`.
+    render::Image renderFrame(const openvdb::FloatGrid* density, const std::vector<PoseKey>& poses,
+                              double timeS);
+    const render::FrameStats& lastFrameStats() const { return mRenderer->lastFrameStats(); }
+
+    /// The lights of the scene at the given instrument poses.
+    render::Lights lights(const std::vector<PoseKey>& poses) const;
+    render::Camera camera(double timeS) const;
+    /// Per-instrument switch for shadow casting (shadow studies render with and without).
+    void setInstrumentShadows(bool enabled) { mInstrumentShadows = enabled; }
+
+private:
+    const Scene& mScene;
+    int mWidth, mHeight;
+    std::unique_ptr<render::GlContext> mContext;
+    std::unique_ptr<render::Renderer> mRenderer;
+    EyeMeshes mMeshes;
+    bool mInstrumentShadows = true;
+};
+
+}  // namespace vitreo
