@@ -1,6 +1,19 @@
 # vitreo_render: the off-screen GLSL ray-caster (OSMesa or EGL). Knows nothing of ChainMail.
 file(GLOB VITREO_RENDER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-add_library(vitreo_render STATIC ${VITREO_RENDER_SOURCES})
+
+# shaders/*.{glsl,vert,frag,comp} -> a generated .cpp with the sources as string literals.
+file(GLOB VITREO_SHADER_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/shaders/*.glsl
+     ${PROJECT_SOURCE_DIR}/shaders/*.vert ${PROJECT_SOURCE_DIR}/shaders/*.frag
+     ${PROJECT_SOURCE_DIR}/shaders/*.comp)
+set(VITREO_EMBEDDED_SHADERS ${CMAKE_BINARY_DIR}/generated/render/EmbeddedShaders.cpp)
+add_custom_command(
+  OUTPUT ${VITREO_EMBEDDED_SHADERS}
+  COMMAND ${CMAKE_COMMAND} -DSHADER_DIR=${PROJECT_SOURCE_DIR}/shaders
+          -DOUT=${VITREO_EMBEDDED_SHADERS} -P ${CMAKE_CURRENT_SOURCE_DIR}/EmbedShaders.cmake
+  DEPENDS ${VITREO_SHADER_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/EmbedShaders.cmake
+  COMMENT "Embedding shaders/ into the renderer")
+
+add_library(vitreo_render STATIC ${VITREO_RENDER_SOURCES} ${VITREO_EMBEDDED_SHADERS})
 target_include_directories(vitreo_render PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(vitreo_render PUBLIC OpenVDB::openvdb Eigen3::Eigen ${OpenCV_LIBS}
                                     PRIVATE PkgConfig::OSMesa OpenGL::EGL OpenGL::OpenGL

@@ -75,6 +75,7 @@ public:
     const FrameStats& lastFrameStats() const;
 
 private:
+    Image renderFrame(const Camera& camera, const Lights& lights, bool linear);
     struct State;
     std::unique_ptr<State> mState;
 };

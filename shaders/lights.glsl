@@ -1,0 +1,98 @@
+// Shared by mesh.frag, volume.frag and lightvolume.comp: the lamp(s), their shadow maps.
+// Light i: type 0 = spot, 1 = directional. Irradiance of a spot: intensity * colour / d^2
+// inside the cone, smoothly faded to 0 over the last `falloff` of the cone's half angle.
+
+#define LIGHT_SPOT 0
+#define LIGHT_DIRECTIONAL 1
+
+uniform int uLightCount;
+uniform int uLightType[MAX_LIGHTS];
+uniform vec3 uLightPos[MAX_LIGHTS];        // spot: position (world)
+uniform vec3 uLightDir[MAX_LIGHTS];        // spot: cone axis; directional: direction to light
+uniform vec3 uLightRadiance[MAX_LIGHTS];   // colour * intensity
+uniform float uLightCosOuter[MAX_LIGHTS];  // cos of half the cone angle
+uniform float uLightCosInner[MAX_LIGHTS];  // cos where the fade to the edge starts
+uniform float uLightSourceRadius[MAX_LIGHTS];
+uniform int uLightShadowed[MAX_LIGHTS];
+uniform mat4 uShadowClipFromWorld[MAX_LIGHTS];
+uniform vec3 uShadowOrigin[MAX_LIGHTS];    // directional: a point on the depth-0 plane
+uniform float uShadowFar[MAX_LIGHTS];      // depth range stored as depth / far
+uniform float uShadowTanHalfFov[MAX_LIGHTS];  // spot: tan(half fov); directional: half width
+uniform float uShadowTexel[MAX_LIGHTS];    // 1 / shadow map size
+uniform sampler2D uShadowDepth[MAX_LIGHTS];       // nearest, raw linear depth / far
+uniform sampler2DShadow uShadowCompare[MAX_LIGHTS];  // bilinear depth comparison
+
+// Direction from p to light i (unit) and its unshadowed irradiance there.
+vec3 lightIncident(int i, vec3 p, out vec3 toLight) {
+    if (uLightType[i] == LIGHT_DIRECTIONAL) {
+        toLight = uLightDir[i];
+        return uLightRadiance[i];
+    }
+    vec3 d = uLightPos[i] - p;
+    float dist2 = max(dot(d, d), 1e-4);
+    toLight = d * inversesqrt(dist2);
+    float cosAngle = dot(-toLight, uLightDir[i]);
+    float cone = smoothstep(uLightCosOuter[i], uLightCosInner[i], cosAngle);
+    return uLightRadiance[i] * (cone / dist2);
+}
+
+// Light-space depth of p as stored in the shadow map (mm).
+float lightDepth(int i, vec3 p) {
+    if (uLightType[i] == LIGHT_DIRECTIONAL) return dot(p - uShadowOrigin[i], -uLightDir[i]);
+    return length(p - uLightPos[i]);
+}
+
+// Vogel (golden-angle) disc: deterministic, evenly spread taps.
+vec2 vogelDisc(int k, int n) {
+    float r = sqrt((float(k) + 0.5) / float(n));
+    float a = float(k) * 2.39996323;
+    return r * vec2(cos(a), sin(a));
+}
+
+// Fraction of light i reaching p past the shadow-casting meshes. `soft`: PCSS with the
+// penumbra of a disc source of radius R: w = R (dReceiver - dBlocker) / dBlocker (similar
+// triangles), measured in shadow-map uv; otherwise a small PCF.
+float meshVisibility(int i, vec3 p, vec3 n, bool soft) {
+    if (uLightShadowed[i] == 0) return 1.0;
+    float dR = lightDepth(i, p);
+    // Normal offset of 1.5 texels against acne.
+    float texelWorld = uLightType[i] == LIGHT_SPOT
+                           ? 2.0 * dR * uShadowTanHalfFov[i] * uShadowTexel[i]
+                           : 2.0 * uShadowTanHalfFov[i] * uShadowTexel[i];
+    vec3 q = p + n * (1.5 * texelWorld);
+    vec4 c = uShadowClipFromWorld[i] * vec4(q, 1.0);
+    if (c.w <= 0.0) return 1.0;
+    vec2 uv = c.xy / c.w * 0.5 + 0.5;
+    if (any(lessThan(uv, vec2(0.0))) || any(greaterThan(uv, vec2(1.0)))) return 1.0;
+    float dQ = lightDepth(i, q);
+    float bias = 0.5 * texelWorld + 1e-3;
+    float ref = (dQ - bias) / uShadowFar[i];
+    // uv per mm of lateral offset at distance d: k / d (spot), k (directional).
+    float k = 0.5 / uShadowTanHalfFov[i];
+    float filterUv = 1.5 * uShadowTexel[i];
+    if (soft && uLightType[i] == LIGHT_SPOT && uLightSourceRadius[i] > 0.0) {
+        float R = uLightSourceRadius[i];
+        float searchUv = min(k * R / dQ, 0.1);
+        float sum = 0.0;
+        int count = 0;
+        for (int s = 0; s < 16; ++s) {
+            float z = texture(uShadowDepth[i], uv + vogelDisc(s, 16) * searchUv).r;
+            if (z < ref) {
+                sum += z;
+                ++count;
+            }
+        }
+        if (count == 0) return 1.0;
+        float dB = max(sum / float(count) * uShadowFar[i], 1e-3);
+        filterUv = clamp(k * R * (dQ - dB) / (dB * dQ), uShadowTexel[i], 0.1);
+        float lit = 0.0;
+        for (int s = 0; s < 32; ++s)
+            lit += texture(uShadowCompare[i], vec3(uv + vogelDisc(s, 32) * filterUv, ref));
+        return lit / 32.0;
+    }
+    if (!soft) return texture(uShadowCompare[i], vec3(uv, ref));
+    float lit = 0.0;
+    for (int s = 0; s < 8; ++s)
+        lit += texture(uShadowCompare[i], vec3(uv + vogelDisc(s, 8) * filterUv, ref));
+    return lit / 8.0;
+}

@@ -1,0 +1,53 @@
+#version 450 core
+#include "lights.glsl"
+#include "volume_common.glsl"
+// Once per frame and lamp: the transmittance from every light-volume voxel to the lamp,
+// T = exp(-sum sigma_t * ds) (Beer-Lambert), marched through the density towards the lamp,
+// plus the shadow-map visibility of the meshes there (alpha).
+layout(local_size_x = 4, local_size_y = 4, local_size_z = 4) in;
+layout(rgba16f, binding = 0) uniform writeonly image3D uOut;
+uniform int uLight;
+uniform float uShadowStep;  // voxels
+uniform float uGain;        // vdb_render's -gain: attenuation / (1 + gain * t)
+uniform float uMinT;
+
+void main() {
+    ivec3 cell = ivec3(gl_GlobalInvocationID);
+    ivec3 size = imageSize(uOut);
+    if (any(greaterThanEqual(cell, size))) return;
+    vec3 pIdx = (vec3(cell) + 0.5) * (uDims / vec3(size)) - 0.5;
+    vec3 pWorld = (uWorldFromIndex * vec4(pIdx, 1.0)).xyz;
+    int i = uLight;
+    vec3 dIdx;
+    float tLight = 1e30;
+    if (uLightType[i] == LIGHT_DIRECTIONAL) {
+        dIdx = normalize(mat3(uIndexFromWorld) * uLightDir[i]);
+    } else {
+        vec3 lIdx = (uIndexFromWorld * vec4(uLightPos[i], 1.0)).xyz;
+        dIdx = lIdx - pIdx;
+        tLight = length(dIdx);
+        dIdx = tLight > 0.0 ? dIdx / tLight : vec3(0.0, 0.0, 1.0);
+    }
+    // mm of path per voxel of index-space path along dIdx
+    float mmPerVoxel = length(mat3(uWorldFromIndex) * dIdx);
+    vec3 sigmaT = (uAbsorption + uScattering) * mmPerVoxel;  // per voxel per unit density
+    vec3 invD = 1.0 / dIdx;
+    float tEnd = min(exitT(pIdx, invD, vec3(-0.5), uDims - 0.5), tLight);
+    vec3 tau = vec3(0.0);
+    float t = 0.0;
+    while (t < tEnd) {
+        vec3 q = pIdx + dIdx * (t + 0.5 * uShadowStep);
+        if (!blockOccupied(q)) {
+            t = max(skipEmptyBlock(pIdx, invD, q), t + 1e-3);
+            t = uShadowStep * ceil(t / uShadowStep);
+            continue;
+        }
+        float h = min(uShadowStep, tEnd - t);
+        float d = densityAt(pIdx + dIdx * (t + 0.5 * h));
+        if (d >= uCutoff) tau += sigmaT * (d * h / (1.0 + uGain * t));
+        if (min(tau.r, min(tau.g, tau.b)) > -log(uMinT)) break;
+        t += h;
+    }
+    float vis = meshVisibility(i, pWorld, vec3(0.0), false);
+    imageStore(uOut, cell, vec4(exp(-tau), vis));
+}

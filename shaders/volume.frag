@@ -1,0 +1,131 @@
+#version 450 core
+#include "lights.glsl"
+#include "volume_common.glsl"
+// The gel, front to back over the opaque meshes: emission-absorption with the lamps' single
+// scattering (Beer-Lambert per step: dT = exp(-sigma_t h), in-scatter albedo * L * T (1 - dT),
+// the form vdb_render integrates), gradient highlights, stopping at the opaque depth, early
+// ray termination and empty-space skipping over the occupancy grid.
+uniform mat4 uWorldFromClip;
+uniform vec3 uEye;
+uniform vec2 uViewport;
+uniform sampler2D uOpaqueColor;
+uniform sampler2D uOpaqueDepth;
+uniform float uStep;  // voxels
+uniform float uMinT;
+uniform vec3 uAmbient;
+uniform float uAnisotropy;
+uniform float uSpecular;
+uniform float uShininess;
+uniform float uGradientFull;
+
+layout(location = 0) out vec4 outColor;
+layout(location = 1) out float outSamples;
+
+vec3 worldAt(vec2 pixel, float depth) {
+    vec4 clip = vec4(pixel / uViewport * 2.0 - 1.0, depth * 2.0 - 1.0, 1.0);
+    vec4 w = uWorldFromClip * clip;
+    return w.xyz / w.w;
+}
+
+// Henyey-Greenstein, scaled so that g = 0 gives 1 (vdb_render's convention).
+float phase(float cosTheta) {
+    float g = uAnisotropy;
+    if (g == 0.0) return 1.0;
+    float den = 1.0 + g * g - 2.0 * g * cosTheta;
+    return (1.0 - g * g) / (den * sqrt(den));
+}
+
+void main() {
+    ivec2 pix = ivec2(gl_FragCoord.xy);
+    vec4 opaque = texelFetch(uOpaqueColor, pix, 0);
+    float depth = texelFetch(uOpaqueDepth, pix, 0).r;
+    outSamples = 0.0;
+    if (uHasVolume == 0) {
+        outColor = opaque;
+        return;
+    }
+    vec3 farPoint = worldAt(gl_FragCoord.xy, 1.0);
+    vec3 dir = normalize(farPoint - uEye);
+    float tOpaque = depth < 1.0 ? length(worldAt(gl_FragCoord.xy, depth) - uEye) : 1e30;
+
+    // March in index space; t is the world distance (mm) from the eye.
+    vec3 o = (uIndexFromWorld * vec4(uEye, 1.0)).xyz;
+    vec3 d = mat3(uIndexFromWorld) * dir;  // voxels per mm along the ray
+    float voxelsPerMm = length(d);
+    vec3 invD = 1.0 / d;
+    float tNear, tFar;
+    if (!boxInterval(o, d, tNear, tFar)) {
+        outColor = opaque;
+        return;
+    }
+    tNear = max(tNear, 0.0);
+    tFar = min(tFar, tOpaque);
+    float dt = uStep / voxelsPerMm;
+    vec3 sigmaT = uAbsorption + uScattering;
+    vec3 albedo = uScattering / max(sigmaT, vec3(1e-20));
+
+    vec3 T = vec3(1.0);
+    vec3 L = vec3(0.0);
+    float samples = 0.0;
+    float prevDensity = 0.0;
+    float t = tNear;
+    while (t < tFar) {
+        // Segments end on multiples of dt from the eye (stable samples), the first and last
+        // are clipped to the box and the opaque surface, so their lengths add up exactly.
+        float tNext = min((floor(t / dt) + 1.0) * dt, tFar);
+        float h = tNext - t;
+        vec3 pIdx = o + d * (t + 0.5 * h);
+        if (!blockOccupied(pIdx)) {
+            t = max(skipEmptyBlock(o, invD, pIdx), tNext);
+            prevDensity = 0.0;
+            continue;
+        }
+        t = tNext;
+        float rho = densityAt(pIdx);
+        samples += 1.0;
+        if (rho < uCutoff) {
+            prevDensity = rho;
+            continue;
+        }
+        vec3 dT = exp(-sigmaT * (rho * h));
+        vec3 pWorld = (uWorldFromIndex * vec4(pIdx, 1.0)).xyz;
+        vec3 inScatter = uAmbient;
+        vec3 highlight = vec3(0.0);
+        bool surface = uSpecular > 0.0 && abs(rho - prevDensity) > 0.05 * uGradientFull;
+        vec3 nWorld = vec3(0.0);
+        float surfaceWeight = 0.0;
+        if (surface) {
+            vec3 g = vec3(densityAt(pIdx + vec3(1, 0, 0)) - densityAt(pIdx - vec3(1, 0, 0)),
+                          densityAt(pIdx + vec3(0, 1, 0)) - densityAt(pIdx - vec3(0, 1, 0)),
+                          densityAt(pIdx + vec3(0, 0, 1)) - densityAt(pIdx - vec3(0, 0, 1))) *
+                     0.5;
+            samples += 6.0;
+            surfaceWeight = clamp(length(g) / uGradientFull, 0.0, 1.0);
+            // Gradients transform with the transpose of the inverse map.
+            nWorld = transpose(mat3(uIndexFromWorld)) * g;
+            float len = length(nWorld);
+            nWorld = len > 0.0 ? nWorld / len : vec3(0.0);
+            if (dot(nWorld, -dir) < 0.0) nWorld = -nWorld;
+        }
+        for (int i = 0; i < uLightCount; ++i) {
+            vec3 l;
+            vec3 e = lightIncident(i, pWorld, l);
+            if (max(e.r, max(e.g, e.b)) <= 0.0) continue;
+            vec4 lv = texture(uLightVolume[i], texFromIndex(pIdx));
+            vec3 lit = e * lv.rgb * lv.a;
+            inScatter += lit * phase(dot(l, -dir));
+            if (surfaceWeight > 0.0) {
+                vec3 hv = normalize(l - dir);
+                highlight += lit * pow(max(dot(nWorld, hv), 0.0), uShininess);
+            }
+        }
+        L += T * (albedo * inScatter * (vec3(1.0) - dT) +
+                  uSpecular * surfaceWeight * min(h * voxelsPerMm, 1.0) * highlight);
+        T *= dT;
+        prevDensity = rho;
+        if (max(T.r, max(T.g, T.b)) < uMinT) break;
+    }
+    float transmittance = (T.r + T.g + T.b) / 3.0;
+    outColor = vec4(L + T * opaque.rgb, 1.0 - transmittance * (1.0 - opaque.a));
+    outSamples = samples;
+}

@@ -1,0 +1,48 @@
+// The gel's density texture, its occupancy grid and the lamps' light volumes.
+// Index space: voxel centres at integer (i, j, k), the texture spanning [-0.5, dims - 0.5].
+
+uniform int uHasVolume;
+uniform sampler3D uDensity;     // R16F, trilinear
+uniform sampler3D uOccupancy;   // R16F: max density of a block plus a one-voxel apron
+uniform vec3 uDims;
+uniform float uOccBlock;        // block edge in voxels
+uniform mat4 uIndexFromWorld;
+uniform mat4 uWorldFromIndex;
+uniform vec3 uAbsorption;       // per mm per unit density
+uniform vec3 uScattering;
+uniform float uCutoff;
+uniform sampler3D uLightVolume[MAX_LIGHTS];  // rgb: gel transmittance, a: mesh visibility
+
+vec3 texFromIndex(vec3 pIdx) { return (pIdx + 0.5) / uDims; }
+
+float densityAt(vec3 pIdx) { return texture(uDensity, texFromIndex(pIdx)).r; }
+
+bool blockOccupied(vec3 pIdx) {
+    ivec3 size = textureSize(uOccupancy, 0);
+    ivec3 b = clamp(ivec3(floor((pIdx + 0.5) / uOccBlock)), ivec3(0), size - 1);
+    return texelFetch(uOccupancy, b, 0).r >= uCutoff;
+}
+
+// Ray parameter where the ray o + t d (index space) leaves the box [lo, hi].
+float exitT(vec3 o, vec3 invD, vec3 lo, vec3 hi) {
+    vec3 t0 = (lo - o) * invD, t1 = (hi - o) * invD;
+    vec3 tMax = max(t0, t1);
+    return min(tMax.x, min(tMax.y, tMax.z));
+}
+
+// Entry and exit of the volume box; returns false when missed.
+bool boxInterval(vec3 o, vec3 d, out float tNear, out float tFar) {
+    vec3 invD = 1.0 / d;
+    vec3 t0 = (vec3(-0.5) - o) * invD, t1 = (uDims - 0.5 - o) * invD;
+    vec3 tMin = min(t0, t1), tMax = max(t0, t1);
+    tNear = max(tMin.x, max(tMin.y, tMin.z));
+    tFar = min(tMax.x, min(tMax.y, tMax.z));
+    return tFar > max(tNear, 0.0);
+}
+
+// End of the empty occupancy block containing pIdx along the ray (index-space parameter).
+float skipEmptyBlock(vec3 o, vec3 invD, vec3 pIdx) {
+    vec3 b = floor((pIdx + 0.5) / uOccBlock);
+    vec3 lo = b * uOccBlock - 0.5, hi = lo + uOccBlock;
+    return exitT(o, invD, lo, hi);
+}
