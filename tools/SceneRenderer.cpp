@@ -59,7 +59,8 @@ render::Lights SceneRenderer::lights(const std::vector<PoseKey>& poses) const {
 render::Image SceneRenderer::renderFrame(const openvdb::FloatGrid* density,
                                          const std::vector<PoseKey>& poses, double timeS) {
     std::vector<render::MeshInstance> instances = mMeshes.eye;
-    for (std::size_t i = 0; i < mScene.instruments.size() && i < poses.size(); ++i) {
+    for (std::size_t i = 0; mInstrumentsVisible && i < mScene.instruments.size() && i < poses.size();
+         ++i) {
         const InstrumentSpec& t = mScene.instruments[i];
         render::MeshInstance m;
         m.mesh = mMeshes.instruments[i];

@@ -26,8 +26,11 @@ public:
     /// The lights of the scene at the given instrument poses.
     render::Lights lights(const std::vector<PoseKey>& poses) const;
     render::Camera camera(double timeS) const;
-    /// Per-instrument switch for shadow casting (shadow studies render with and without).
+    /// Switches for measurements (shadow studies render with and without): instruments cast
+    /// shadows / are drawn at all.
     void setInstrumentShadows(bool enabled) { mInstrumentShadows = enabled; }
+    void setInstrumentsVisible(bool visible) { mInstrumentsVisible = visible; }
+    render::Renderer& renderer() { return *mRenderer; }
 
 private:
     const Scene& mScene;
@@ -36,6 +39,7 @@ private:
     std::unique_ptr<render::Renderer> mRenderer;
     EyeMeshes mMeshes;
     bool mInstrumentShadows = true;
+    bool mInstrumentsVisible = true;
 };
 
 }  // namespace vitreo
