@@ -1,0 +1,324 @@
+#include "core/ChainMail.h"
+
+#include <tbb/parallel_invoke.h>
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstring>
+#include <sstream>
+#include <unordered_map>
+
+#include "core/Error.h"
+
+namespace vitreo::core {
+
+namespace {
+
+// Per-element solve state: bits 0-4 move count (saturating), bit 5 moved up, bit 6 moved
+// down, bit 7 sponsor (held at its target).
+constexpr uint8_t kCountMask = 0x1F;
+constexpr uint8_t kUp = 0x20;
+constexpr uint8_t kDown = 0x40;
+constexpr uint8_t kSponsorBit = 0x80;
+
+struct Interval {
+    float lo, hi;
+};
+
+/// Allowed interval of element e's coordinate given its sponsor s, which sits in direction d
+/// from e. `l` holds the link limits combined from both elements.
+inline Interval allowed(int axis, int d, float xs, float lo, float hi, float sh) {
+    if ((d >> 1) == axis) {
+        // d even: s is the +axis neighbour, lo <= xs - xe <= hi; d odd: lo <= xe - xs <= hi.
+        return (d & 1) ? Interval{xs + lo, xs + hi} : Interval{xs - hi, xs - lo};
+    }
+    return {xs - sh, xs + sh};
+}
+
+/// Radix-heap keys: the largest violation must come out first, and the bits of a positive
+/// float are monotone in its value, so key = bits(+inf) - bits(v).
+inline uint32_t keyOf(float violation) {
+    return 0x7F800000u - std::bit_cast<uint32_t>(violation);
+}
+
+template <class Queue>
+AxisStats solveOrdered(const AxisProblem& p, AxisScratch& scratch, Queue& queue) {
+    AxisStats stats;
+    uint8_t* state = scratch.state.data();
+    float* x = p.positions;
+    const int32_t* nbr = p.neighbours;
+    const uint16_t* mat = p.material;
+    const HalfLimits* lim = p.limits;
+    const uint8_t* flags = p.flags;
+    const float tol = p.tolerance;
+    const int axis = p.axis;
+    queue.clear();
+
+    // Examines the neighbours of a just moved element e and queues every violated one with
+    // its violation as key and the direction back to e (its sponsor) in the payload.
+    auto pushNeighbours = [&](uint32_t e) {
+        const float xe = x[e];
+        const HalfLimits le = lim[mat[e]];
+        const int32_t* row = nbr + size_t{e} * kDirections;
+        for (int d = 0; d < kDirections; ++d) {
+            const int32_t n = row[d];
+            if (n < 0) continue;
+            if ((flags[n] & kPinned) || (state[n] & kSponsorBit)) continue;
+            const HalfLimits ln = lim[mat[n]];
+            const int back = d ^ 1;  // direction from n to e
+            const Interval iv =
+                allowed(axis, back, xe, le.lo + ln.lo, le.hi + ln.hi, le.shear + ln.shear);
+            const float xn = x[n];
+            const float v = std::max(iv.lo - xn, xn - iv.hi);
+            if (v > tol) {
+                queue.push(keyOf(v), (static_cast<uint32_t>(n) << 3) | static_cast<uint32_t>(back));
+                ++stats.pushes;
+            }
+        }
+    };
+
+    for (size_t i = 0; i < p.sponsors.size(); ++i) {
+        const uint32_t s = p.sponsors[i];
+        x[s] = p.targets[i];
+        state[s] |= kSponsorBit;
+    }
+    for (const uint32_t s : p.sponsors) pushNeighbours(s);
+
+    while (!queue.empty()) {
+        const uint32_t payload = static_cast<uint32_t>(queue.pop());
+        const uint32_t e = payload >> 3;
+        const int d = static_cast<int>(payload & 7);
+        uint8_t st = state[e];
+        if (st & kSponsorBit) continue;
+        const int32_t s = nbr[size_t{e} * kDirections + d];
+        if (s < 0) continue;  // link cut since the item was queued
+        // Re-test against the sponsor's current position (it cannot have changed in an exact
+        // solve, but stale items must never move an element twice).
+        const HalfLimits le = lim[mat[e]];
+        const HalfLimits ls = lim[mat[s]];
+        const Interval iv =
+            allowed(axis, d, x[s], le.lo + ls.lo, le.hi + ls.hi, le.shear + ls.shear);
+        const float xe = x[e];
+        if (iv.lo - xe > tol) {
+            if (st & kDown) {  // never pull back an element another sponsor moved the other way
+                ++stats.conflicts;
+                continue;
+            }
+            x[e] = iv.lo;
+            st |= kUp;
+        } else if (xe - iv.hi > tol) {
+            if (st & kUp) {
+                ++stats.conflicts;
+                continue;
+            }
+            x[e] = iv.hi;
+            st |= kDown;
+        } else {
+            continue;
+        }
+        if ((st & kCountMask) != kCountMask) ++st;
+        state[e] = st;
+        ++stats.moves;
+        pushNeighbours(e);
+    }
+    return stats;
+}
+
+AxisStats solveClassic(const AxisProblem& p, AxisScratch& scratch) {
+    AxisStats stats;
+    uint8_t* state = scratch.state.data();
+    float* x = p.positions;
+    const int32_t* nbr = p.neighbours;
+    const uint16_t* mat = p.material;
+    const HalfLimits* lim = p.limits;
+    const uint8_t* flags = p.flags;
+    const float tol = p.tolerance;
+    const int axis = p.axis;
+    std::vector<uint32_t>& fifo = scratch.fifo;
+    fifo.clear();
+
+    // Gibson 1997: sponsors first, then every moved element in the order it moved; an element
+    // moved once is never examined again.
+    for (size_t i = 0; i < p.sponsors.size(); ++i) {
+        const uint32_t s = p.sponsors[i];
+        x[s] = p.targets[i];
+        state[s] |= kSponsorBit;
+        fifo.push_back(s);
+    }
+    for (size_t head = 0; head < fifo.size(); ++head) {
+        const uint32_t e = fifo[head];
+        const float xe = x[e];
+        const HalfLimits le = lim[mat[e]];
+        const int32_t* row = nbr + size_t{e} * kDirections;
+        for (int d = 0; d < kDirections; ++d) {
+            const int32_t n = row[d];
+            if (n < 0 || state[n] != 0 || (flags[n] & kPinned)) continue;
+            const HalfLimits ln = lim[mat[n]];
+            const Interval iv =
+                allowed(axis, d ^ 1, xe, le.lo + ln.lo, le.hi + ln.hi, le.shear + ln.shear);
+            const float xn = x[n];
+            if (iv.lo - xn > tol) {
+                x[n] = iv.lo;
+                state[n] = kUp | 1;
+            } else if (xn - iv.hi > tol) {
+                x[n] = iv.hi;
+                state[n] = kDown | 1;
+            } else {
+                continue;
+            }
+            ++stats.moves;
+            ++stats.pushes;
+            fifo.push_back(static_cast<uint32_t>(n));
+        }
+    }
+    return stats;
+}
+
+}  // namespace
+
+size_t AxisScratch::bytesUsed() const {
+    return state.capacity() + radix.bytesUsed() + heap.bytesUsed() +
+           fifo.capacity() * sizeof(uint32_t);
+}
+
+AxisStats solveAxis(Order order, const AxisProblem& problem, AxisScratch& scratch) {
+    scratch.state.assign(problem.count, 0);
+    AxisStats stats;
+    switch (order) {
+        case Order::Enhanced:
+            stats = solveOrdered(problem, scratch, scratch.radix);
+            break;
+        case Order::EnhancedHeap:
+            stats = solveOrdered(problem, scratch, scratch.heap);
+            break;
+        case Order::Classic:
+            stats = solveClassic(problem, scratch);
+            break;
+    }
+    uint8_t most = 0;
+    for (size_t e = 0; e < problem.count; ++e) {
+        most = std::max<uint8_t>(most, scratch.state[e] & kCountMask);
+    }
+    stats.maxMovesPerElement = most;
+    return stats;
+}
+
+size_t ChainMailSolver::scratchBytes() const {
+    size_t bytes = 0;
+    for (const auto& s : scratch_) bytes += s.bytesUsed();
+    return bytes;
+}
+
+SolveStats ChainMailSolver::solve(Lattice& lattice, std::span<const Sponsor> sponsors) {
+    if (lattice.empty()) throw ValueError("solve: the lattice has no elements");
+    if (!(options_.tolerance >= 0.0f) || !std::isfinite(options_.tolerance)) {
+        throw ValueError("solve: tolerance must be finite and >= 0");
+    }
+    // Validate everything before touching the lattice.
+    std::unordered_map<uint32_t, size_t> seen;
+    seen.reserve(sponsors.size());
+    for (size_t i = 0; i < sponsors.size(); ++i) {
+        const Sponsor& s = sponsors[i];
+        std::ostringstream msg;
+        if (s.element >= lattice.size()) {
+            msg << "solve: sponsor " << i << " names element " << s.element << " of "
+                << lattice.size();
+            throw ValueError(msg.str());
+        }
+        if (lattice.removed(s.element)) {
+            msg << "solve: sponsor " << i << " names removed element " << s.element;
+            throw ValueError(msg.str());
+        }
+        for (int c = 0; c < 3; ++c) {
+            if (!std::isfinite(s.target[c])) {
+                msg << "solve: sponsor " << i << " (element " << s.element
+                    << ") has a non-finite target (" << s.target[0] << ", " << s.target[1] << ", "
+                    << s.target[2] << ")";
+                throw ValueError(msg.str());
+            }
+        }
+        if (!seen.emplace(s.element, i).second) {
+            msg << "solve: element " << s.element << " is sponsor " << seen[s.element] << " and "
+                << i;
+            throw ValueError(msg.str());
+        }
+    }
+
+    std::vector<uint32_t> ids(sponsors.size());
+    std::array<std::vector<float>, 3> targets;
+    for (size_t i = 0; i < sponsors.size(); ++i) ids[i] = sponsors[i].element;
+    for (int c = 0; c < 3; ++c) {
+        targets[c].resize(sponsors.size());
+        for (size_t i = 0; i < sponsors.size(); ++i) targets[c][i] = sponsors[i].target[c];
+    }
+    std::array<std::vector<HalfLimits>, 3> limits;
+    std::array<AxisStats, 3> axisStats;
+    auto runAxis = [&](int c) {
+        limits[c] = halfLimitsForAxis(lattice.materials(), c);
+        AxisProblem p;
+        p.axis = c;
+        p.count = lattice.size();
+        p.neighbours = lattice.neighbours();
+        p.material = lattice.materialIndices();
+        p.limits = limits[c].data();
+        p.flags = lattice.flags();
+        p.positions = lattice.positions(c);
+        p.sponsors = ids;
+        p.targets = targets[c];
+        p.tolerance = options_.tolerance;
+        axisStats[c] = solveAxis(options_.order, p, scratch_[c]);
+    };
+    if (options_.parallelAxes) {
+        tbb::parallel_invoke([&] { runAxis(0); }, [&] { runAxis(1); }, [&] { runAxis(2); });
+    } else {
+        for (int c = 0; c < 3; ++c) runAxis(c);
+    }
+
+    SolveStats stats;
+    for (int c = 0; c < 3; ++c) {
+        stats.moves[c] = axisStats[c].moves;
+        stats.pushes[c] = axisStats[c].pushes;
+        stats.conflicts[c] = axisStats[c].conflicts;
+        stats.maxMovesPerElement[c] = axisStats[c].maxMovesPerElement;
+    }
+    const uint8_t* s0 = scratch_[0].state.data();
+    const uint8_t* s1 = scratch_[1].state.data();
+    const uint8_t* s2 = scratch_[2].state.data();
+    for (size_t e = 0; e < lattice.size(); ++e) {
+        stats.elementsTouched += ((s0[e] | s1[e] | s2[e]) & kCountMask) != 0;
+    }
+    return stats;
+}
+
+SolveStats solve(Lattice& lattice, std::span<const Sponsor> sponsors, const SolveOptions& options) {
+    ChainMailSolver solver(options);
+    return solver.solve(lattice, sponsors);
+}
+
+LinkCheck checkLinks(const Lattice& lattice, float tolerance) {
+    LinkCheck check;
+    for (int c = 0; c < 3; ++c) {
+        const std::vector<HalfLimits> lim = halfLimitsForAxis(lattice.materials(), c);
+        const float* x = lattice.positions(c);
+        const uint16_t* mat = lattice.materialIndices();
+        for (size_t e = 0; e < lattice.size(); ++e) {
+            for (int d = 0; d < kDirections; d += 2) {  // each link once, from its -side
+                const int32_t n = lattice.neighbour(e, d);
+                if (n < 0) continue;
+                const HalfLimits a = lim[mat[e]];
+                const HalfLimits b = lim[mat[n]];
+                // n is in direction d from e; e's allowed interval w.r.t. n:
+                const Interval iv =
+                    allowed(c, d, x[n], a.lo + b.lo, a.hi + b.hi, a.shear + b.shear);
+                const float excess = std::max(iv.lo - x[e], x[e] - iv.hi);
+                ++check.links;
+                if (excess > tolerance) ++check.violated;
+                check.maxExcess = std::max(check.maxExcess, excess);
+            }
+        }
+    }
+    return check;
+}
+
+}  // namespace vitreo::core

@@ -1,0 +1,128 @@
+// Enhanced ChainMail (Schill, Gibson, Bender, Maenner 1999) and Gibson's 3D ChainMail (1997).
+//
+// Per axis c every link (a, b) is a pair of difference constraints on the c-coordinates:
+//   along the link axis:   lo <= x_b - x_a <= hi     (b the +c neighbour of a)
+//   across it (shear):   -sh <= x_b - x_a <= sh
+// with lo, hi, sh combined from both elements (see HalfLimits). Sponsors are moved to their
+// targets; every other element is moved minimally, and only when a link to an already moved
+// element (its sponsor) is violated, to the nearest bound of that link. Processing the largest
+// violation first is Dijkstra's order, so each element moves at most once per axis and the
+// result satisfies every link (Enhanced). Gibson's first-moved-first-processed order (Classic)
+// is exact for homogeneous material only and leaves violated links (holes and tears) otherwise.
+// The three axes are independent problems and are solved separately (optionally in parallel);
+// the deformation is their superposition.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "core/Lattice.h"
+#include "core/Material.h"
+#include "core/RadixQueue.h"
+#include "core/Types.h"
+
+namespace vitreo::core {
+
+enum class Order {
+    Enhanced,      ///< largest violation first, radix-heap queue (exact, monotone)
+    EnhancedHeap,  ///< largest violation first, binary heap (the paper's choice)
+    Classic,       ///< Gibson 1997: first moved, first processed; each element moved once
+};
+
+/// An element moved to a target position (index space). A grabbed element, or each element
+/// an instrument pushes.
+struct Sponsor {
+    uint32_t element = 0;
+    Vec3f target{};
+};
+
+struct SolveOptions {
+    Order order = Order::Enhanced;
+    bool parallelAxes = true;  ///< solve x, y, z concurrently (bit-identical to serial)
+    float tolerance = 1e-5f;   ///< violations up to this many voxels are accepted
+};
+
+struct SolveStats {
+    std::array<uint64_t, 3> moves{};               ///< element moves per axis
+    std::array<uint32_t, 3> maxMovesPerElement{};  ///< 1 for an exact Dijkstra solve
+    std::array<uint64_t, 3> pushes{};              ///< queue insertions per axis
+    std::array<uint64_t, 3> conflicts{};  ///< moves refused because they reversed an earlier one
+    uint64_t elementsTouched = 0;         ///< elements moved on any axis (sponsors excluded)
+    uint64_t totalMoves() const { return moves[0] + moves[1] + moves[2]; }
+};
+
+/// Result of checking every link against its hard limits.
+struct LinkCheck {
+    uint64_t links = 0;     ///< link-axis constraint pairs checked (3 per link)
+    uint64_t violated = 0;  ///< pairs violated by more than the tolerance
+    float maxExcess = 0;    ///< largest violation in voxels
+};
+
+/// Checks all links of the lattice on all three axes.
+LinkCheck checkLinks(const Lattice& lattice, float tolerance = 1e-4f);
+
+// ---- Kernel: one axis, plain arrays, no ownership.
+
+/// One axis of a solve: positions of that axis, the link limits of that axis (per material,
+/// HalfLimits), the sponsors and their targets on that axis.
+struct AxisProblem {
+    int axis = 0;
+    size_t count = 0;
+    const int32_t* neighbours = nullptr;  ///< 6 per element, Lattice::kNone where no link
+    const uint16_t* material = nullptr;
+    const HalfLimits* limits = nullptr;  ///< indexed by material
+    const uint8_t* flags = nullptr;      ///< kPinned elements never move
+    float* positions = nullptr;          ///< this axis, modified in place
+    std::span<const uint32_t> sponsors;
+    std::span<const float> targets;  ///< this axis, one per sponsor
+    float tolerance = 1e-5f;
+};
+
+struct AxisStats {
+    uint64_t moves = 0;
+    uint64_t pushes = 0;
+    uint64_t conflicts = 0;
+    uint32_t maxMovesPerElement = 0;
+};
+
+/// Reusable per-axis buffers (move counters and the queues).
+struct AxisScratch {
+    std::vector<uint8_t> state;  ///< per element: move count, direction, sponsor bit
+    detail::RadixQueue radix;
+    detail::HeapQueue heap;
+    std::vector<uint32_t> fifo;
+    size_t bytesUsed() const;
+};
+
+/// Solves one axis in place. `scratch.state` holds afterwards, per element, the number of
+/// moves in its low 5 bits.
+AxisStats solveAxis(Order order, const AxisProblem& problem, AxisScratch& scratch);
+
+// ---- The solver that owns scratch buffers between solves.
+
+class ChainMailSolver {
+public:
+    explicit ChainMailSolver(SolveOptions options = {}) : options_(options) {}
+
+    /// Moves the sponsors to their targets and propagates. Throws ValueError, with the lattice
+    /// untouched, for an empty lattice, a sponsor out of range, removed, or listed twice, or a
+    /// non-finite target.
+    SolveStats solve(Lattice& lattice, std::span<const Sponsor> sponsors);
+
+    const SolveOptions& options() const { return options_; }
+    void setOptions(const SolveOptions& options) { options_ = options; }
+    /// Bytes of the scratch buffers (after a solve: per-element counters plus queue peaks).
+    size_t scratchBytes() const;
+
+private:
+    SolveOptions options_;
+    std::array<AxisScratch, 3> scratch_;
+};
+
+/// One-shot convenience over ChainMailSolver.
+SolveStats solve(Lattice& lattice, std::span<const Sponsor> sponsors,
+                 const SolveOptions& options = {});
+
+}  // namespace vitreo::core

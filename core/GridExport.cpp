@@ -1,0 +1,279 @@
+#include "core/GridExport.h"
+
+#include <openvdb/io/File.h>
+
+#include <array>
+#include <cmath>
+
+namespace vitreo::core {
+
+namespace {
+
+using openvdb::Coord;
+
+/// Trilinear map of a hexahedral cell, corners indexed sx + 2 sy + 4 sz.
+struct Cell {
+    std::array<std::array<double, 3>, 8> p;
+
+    void eval(const double u[3], double x[3], double jac[3][3]) const {
+        for (int c = 0; c < 3; ++c) {
+            x[c] = 0;
+            jac[c][0] = jac[c][1] = jac[c][2] = 0;
+        }
+        for (int s = 0; s < 8; ++s) {
+            const int sx = s & 1, sy = (s >> 1) & 1, sz = (s >> 2) & 1;
+            const double wx = sx ? u[0] : 1 - u[0];
+            const double wy = sy ? u[1] : 1 - u[1];
+            const double wz = sz ? u[2] : 1 - u[2];
+            const double dx = sx ? 1 : -1, dy = sy ? 1 : -1, dz = sz ? 1 : -1;
+            for (int c = 0; c < 3; ++c) {
+                x[c] += p[s][c] * wx * wy * wz;
+                jac[c][0] += p[s][c] * dx * wy * wz;
+                jac[c][1] += p[s][c] * wx * dy * wz;
+                jac[c][2] += p[s][c] * wx * wy * dz;
+            }
+        }
+    }
+};
+
+double det3(const double m[3][3]) {
+    return m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) -
+           m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
+           m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
+}
+
+/// Newton's method for X(u) = q; returns false if it does not converge.
+bool invert(const Cell& cell, const double q[3], double u[3], double& jacobian) {
+    u[0] = u[1] = u[2] = 0.5;
+    for (int it = 0; it < 12; ++it) {
+        double x[3], j[3][3];
+        cell.eval(u, x, j);
+        const double r[3] = {q[0] - x[0], q[1] - x[1], q[2] - x[2]};
+        const double det = det3(j);
+        jacobian = det;
+        if (std::fabs(det) < 1e-12) return false;
+        if (std::fabs(r[0]) + std::fabs(r[1]) + std::fabs(r[2]) < 1e-9) return true;
+        // Cramer's rule for J du = r.
+        for (int c = 0; c < 3; ++c) {
+            double m[3][3];
+            for (int a = 0; a < 3; ++a) {
+                for (int b = 0; b < 3; ++b) m[a][b] = (b == c) ? r[a] : j[a][b];
+            }
+            u[c] += det3(m) / det;
+        }
+        if (std::fabs(u[0]) > 4 || std::fabs(u[1]) > 4 || std::fabs(u[2]) > 4) return false;
+    }
+    double x[3], j[3][3];
+    cell.eval(u, x, j);
+    jacobian = det3(j);
+    return std::fabs(q[0] - x[0]) + std::fabs(q[1] - x[1]) + std::fabs(q[2] - x[2]) < 1e-6;
+}
+
+/// Index-space displacements of the present elements on their rest voxels.
+openvdb::Vec3fGrid::Ptr indexDisplacement(const Lattice& lattice) {
+    auto grid = openvdb::Vec3fGrid::create(openvdb::Vec3f(0.0f));
+    auto acc = grid->getAccessor();
+    for (size_t e = 0; e < lattice.size(); ++e) {
+        if (lattice.removed(e)) continue;
+        const Coord3& r = lattice.restCoord(e);
+        const Vec3f d = lattice.displacement(e);
+        acc.setValue(Coord(r[0], r[1], r[2]), openvdb::Vec3f(d[0], d[1], d[2]));
+    }
+    return grid;
+}
+
+/// Displacement of the cell corner whose 2x2x2 surrounding voxels start at `lower`. A pure
+/// function of the corner (never of the cell asking), so all cells sharing a corner agree
+/// and the deformed cells tile without cracks. Inside the body it is the mean displacement of
+/// the 8 elements around the corner; where some are missing (the boundary) each present
+/// element extrapolates its displacement to the corner with its own displacement gradient
+/// (central or one-sided differences), so boundary cells deform like their neighbours
+/// instead of being half as stretched, which would bias the mass at the boundary.
+class CornerField {
+public:
+    explicit CornerField(const openvdb::Vec3fGrid& disp) : acc_(disp.getConstAccessor()) {}
+
+    openvdb::Vec3d displacement(const Coord& lower) {
+        openvdb::Vec3f d[8];
+        bool present[8];
+        int n = 0;
+        for (int s = 0; s < 8; ++s) {
+            present[s] = acc_.probeValue(lower.offsetBy(s & 1, (s >> 1) & 1, (s >> 2) & 1), d[s]);
+            n += present[s];
+        }
+        openvdb::Vec3d sum(0.0);
+        if (n == 8) {
+            for (int s = 0; s < 8; ++s) sum += openvdb::Vec3d(d[s]);
+            return sum / 8.0;
+        }
+        for (int s = 0; s < 8; ++s) {
+            if (!present[s]) continue;
+            const Coord p = lower.offsetBy(s & 1, (s >> 1) & 1, (s >> 2) & 1);
+            const double toCorner[3] = {(s & 1) ? -0.5 : 0.5, ((s >> 1) & 1) ? -0.5 : 0.5,
+                                        ((s >> 2) & 1) ? -0.5 : 0.5};
+            openvdb::Vec3d v(d[s]);
+            for (int a = 0; a < 3; ++a) {
+                Coord step(0, 0, 0);
+                step[a] = 1;
+                openvdb::Vec3f plus, minus;
+                const bool hasPlus = acc_.probeValue(p + step, plus);
+                const bool hasMinus = acc_.probeValue(p - step, minus);
+                openvdb::Vec3d grad(0.0);
+                if (hasPlus && hasMinus) {
+                    grad = (openvdb::Vec3d(plus) - openvdb::Vec3d(minus)) * 0.5;
+                } else if (hasPlus) {
+                    grad = openvdb::Vec3d(plus) - openvdb::Vec3d(d[s]);
+                } else if (hasMinus) {
+                    grad = openvdb::Vec3d(d[s]) - openvdb::Vec3d(minus);
+                }
+                v += grad * toCorner[a];
+            }
+            sum += v;
+        }
+        return sum / static_cast<double>(n);
+    }
+
+private:
+    openvdb::Vec3fGrid::ConstAccessor acc_;
+};
+
+}  // namespace
+
+openvdb::math::Transform::Ptr transformOf(const Lattice& lattice) {
+    const auto& m = lattice.worldFromIndex();
+    openvdb::Mat4d mat;
+    for (int r = 0; r < 4; ++r) {
+        for (int c = 0; c < 4; ++c) mat(r, c) = m[r * 4 + c];
+    }
+    return openvdb::math::Transform::createLinearTransform(mat);
+}
+
+openvdb::FloatGrid::Ptr exportDensity(const Lattice& lattice, const DensityExportOptions& options) {
+    const openvdb::Vec3fGrid::Ptr disp = indexDisplacement(lattice);
+    CornerField corners(*disp);
+    // Sum and number of claims per voxel centre.
+    auto sum = openvdb::FloatGrid::create(0.0f);
+    auto claims = openvdb::FloatGrid::create(0.0f);
+    auto sumAcc = sum->getAccessor();
+    auto claimAcc = claims->getAccessor();
+    double restMass = 0.0;
+
+    for (size_t e = 0; e < lattice.size(); ++e) {
+        if (lattice.removed(e)) continue;
+        restMass += lattice.density(e);
+        const Coord3& r = lattice.restCoord(e);
+        Cell cell;
+        double lo[3] = {1e30, 1e30, 1e30}, hi[3] = {-1e30, -1e30, -1e30};
+        for (int s = 0; s < 8; ++s) {
+            const int sx = s & 1, sy = (s >> 1) & 1, sz = (s >> 2) & 1;
+            const openvdb::Vec3d d =
+                corners.displacement(Coord(r[0] + sx - 1, r[1] + sy - 1, r[2] + sz - 1));
+            const double rest[3] = {r[0] + sx - 0.5, r[1] + sy - 0.5, r[2] + sz - 0.5};
+            for (int c = 0; c < 3; ++c) {
+                cell.p[s][c] = rest[c] + d[c];
+                lo[c] = std::min(lo[c], cell.p[s][c]);
+                hi[c] = std::max(hi[c], cell.p[s][c]);
+            }
+        }
+        const float rho = lattice.density(e);
+        constexpr double kEps = 1e-6;
+        for (int i = static_cast<int>(std::ceil(lo[0] - kEps)); i <= std::floor(hi[0] + kEps);
+             ++i) {
+            for (int j = static_cast<int>(std::ceil(lo[1] - kEps)); j <= std::floor(hi[1] + kEps);
+                 ++j) {
+                for (int k = static_cast<int>(std::ceil(lo[2] - kEps));
+                     k <= std::floor(hi[2] + kEps); ++k) {
+                    const double q[3] = {double(i), double(j), double(k)};
+                    double u[3], jac = 1.0;
+                    if (!invert(cell, q, u, jac)) continue;
+                    if (u[0] < -kEps || u[0] > 1 + kEps || u[1] < -kEps || u[1] > 1 + kEps ||
+                        u[2] < -kEps || u[2] > 1 + kEps) {
+                        continue;
+                    }
+                    // Local volume ratio; an inverted cell (limits do not allow it) counts
+                    // by magnitude rather than producing negative density.
+                    const double ratio = std::max(std::fabs(jac), 1e-3);
+                    const Coord ijk(i, j, k);
+                    sumAcc.setValue(ijk, sumAcc.getValue(ijk) + static_cast<float>(rho / ratio));
+                    claimAcc.setValue(ijk, claimAcc.getValue(ijk) + 1.0f);
+                }
+            }
+        }
+    }
+
+    // Mean of the claims per voxel.
+    for (auto it = sum->tree().beginValueOn(); it; ++it) {
+        const float n = claimAcc.getValue(it.getCoord());
+        it.setValue(*it / n);
+    }
+    if (options.conserveMass) {
+        double sampled = 0.0;
+        for (auto it = sum->tree().cbeginValueOn(); it; ++it) sampled += *it;
+        if (sampled > 0.0 && restMass > 0.0) {
+            const double factor = restMass / sampled;
+            for (auto it = sum->tree().beginValueOn(); it; ++it) {
+                it.setValue(static_cast<float>(*it * factor));
+            }
+        }
+    }
+    sum->setTransform(transformOf(lattice));
+    sum->setName("density");
+    sum->setGridClass(openvdb::GRID_FOG_VOLUME);
+    return sum;
+}
+
+openvdb::Vec3fGrid::Ptr exportDisplacement(const Lattice& lattice) {
+    const auto& m = lattice.worldFromIndex();
+    auto grid = openvdb::Vec3fGrid::create(openvdb::Vec3f(0.0f));
+    auto acc = grid->getAccessor();
+    for (size_t e = 0; e < lattice.size(); ++e) {
+        if (lattice.removed(e)) continue;
+        const Coord3& r = lattice.restCoord(e);
+        const Vec3f d = lattice.displacement(e);
+        // Row-vector convention: world offset = [dx dy dz] * M (linear part).
+        openvdb::Vec3f w;
+        for (int c = 0; c < 3; ++c) {
+            w[c] =
+                static_cast<float>(d[0] * m[0 * 4 + c] + d[1] * m[1 * 4 + c] + d[2] * m[2 * 4 + c]);
+        }
+        acc.setValue(Coord(r[0], r[1], r[2]), w);
+    }
+    grid->setTransform(transformOf(lattice));
+    grid->setName("displacement");
+    grid->setVectorType(openvdb::VEC_CONTRAVARIANT_RELATIVE);
+    return grid;
+}
+
+openvdb::Int32Grid::Ptr exportMaterial(const Lattice& lattice) {
+    auto grid = openvdb::Int32Grid::create(-1);
+    auto acc = grid->getAccessor();
+    for (size_t e = 0; e < lattice.size(); ++e) {
+        if (lattice.removed(e)) continue;
+        const Coord3& r = lattice.restCoord(e);
+        acc.setValue(Coord(r[0], r[1], r[2]), lattice.materialIndex(e));
+    }
+    grid->setTransform(transformOf(lattice));
+    grid->setName("material");
+    return grid;
+}
+
+void writeVdb(const Lattice& lattice, const std::string& path,
+              const DensityExportOptions& options) {
+    openvdb::initialize();
+    openvdb::GridPtrVec grids;
+    grids.push_back(exportDensity(lattice, options));
+    grids.push_back(exportDisplacement(lattice));
+    grids.push_back(exportMaterial(lattice));
+    openvdb::io::File file(path);
+    file.write(grids);
+    file.close();
+}
+
+double gridMass(const openvdb::FloatGrid& grid) {
+    double sum = 0.0;
+    for (auto it = grid.tree().cbeginValueOn(); it; ++it) sum += *it;
+    const openvdb::Vec3d vs = grid.voxelSize();
+    return sum * vs.x() * vs.y() * vs.z();
+}
+
+}  // namespace vitreo::core

@@ -1,0 +1,50 @@
+// Deformed lattice back to OpenVDB grids: the density resampled from the deformed positions,
+// the displacement field on the rest lattice and the material index grid, and a .vdb writer.
+// One of the two translation units of vitreo_core that include OpenVDB.
+#pragma once
+
+#include <openvdb/openvdb.h>
+
+#include <string>
+
+#include "core/Lattice.h"
+
+namespace vitreo::core {
+
+struct DensityExportOptions {
+    /// Rescale the resampled density so that its mass equals the mass of the elements still
+    /// in the lattice. Point sampling of the deformed cells is exact inside the body and off
+    /// by at most one sample layer at its boundary (O(1/N) for N voxels across); the global
+    /// factor removes that. It is exactly 1 when no cell is deformed (whole-voxel
+    /// translations), so those stay bit exact.
+    bool conserveMass = true;
+};
+
+/// The lattice's index-to-world transform as an OpenVDB transform.
+openvdb::math::Transform::Ptr transformOf(const Lattice& lattice);
+
+/// Rasterises every deformed element cell into a FloatGrid named "density" with the lattice's
+/// transform. Element e's cell is its voxel cube; each cube corner is displaced by the average
+/// displacement of the (present) elements around it, so neighbouring cells share corners and
+/// tile the deformed body without gaps. Each voxel centre inside a deformed cell (inverse
+/// trilinear map) receives density(e) / J, J the cell's local volume ratio, so mass moves with
+/// the material; a centre claimed by two cells (on a shared face) gets their mean.
+openvdb::FloatGrid::Ptr exportDensity(const Lattice& lattice,
+                                      const DensityExportOptions& options = {});
+
+/// "displacement": position minus rest position of each present element, in world units, on
+/// the rest voxels.
+openvdb::Vec3fGrid::Ptr exportDisplacement(const Lattice& lattice);
+
+/// "material": each present element's material index on its rest voxel.
+openvdb::Int32Grid::Ptr exportMaterial(const Lattice& lattice);
+
+/// Writes density, displacement and material grids to `path` (readable by vdb_print).
+/// Throws std::runtime_error (OpenVDB's IoError) when the file cannot be written.
+void writeVdb(const Lattice& lattice, const std::string& path,
+              const DensityExportOptions& options = {});
+
+/// Sum of density times voxel volume (world units) over the active voxels of a grid.
+double gridMass(const openvdb::FloatGrid& grid);
+
+}  // namespace vitreo::core

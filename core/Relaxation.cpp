@@ -1,0 +1,169 @@
+#include "core/Relaxation.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+
+#include "core/Error.h"
+
+namespace vitreo::core {
+
+namespace {
+
+/// How far offset o = x(n) - x(e) lies outside the equilibrium interval of the link between
+/// e and its neighbour n in direction d (positive: o too large, e should move up).
+inline float excess(int axis, int d, float o, const HalfLimits& a, const HalfLimits& b) {
+    float lo, hi;
+    if ((d >> 1) == axis) {
+        const float eqLo = a.lo + b.lo;
+        const float eqHi = a.hi + b.hi;
+        if (d & 1) {  // n is the -axis neighbour: x(e) - x(n) in [eqLo, eqHi]
+            lo = -eqHi;
+            hi = -eqLo;
+        } else {
+            lo = eqLo;
+            hi = eqHi;
+        }
+    } else {
+        hi = a.shear + b.shear;
+        lo = -hi;
+    }
+    return o > hi ? o - hi : (o < lo ? o - lo : 0.0f);
+}
+
+constexpr size_t kGrain = 4096;
+
+}  // namespace
+
+float relaxationDeltas(const RelaxProblem& p, float step, float* delta, bool parallel) {
+    auto body = [&](size_t begin, size_t end) {
+        float most = 0.0f;
+        for (size_t e = begin; e < end; ++e) {
+            if (p.hold[e]) {
+                delta[e] = 0.0f;
+                continue;
+            }
+            const float xe = p.positions[e];
+            const HalfLimits& le = p.limits[p.material[e]];
+            float sum = 0.0f;
+            int degree = 0;
+            for (int d = 0; d < kDirections; ++d) {
+                const int32_t n = p.neighbours[e * kDirections + d];
+                if (n < 0) continue;
+                sum += excess(p.axis, d, p.positions[n] - xe, le, p.limits[p.material[n]]);
+                ++degree;
+            }
+            const float dx = degree ? step * sum / static_cast<float>(degree) : 0.0f;
+            delta[e] = dx;
+            most = std::max(most, std::fabs(dx));
+        }
+        return most;
+    };
+    if (!parallel) return body(0, p.count);
+    // max is order-independent, so the parallel result equals the serial one bit for bit.
+    return tbb::parallel_reduce(
+        tbb::blocked_range<size_t>(0, p.count, kGrain), 0.0f,
+        [&](const tbb::blocked_range<size_t>& r, float m) {
+            return std::max(m, body(r.begin(), r.end()));
+        },
+        [](float a, float b) { return std::max(a, b); });
+}
+
+double axisEnergy(const RelaxProblem& p) {
+    double energy = 0.0;
+    for (size_t e = 0; e < p.count; ++e) {
+        const HalfLimits& le = p.limits[p.material[e]];
+        for (int d = 0; d < kDirections; d += 2) {  // each link once
+            const int32_t n = p.neighbours[e * kDirections + d];
+            if (n < 0) continue;
+            const double ex =
+                excess(p.axis, d, p.positions[n] - p.positions[e], le, p.limits[p.material[n]]);
+            energy += ex * ex;
+        }
+    }
+    return energy;
+}
+
+namespace {
+
+RelaxProblem problemFor(const Lattice& lattice, int axis, const std::vector<HalfLimits>& limits,
+                        const std::vector<uint8_t>& hold) {
+    RelaxProblem p;
+    p.axis = axis;
+    p.count = lattice.size();
+    p.neighbours = lattice.neighbours();
+    p.material = lattice.materialIndices();
+    p.limits = limits.data();
+    p.hold = hold.data();
+    p.positions = lattice.positions(axis);
+    return p;
+}
+
+std::vector<uint8_t> holdMask(const Lattice& lattice, std::span<const uint32_t> held) {
+    std::vector<uint8_t> hold(lattice.size());
+    const uint8_t* flags = lattice.flags();
+    for (size_t e = 0; e < lattice.size(); ++e) hold[e] = flags[e] & (kPinned | kRemoved);
+    for (const uint32_t e : held) hold[e] = 1;
+    return hold;
+}
+
+}  // namespace
+
+double elasticEnergy(const Lattice& lattice) {
+    const std::vector<uint8_t> hold = holdMask(lattice, {});
+    double energy = 0.0;
+    for (int c = 0; c < 3; ++c) {
+        const std::vector<HalfLimits> lim = halfLimitsForAxis(lattice.materials(), c, true);
+        energy += axisEnergy(problemFor(lattice, c, lim, hold));
+    }
+    return energy;
+}
+
+RelaxStats relax(Lattice& lattice, const RelaxOptions& options, std::span<const uint32_t> held) {
+    if (!(options.step > 0.0f && options.step <= 1.0f)) {
+        throw ValueError("relax: step must be in (0, 1] (energy could grow otherwise), got " +
+                         std::to_string(options.step));
+    }
+    if (options.iterations < 0) throw ValueError("relax: negative iteration count");
+    for (const uint32_t e : held) {
+        if (e >= lattice.size()) {
+            throw ValueError("relax: held element " + std::to_string(e) + " out of range");
+        }
+    }
+    RelaxStats stats;
+    const std::vector<uint8_t> hold = holdMask(lattice, held);
+    std::vector<float> delta(lattice.size());
+    for (int c = 0; c < 3; ++c) {
+        const std::vector<HalfLimits> lim = halfLimitsForAxis(lattice.materials(), c, true);
+        const RelaxProblem p = problemFor(lattice, c, lim, hold);
+        stats.energyBefore += axisEnergy(p);
+        float* x = lattice.positions(c);
+        float most = 0.0f;
+        // The energy is a sum over axes of terms in one axis each, so the axes relax
+        // independently; one delta buffer serves them in turn.
+        for (int it = 0; it < options.iterations; ++it) {
+            most = relaxationDeltas(p, options.step, delta.data(), options.parallel);
+            if (most == 0.0f) break;
+            auto apply = [&](size_t b, size_t e) {
+                for (size_t i = b; i < e; ++i) x[i] += delta[i];
+            };
+            if (options.parallel) {
+                tbb::parallel_for(
+                    tbb::blocked_range<size_t>(0, lattice.size(), kGrain),
+                    [&](const tbb::blocked_range<size_t>& r) { apply(r.begin(), r.end()); });
+            } else {
+                apply(0, lattice.size());
+            }
+        }
+        stats.maxMove = std::max(stats.maxMove, most);
+        stats.energyAfter += axisEnergy(p);
+    }
+    stats.iterations = options.iterations;
+    return stats;
+}
+
+}  // namespace vitreo::core

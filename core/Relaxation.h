@@ -1,0 +1,68 @@
+// Elastic relaxation (Gibson 1997, "3D ChainMail", section 4): after a ChainMail solve the
+// elements drift toward a state where every link offset lies inside the narrower equilibrium
+// interval of its link (Material::eqMinDist / eqMaxDist / eqMaxShear, combined from both
+// elements like the hard limits).
+//
+// Energy, per axis c and summed over the axes (each link counted once):
+//   E = sum_links dist(o_c, [eqLo, eqHi])^2,   o_c = x_c(b) - x_c(a)
+// One sweep moves every free element e by
+//   dx_e = step / deg(e) * sum_{links of e} excess(o),
+// i.e. Gibson's "average over the links of how far each offset lies outside its interval",
+// which is a diagonally preconditioned gradient step (dx = -step * D^-1 grad E, D = 2 deg).
+// With Jacobi updates (all deltas from the same old state) the preconditioned Hessian has
+// eigenvalues in [0, 2], so 0 < step <= 1 never increases E (E is convex with a Lipschitz
+// gradient); step = 0.5 decreases it strictly while anything is outside. Jacobi also removes
+// the directional bias an in-place scan-order sweep has. Pinned elements (and the given held
+// elements) keep their positions.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "core/Lattice.h"
+#include "core/Material.h"
+
+namespace vitreo::core {
+
+struct RelaxOptions {
+    int iterations = 10;
+    float step = 0.5f;  ///< in (0, 1]
+    bool parallel = true;
+};
+
+struct RelaxStats {
+    int iterations = 0;
+    double energyBefore = 0;
+    double energyAfter = 0;
+    float maxMove = 0;  ///< largest single-axis move of the last sweep, voxels
+};
+
+/// Elastic energy of the current state (see above), in voxel^2.
+double elasticEnergy(const Lattice& lattice);
+
+/// Runs `options.iterations` Jacobi sweeps. `held` elements stay put like pinned ones.
+/// Throws ValueError (nothing moved) for a bad step, negative iteration count or an
+/// out-of-range held element.
+RelaxStats relax(Lattice& lattice, const RelaxOptions& options = {},
+                 std::span<const uint32_t> held = {});
+
+// ---- Kernels over plain arrays (one axis).
+
+struct RelaxProblem {
+    int axis = 0;
+    size_t count = 0;
+    const int32_t* neighbours = nullptr;
+    const uint16_t* material = nullptr;
+    const HalfLimits* limits = nullptr;  ///< equilibrium half limits, this axis
+    const uint8_t* hold = nullptr;       ///< non-zero: element keeps its position
+    const float* positions = nullptr;
+};
+
+/// Per-element Jacobi move for one sweep (0 for held elements); returns the largest |delta|.
+float relaxationDeltas(const RelaxProblem& problem, float step, float* delta, bool parallel);
+
+/// Energy of one axis.
+double axisEnergy(const RelaxProblem& problem);
+
+}  // namespace vitreo::core

@@ -1,0 +1,246 @@
+// Enhanced and Classic ChainMail against closed-form answers.
+#include "core/ChainMail.h"
+
+#include <gtest/gtest.h>
+#include <tbb/global_control.h>
+
+#include <cmath>
+#include <cstring>
+
+#include "core/Error.h"
+#include "tests/core/TestLattices.h"
+
+namespace vitreo::core {
+namespace {
+
+using test::makeLattice;
+using test::maxDifference;
+using test::snapshot;
+
+MaterialTable single(const Material& m) {
+    MaterialTable t;
+    t.add(m);
+    return t;
+}
+
+// A 5-element chain along x, maxDx = 1.5 (paper Fig. 2): element #1 is pulled left and the
+// others follow as soon as their link to the previous one exceeds maxDx.
+TEST(ChainMail, Fig2ChainPulledAtOneEnd) {
+    for (Order order : {Order::Enhanced, Order::EnhancedHeap, Order::Classic}) {
+        Lattice chain = makeLattice(5, 1, 1, single(Material::isotropic(0.5f, 1.5f, 0.5f)),
+                                    [](int, int, int) { return uint16_t{0}; });
+        const int32_t first = chain.find({0, 0, 0});
+        const Sponsor grab{static_cast<uint32_t>(first), {-2.0f, 0.0f, 0.0f}};
+        const SolveStats stats = solve(chain, std::span(&grab, 1), {.order = order});
+        // Deformation left to pass on shrinks by (2 - 1.5) per link until it is used up.
+        const float expected[5] = {-2.0f, -0.5f, 1.0f, 2.5f, 4.0f};
+        for (int i = 0; i < 5; ++i) {
+            EXPECT_FLOAT_EQ(chain.position(chain.find({i, 0, 0}))[0], expected[i]) << i;
+            EXPECT_FLOAT_EQ(chain.position(chain.find({i, 0, 0}))[1], 0.0f);
+        }
+        EXPECT_EQ(stats.moves[0], 3u);  // #2, #3, #4 move; #5 stays
+        EXPECT_EQ(stats.totalMoves(), 3u);
+
+        chain.resetPositions();
+        const Sponsor far{static_cast<uint32_t>(first), {-3.0f, 0.0f, 0.0f}};
+        solve(chain, std::span(&far, 1), {.order = order});
+        const float dragged[5] = {-3.0f, -1.5f, 0.0f, 1.5f, 3.0f};
+        for (int i = 0; i < 5; ++i) {
+            EXPECT_FLOAT_EQ(chain.position(chain.find({i, 0, 0}))[0], dragged[i]) << i;
+        }
+    }
+}
+
+TEST(ChainMail, HomogeneousEnhancedEqualsClassic) {
+    const MaterialTable table = single(Material::isotropic(0.7f, 1.3f, 0.25f));
+    auto zero = [](int, int, int) { return uint16_t{0}; };
+    Lattice a = makeLattice(12, 11, 10, table, zero);
+    Lattice b = makeLattice(12, 11, 10, table, zero);
+    const uint32_t e = static_cast<uint32_t>(a.find({5, 6, 4}));
+    const Sponsor grab{e, {5.0f + 3.7f, 6.0f - 2.2f, 4.0f + 1.9f}};
+    const SolveStats sa = solve(a, std::span(&grab, 1), {.order = Order::Enhanced});
+    const SolveStats sb = solve(b, std::span(&grab, 1), {.order = Order::Classic});
+    EXPECT_LT(maxDifference(snapshot(a), snapshot(b)), 1e-5f);
+    EXPECT_EQ(sa.moves, sb.moves);
+    EXPECT_GT(sa.elementsTouched, 100u);
+    EXPECT_EQ(checkLinks(a).violated, 0u);
+    EXPECT_EQ(checkLinks(b).violated, 0u);
+
+    // A grabbed face, moved obliquely.
+    a.resetPositions();
+    b.resetPositions();
+    std::vector<Sponsor> face;
+    for (int j = 0; j < 11; ++j) {
+        for (int k = 0; k < 10; ++k) {
+            face.push_back({static_cast<uint32_t>(a.find({0, j, k})), {-4.0f, j + 2.5f, k - 1.0f}});
+        }
+    }
+    solve(a, face, {.order = Order::Enhanced});
+    solve(b, face, {.order = Order::Classic});
+    EXPECT_LT(maxDifference(snapshot(a), snapshot(b)), 1e-5f);
+    EXPECT_EQ(checkLinks(a).violated, 0u);
+}
+
+/// Soft gel with stiff spherical inclusions.
+Lattice inclusions(const MaterialTable& table) {
+    return makeLattice(24, 24, 24, table, [](int i, int j, int k) {
+        auto in = [&](float cx, float cy, float cz, float r) {
+            return (i - cx) * (i - cx) + (j - cy) * (j - cy) + (k - cz) * (k - cz) <= r * r;
+        };
+        return uint16_t{in(8, 8, 12, 4.5f) || in(16, 15, 9, 4.0f) || in(12, 18, 17, 3.5f)};
+    });
+}
+
+TEST(ChainMail, InhomogeneousEnhancedExactClassicTears) {
+    const MaterialTable table = test::softAndStiff();
+    Lattice enhanced = inclusions(table);
+    Lattice classic = inclusions(table);
+    const uint32_t e = static_cast<uint32_t>(enhanced.find({3, 12, 12}));
+    const Sponsor grab{e, {3.0f - 9.0f, 12.0f + 7.0f, 12.0f - 5.0f}};
+    const SolveStats se = solve(enhanced, std::span(&grab, 1), {.order = Order::Enhanced});
+    const SolveStats sc = solve(classic, std::span(&grab, 1), {.order = Order::Classic});
+    const LinkCheck ce = checkLinks(enhanced);
+    const LinkCheck cc = checkLinks(classic);
+    RecordProperty("enhanced_violated", std::to_string(ce.violated));
+    RecordProperty("classic_violated", std::to_string(cc.violated));
+    std::printf("violated links: enhanced %llu, classic %llu (max excess %.3f voxel) of %llu\n",
+                static_cast<unsigned long long>(ce.violated),
+                static_cast<unsigned long long>(cc.violated), cc.maxExcess,
+                static_cast<unsigned long long>(cc.links));
+    EXPECT_EQ(ce.violated, 0u);
+    EXPECT_LE(ce.maxExcess, 1e-4f);
+    EXPECT_GT(cc.violated, 0u);
+    EXPECT_GT(se.elementsTouched, 1000u);
+    EXPECT_GT(sc.elementsTouched, 1000u);
+    // Each element moves at most once per axis (Dijkstra order).
+    for (int c = 0; c < 3; ++c) {
+        EXPECT_EQ(se.maxMovesPerElement[c], 1u) << c;
+        EXPECT_EQ(se.conflicts[c], 0u);
+    }
+}
+
+TEST(ChainMail, RadixQueueAndBinaryHeapAgree) {
+    const MaterialTable table = test::softAndStiff();
+    Lattice radix = inclusions(table);
+    Lattice heap = inclusions(table);
+    std::vector<Sponsor> push;
+    for (int j = 10; j < 14; ++j) {
+        for (int k = 10; k < 14; ++k) {
+            push.push_back({static_cast<uint32_t>(radix.find({23, j, k})),
+                            {23.0f - 8.0f, j + 3.0f, k + 0.5f}});
+        }
+    }
+    const SolveStats sr = solve(radix, push, {.order = Order::Enhanced});
+    const SolveStats sh = solve(heap, push, {.order = Order::EnhancedHeap});
+    EXPECT_LT(maxDifference(snapshot(radix), snapshot(heap)), 1e-5f);
+    EXPECT_EQ(sr.moves, sh.moves);
+    for (int c = 0; c < 3; ++c) EXPECT_EQ(sh.maxMovesPerElement[c], 1u);
+    EXPECT_EQ(checkLinks(heap).violated, 0u);
+}
+
+TEST(ChainMail, RigidInclusionMovesAsABlock) {
+    MaterialTable table;
+    table.add(Material::isotropic(0.7f, 1.4f, 0.3f));
+    table.add(Material::rigid());
+    auto inBlock = [](int i, int j, int k) {
+        return i >= 6 && i < 11 && j >= 5 && j < 9 && k >= 7 && k < 12;
+    };
+    Lattice l = makeLattice(18, 16, 18, table,
+                            [&](int i, int j, int k) { return uint16_t{inBlock(i, j, k)}; });
+    const Vec3f d{4.25f, -2.5f, 3.75f};
+    const Sponsor grab{static_cast<uint32_t>(l.find({8, 7, 9})), {8 + d[0], 7 + d[1], 9 + d[2]}};
+    solve(l, std::span(&grab, 1));
+    int count = 0;
+    for (size_t e = 0; e < l.size(); ++e) {
+        const Coord3& r = l.restCoord(e);
+        if (!inBlock(r[0], r[1], r[2])) continue;
+        ++count;
+        for (int c = 0; c < 3; ++c) EXPECT_NEAR(l.displacement(e)[c], d[c], 1e-5f) << e;
+    }
+    EXPECT_EQ(count, 5 * 4 * 5);
+    EXPECT_EQ(checkLinks(l).violated, 0u);
+}
+
+TEST(ChainMail, DeterministicBitForBitAcrossThreadCounts) {
+    const MaterialTable table = test::softAndStiff();
+    std::vector<std::vector<float>> results;
+    for (int run = 0; run < 4; ++run) {
+        const int threads = run % 2 ? 1 : 2;
+        tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
+        Lattice l = inclusions(table);
+        std::vector<Sponsor> sponsors;
+        for (int j = 0; j < 24; j += 3) {
+            sponsors.push_back({static_cast<uint32_t>(l.find({0, j, 5})), {-6.0f, j + 4.0f, 2.0f}});
+        }
+        solve(l, sponsors, {.order = Order::Enhanced, .parallelAxes = run < 2});
+        results.push_back(snapshot(l));
+    }
+    for (size_t r = 1; r < results.size(); ++r) {
+        ASSERT_EQ(results[r].size(), results[0].size());
+        EXPECT_EQ(
+            std::memcmp(results[r].data(), results[0].data(), results[0].size() * sizeof(float)), 0)
+            << "run " << r;
+    }
+}
+
+TEST(ChainMail, PinnedElementsHoldAndBlockTheWave) {
+    const MaterialTable table = single(Material::isotropic(0.8f, 1.2f, 0.2f));
+    Lattice l = makeLattice(10, 1, 1, table, [](int, int, int) { return uint16_t{0}; });
+    const uint32_t pin = static_cast<uint32_t>(l.find({6, 0, 0}));
+    l.setPinned(pin, true);
+    const Sponsor grab{static_cast<uint32_t>(l.find({9, 0, 0})), {13.0f, 0.0f, 0.0f}};
+    solve(l, std::span(&grab, 1));
+    EXPECT_FLOAT_EQ(l.position(pin)[0], 6.0f);
+    for (int i = 0; i < 6; ++i) EXPECT_FLOAT_EQ(l.position(l.find({i, 0, 0}))[0], float(i));
+    EXPECT_NEAR(l.position(l.find({8, 0, 0}))[0], 13.0f - 1.2f, 1e-6f);
+    EXPECT_NEAR(l.position(l.find({7, 0, 0}))[0], 13.0f - 2.4f, 1e-6f);
+    // The pin cannot follow: the 6-7 link stays overstretched, and is reported.
+    EXPECT_EQ(checkLinks(l).violated, 1u);
+}
+
+TEST(ChainMail, TwoDimensionalLatticeStaysInItsPlane) {
+    std::vector<float> gray(20 * 12, 1.0f);
+    for (int y = 3; y < 9; ++y) gray[y * 20 + 6] = 0.0f;  // a rigid hair
+    Lattice l = Lattice::fromImage(
+        gray, 20, 12,
+        MaterialTable::linearRamp(Material::rigid(), Material::isotropic(0.6f, 1.6f, 0.5f)));
+    EXPECT_EQ(l.size(), 240u);
+    const Sponsor grab{static_cast<uint32_t>(l.find({19, 6, 0})), {26.0f, 8.0f, 0.0f}};
+    const SolveStats s = solve(l, std::span(&grab, 1));
+    EXPECT_EQ(s.moves[2], 0u);
+    EXPECT_EQ(checkLinks(l).violated, 0u);
+    for (size_t e = 0; e < l.size(); ++e) EXPECT_EQ(l.position(e)[2], 0.0f);
+    // The rigid hair moved as one piece in x.
+    const float hx = l.displacement(l.find({6, 3, 0}))[0];
+    for (int y = 3; y < 9; ++y) EXPECT_NEAR(l.displacement(l.find({6, y, 0}))[0], hx, 1e-5f);
+}
+
+TEST(ChainMail, BadInputThrowsAndLeavesTheLatticeAlone) {
+    const MaterialTable table = test::softAndStiff();
+    Lattice l = inclusions(table);
+    const std::vector<float> before = snapshot(l);
+    auto expectRejected = [&](std::vector<Sponsor> sponsors, const char* needle) {
+        try {
+            solve(l, sponsors);
+            ADD_FAILURE() << "no exception for " << needle;
+        } catch (const ValueError& e) {
+            EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+        }
+        EXPECT_EQ(snapshot(l), before);
+    };
+    expectRejected({{0, {1, 2, 3}}, {5, {NAN, 0, 0}}}, "non-finite");
+    expectRejected({{0, {INFINITY, 0, 0}}}, "non-finite");
+    expectRejected({{static_cast<uint32_t>(l.size()), {0, 0, 0}}}, "names element");
+    expectRejected({{3, {1, 1, 1}}, {3, {2, 2, 2}}}, "sponsor");
+    const uint32_t gone = 7;
+    l.remove(std::span(&gone, 1));
+    const std::vector<float> afterCut = snapshot(l);
+    EXPECT_EQ(afterCut, before);
+    expectRejected({{gone, {0, 0, 0}}}, "removed");
+    Lattice empty;
+    const Sponsor s{0, {0, 0, 0}};
+    EXPECT_THROW(solve(empty, std::span(&s, 1)), ValueError);
+}
+
+}  // namespace
+}  // namespace vitreo::core

@@ -1,0 +1,104 @@
+// Elastic relaxation (Gibson 1997): energy never increases, pinned elements hold, no sweep bias.
+#include "core/Relaxation.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/ChainMail.h"
+#include "core/Error.h"
+#include "tests/core/TestLattices.h"
+
+namespace vitreo::core {
+namespace {
+
+using test::makeLattice;
+
+MaterialTable gel() {
+    Material soft = Material::isotropic(0.7f, 1.4f, 0.3f);
+    soft.eqMinDist = {0.95f, 0.95f, 0.95f};
+    soft.eqMaxDist = {1.05f, 1.05f, 1.05f};
+    soft.eqMaxShear = {0.05f, 0.05f, 0.05f};
+    Material stiff = Material::isotropic(0.97f, 1.03f, 0.03f);
+    stiff.eqMinDist = {1.0f, 1.0f, 1.0f};
+    stiff.eqMaxDist = {1.0f, 1.0f, 1.0f};
+    stiff.eqMaxShear = {0.0f, 0.0f, 0.0f};
+    MaterialTable t;
+    t.add(soft);
+    t.add(stiff);
+    return t;
+}
+
+Lattice deformedBlock() {
+    Lattice l = makeLattice(14, 12, 10, gel(), [](int i, int j, int k) {
+        return uint16_t{(i - 7) * (i - 7) + (j - 6) * (j - 6) + (k - 5) * (k - 5) <= 6};
+    });
+    const Sponsor grab{static_cast<uint32_t>(l.find({13, 6, 5})), {19.0f, 9.0f, 3.0f}};
+    solve(l, std::span(&grab, 1));
+    return l;
+}
+
+TEST(Relaxation, EnergyNeverIncreasesAndPinnedElementsHold) {
+    Lattice l = deformedBlock();
+    // Hold the face at x = 0 and the grabbed element.
+    std::vector<uint32_t> held{static_cast<uint32_t>(l.find({13, 6, 5}))};
+    const uint32_t pin = static_cast<uint32_t>(l.find({0, 3, 3}));
+    l.setPinned(pin, true);
+    const Vec3f pinAt = l.position(pin);
+    const Vec3f grabAt = l.position(held[0]);
+    double energy = elasticEnergy(l);
+    ASSERT_GT(energy, 1.0);
+    const double start = energy;
+    for (int sweep = 0; sweep < 60; ++sweep) {
+        const RelaxStats s = relax(l, {.iterations = 1}, held);
+        EXPECT_NEAR(s.energyBefore, energy, 1e-6 * energy + 1e-9);
+        EXPECT_LE(s.energyAfter, energy * (1 + 1e-7) + 1e-9) << "sweep " << sweep;
+        energy = s.energyAfter;
+    }
+    EXPECT_LT(energy, 0.5 * start);
+    EXPECT_EQ(l.position(pin), pinAt);
+    EXPECT_EQ(l.position(held[0]), grabAt);
+}
+
+TEST(Relaxation, ReleasedLatticeReturnsTowardRest) {
+    Lattice l = deformedBlock();
+    const double start = elasticEnergy(l);
+    // Nothing is held, so the slow (diffusive) modes of damped Jacobi dominate: 200 sweeps
+    // on a 14-voxel block remove well over 99 % of the energy.
+    relax(l, {.iterations = 200});
+    EXPECT_LT(elasticEnergy(l), 1e-2 * start);
+}
+
+// A chain squeezed symmetrically about its centre must relax symmetrically: an in-place
+// scan-order sweep would push the left half further than the right.
+TEST(Relaxation, NoDirectionalBias) {
+    Lattice l = makeLattice(21, 1, 1, gel(), [](int, int, int) { return uint16_t{0}; });
+    for (int i = 0; i < 21; ++i) {
+        const float x = 10.0f + (i - 10) * 0.75f;  // compressed to 0.75, inside [0.7, 1.4]
+        l.setPosition(l.find({i, 0, 0}), {x, 0.0f, 0.0f});
+    }
+    relax(l, {.iterations = 7});
+    for (int i = 0; i <= 10; ++i) {
+        const float left = 10.0f - l.position(l.find({10 - i, 0, 0}))[0];
+        const float right = l.position(l.find({10 + i, 0, 0}))[0] - 10.0f;
+        EXPECT_NEAR(left, right, 1e-5f) << i;
+    }
+    EXPECT_FLOAT_EQ(l.position(l.find({10, 0, 0}))[0], 10.0f);
+}
+
+TEST(Relaxation, ParallelEqualsSerialAndBadInputThrows) {
+    Lattice a = deformedBlock();
+    Lattice b = deformedBlock();
+    relax(a, {.iterations = 5, .parallel = true});
+    relax(b, {.iterations = 5, .parallel = false});
+    EXPECT_EQ(test::snapshot(a), test::snapshot(b));
+    const auto before = test::snapshot(a);
+    EXPECT_THROW(relax(a, {.iterations = 1, .step = 1.5f}), ValueError);
+    EXPECT_THROW(relax(a, {.iterations = 1, .step = NAN}), ValueError);
+    const uint32_t bad = static_cast<uint32_t>(a.size());
+    EXPECT_THROW(relax(a, {}, std::span(&bad, 1)), ValueError);
+    EXPECT_EQ(test::snapshot(a), before);
+}
+
+}  // namespace
+}  // namespace vitreo::core
