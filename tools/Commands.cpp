@@ -11,6 +11,7 @@ std::span<const Command> commands() {
                 runRender},
         Command{"make-meshes", "generate the instrument meshes the example scenes load",
                 runMakeMeshes},
+        Command{"diff", "compare two images or two PNG sequences (idiff-style thresholds, HTML report)", runDiff},
     };
     return table;
 }
