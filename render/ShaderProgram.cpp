@@ -1,6 +1,7 @@
 // Building GLSL programs from the embedded shaders/ files.
 #include "render/impl/ShaderProgram.h"
 
+#include <algorithm>
 #include <sstream>
 
 #include "render/Error.h"
@@ -22,7 +23,7 @@ void expand(const std::string& name, std::ostringstream& out, std::vector<std::s
     if (!text) throw GlError("shader file 'shaders/" + name + "' is not built into the program");
     if (depth > 8) throw GlError("shaders/" + name + ": #include nested too deeply");
     const int fileIndex = static_cast<int>(files.size());
-    files.push_back(name);
+    files.push_back("shaders/" + name);
     std::istringstream in(text);
     std::string line;
     int lineNo = 0;
@@ -52,10 +53,7 @@ std::string shaderSource(const std::string& name, const std::string& defines,
     const auto eol = src.find('\n');
     std::ostringstream out;
     out << src.substr(0, eol + 1) << defines;
-    files.push_back(name);
-    std::ostringstream rest;
-    // Stages other than the shared files get lights.glsl and volume_common.glsl implicitly
-    // when they ask for them with #include; expand the remainder of the file here.
+    files.push_back("shaders/" + name);
     std::istringstream in(src.substr(eol + 1));
     std::string line;
     int lineNo = 1;
@@ -80,17 +78,34 @@ ShaderProgram::ShaderProgram(const GlFunctions& gl,
                              std::vector<std::pair<GLenum, std::string>> stages,
                              const std::string& defines)
     : mGl(gl) {
+    std::vector<ShaderStageSource> sources;
+    std::vector<std::vector<std::string>> files;
+    for (const auto& [type, file] : stages) {
+        files.emplace_back();
+        sources.push_back({type, "shaders/" + file, shaderSource(file, defines, files.back())});
+    }
+    build(sources, files);
+}
+
+ShaderProgram::ShaderProgram(const GlFunctions& gl, const std::vector<ShaderStageSource>& stages)
+    : mGl(gl) {
+    std::vector<std::vector<std::string>> files;
+    for (const ShaderStageSource& s : stages) files.push_back({s.name});
+    build(stages, files);
+}
+
+void ShaderProgram::build(const std::vector<ShaderStageSource>& stages,
+                          const std::vector<std::vector<std::string>>& files) {
     std::vector<GLuint> shaders;
     auto cleanup = [&] {
         for (GLuint s : shaders) mGl.DeleteShader(s);
     };
-    for (const auto& [type, file] : stages) {
-        mName += (mName.empty() ? "" : "+") + file;
-        std::vector<std::string> files;
-        const std::string src = shaderSource(file, defines, files);
-        GLuint s = mGl.CreateShader(type);
+    for (std::size_t k = 0; k < stages.size(); ++k) {
+        const ShaderStageSource& stage = stages[k];
+        mName += (mName.empty() ? "" : "+") + stage.name;
+        GLuint s = mGl.CreateShader(stage.type);
         shaders.push_back(s);
-        const char* ptr = src.c_str();
+        const char* ptr = stage.source.c_str();
         mGl.ShaderSource(s, 1, &ptr, nullptr);
         mGl.CompileShader(s);
         GLint ok = 0;
@@ -101,11 +116,11 @@ ShaderProgram::ShaderProgram(const GlFunctions& gl,
             std::string log(std::max(len, 1), '\0');
             mGl.GetShaderInfoLog(s, len, nullptr, log.data());
             std::string legend;
-            for (std::size_t k = 0; k < files.size(); ++k)
-                legend += (k ? ", " : "") + std::to_string(k) + " = shaders/" + files[k];
+            for (std::size_t f = 0; f < files[k].size(); ++f)
+                legend += (f ? ", " : "") + std::to_string(f) + " = " + files[k][f];
             cleanup();
-            throw GlError("shader shaders/" + file +
-                          " does not compile (source strings: " + legend + "):\n" + log.c_str());
+            throw GlError("shader " + stage.name + " does not compile (source strings: " + legend +
+                          "):\n" + log.c_str());
         }
     }
     mProgram = mGl.CreateProgram();
@@ -120,6 +135,7 @@ ShaderProgram::ShaderProgram(const GlFunctions& gl,
         std::string log(std::max(len, 1), '\0');
         mGl.GetProgramInfoLog(mProgram, len, nullptr, log.data());
         mGl.DeleteProgram(mProgram);
+        mProgram = 0;
         throw GlError("shader program " + mName + " does not link:\n" + log.c_str());
     }
 }

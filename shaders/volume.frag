@@ -68,15 +68,20 @@ void main() {
     vec3 L = vec3(0.0);
     float samples = 0.0;
     float prevDensity = 0.0;
+    // Segments end on multiples k dt of the distance from the eye (samples stay put as the
+    // box or the opaque depth moves); the first and last are clipped to the box and the opaque
+    // surface, so their lengths add up exactly. k counts, so rounding cannot stall the loop.
     float t = tNear;
+    float k = floor(tNear / dt) + 1.0;
     while (t < tFar) {
-        // Segments end on multiples of dt from the eye (stable samples), the first and last
-        // are clipped to the box and the opaque surface, so their lengths add up exactly.
-        float tNext = min((floor(t / dt) + 1.0) * dt, tFar);
+        float tNext = min(k * dt, tFar);
+        k += 1.0;
         float h = tNext - t;
+        if (h <= 0.0) continue;
         vec3 pIdx = o + d * (t + 0.5 * h);
         if (!blockOccupied(pIdx)) {
             t = max(skipEmptyBlock(o, invD, pIdx), tNext);
+            k = max(k, floor(t / dt) + 1.0);
             prevDensity = 0.0;
             continue;
         }

@@ -17,8 +17,17 @@ namespace vitreo::render::impl {
 std::string shaderSource(const std::string& name, const std::string& defines,
                          std::vector<std::string>& files);
 
+/// One stage given as source text; `name` appears in errors.
+struct ShaderStageSource {
+    GLenum type;
+    std::string name;
+    std::string source;
+};
+
 class ShaderProgram {
 public:
+    /// From source text (tests; generated code).
+    ShaderProgram(const GlFunctions& gl, const std::vector<ShaderStageSource>& stages);
     /// stages: (GL_VERTEX_SHADER / GL_FRAGMENT_SHADER / GL_COMPUTE_SHADER, file name)
     ShaderProgram(const GlFunctions& gl, std::vector<std::pair<GLenum, std::string>> stages,
                   const std::string& defines = "");
@@ -43,6 +52,9 @@ public:
     void set(const std::string& name, const Eigen::Matrix3f& m);
 
 private:
+    void build(const std::vector<ShaderStageSource>& stages,
+               const std::vector<std::vector<std::string>>& files);
+
     const GlFunctions& mGl;
     GLuint mProgram = 0;
     std::string mName;

@@ -6,3 +6,7 @@ vitreo_add_benchmark(vitreo_bench_render ${CMAKE_CURRENT_SOURCE_DIR}/RenderBench
 if(TARGET vitreo_bench_render)
   target_link_libraries(vitreo_bench_render PRIVATE vitreo_render)
 endif()
+
+# The .vdb inputs of tools/compare_vdb_render.sh (a fog sphere of N^3 voxels).
+add_executable(vitreo_make_sphere_vdb MakeSphereVdb.cpp)
+target_link_libraries(vitreo_make_sphere_vdb PRIVATE OpenVDB::openvdb vitreo_warnings)

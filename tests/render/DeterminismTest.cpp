@@ -1,0 +1,94 @@
+// Identical bytes across runs and across llvmpipe thread counts; OSMesa vs EGL within 1/255.
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
+
+#include "render/ImageIO.h"
+#include "tests/render/RenderTestScene.h"
+#include "tests/render/RenderTestUtil.h"
+
+namespace vitreo::render {
+namespace {
+
+RenderSettings smallSettings() {
+    RenderSettings rs;
+    rs.width = 96;
+    rs.height = 72;
+    rs.shadowMapSize = 512;
+    rs.lightVolumeMaxDim = 24;
+    return rs;
+}
+
+Image renderScene(GlContext& ctx) {
+    test::FullScene scene(48);
+    Renderer r(ctx, smallSettings());
+    scene.load(r);
+    return r.render(scene.camera, scene.lights);
+}
+
+std::string outputDir() {
+    const std::string dir = std::string(VITREO_BINARY_DIR) + "/test-output";
+    std::filesystem::create_directories(dir);
+    return dir;
+}
+
+std::string readBytes(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    return {std::istreambuf_iterator<char>(in), {}};
+}
+
+TEST(Determinism, IdenticalBytesAcrossRuns) {
+    const Image a = renderScene(test::sharedContext());
+    const Image b = renderScene(test::sharedContext());
+    ASSERT_EQ(a.total() * a.elemSize(), b.total() * b.elemSize());
+    EXPECT_EQ(0, std::memcmp(a.data, b.data, a.total() * a.elemSize()));
+}
+
+// Run by IdenticalBytesAcrossThreadCounts in a child process (LP_NUM_THREADS must be set
+// before llvmpipe starts); writes the frame to $VITREO_DETERMINISM_OUT.
+TEST(Determinism, DISABLED_WriteFrame) {
+    const char* out = std::getenv("VITREO_DETERMINISM_OUT");
+    ASSERT_NE(out, nullptr);
+    auto ctx = createGlContext(GlBackend::OSMesa);
+    writeImage(out, renderScene(*ctx));
+}
+
+TEST(Determinism, IdenticalBytesAcrossThreadCounts) {
+    const std::string self = std::filesystem::read_symlink("/proc/self/exe").string();
+    std::string files[2];
+    for (int threads : {1, 2}) {
+        files[threads - 1] = outputDir() + "/determinism_lp" + std::to_string(threads) + ".png";
+        std::filesystem::remove(files[threads - 1]);
+        const std::string cmd = "LP_NUM_THREADS=" + std::to_string(threads) +
+                                " VITREO_DETERMINISM_OUT='" + files[threads - 1] + "' '" + self +
+                                "' --gtest_also_run_disabled_tests "
+                                "--gtest_filter=Determinism.DISABLED_WriteFrame > /dev/null 2>&1";
+        ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+    }
+    const std::string a = readBytes(files[0]), b = readBytes(files[1]);
+    ASSERT_FALSE(a.empty());
+    EXPECT_TRUE(a == b) << files[0] << " and " << files[1] << " differ";
+}
+
+TEST(Backends, OsMesaAndEglAgreeWithin1Of255) {
+    std::string why;
+    if (!isGlBackendAvailable(GlBackend::EGL, &why))
+        GTEST_SKIP() << "EGL (surfaceless or device) is not available here: " << why;
+    const Image a = renderScene(test::sharedContext());
+    Image b;
+    {
+        auto egl = createGlContext(GlBackend::EGL);
+        b = renderScene(*egl);
+    }
+    test::sharedContext().makeCurrent();
+    cv::Mat diff;
+    cv::absdiff(a, b, diff);
+    double maxDiff = 0;
+    cv::minMaxLoc(diff.reshape(1), nullptr, &maxDiff);
+    EXPECT_LE(maxDiff, 1.0);
+}
+
+}  // namespace
+}  // namespace vitreo::render
