@@ -9,6 +9,7 @@ std::span<const Command> commands() {
     static const std::array table{
         Command{"render", "render a scene (default: the built-in vitrectomy) to a PNG sequence",
                 runRender},
+        Command{"render-vdb", "render one .vdb file, with vdb_render's options", runRenderVdb},
         Command{"make-meshes", "generate the instrument meshes the example scenes load",
                 runMakeMeshes},
         Command{"diff", "compare two images or two PNG sequences (idiff-style thresholds, HTML report)", runDiff},
