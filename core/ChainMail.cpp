@@ -6,6 +6,7 @@
 #include <bit>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <sstream>
 #include <unordered_map>
 
@@ -42,39 +43,68 @@ inline uint32_t keyOf(float violation) {
     return 0x7F800000u - std::bit_cast<uint32_t>(violation);
 }
 
-template <class Queue>
+/// Largest-violation-first solve of one axis (Dijkstra's order on the link constraints).
+///
+/// Every queued element carries a tentative target: the position that satisfies its link to
+/// the sponsor with the largest violation seen so far (lazy decrease-key: a weaker candidate,
+/// e.g. from a neighbour in the same wave front, is never queued). In an exact solve a
+/// sponsor never moves again once it has moved (popped keys are monotone), so the target
+/// computed at push time is still the one the sponsor demands at pop time; when a start state
+/// was invalid and a sponsor does move again, it re-queues its neighbours with their new,
+/// larger violations, which replace the old targets. Keeping the target avoids reloading the
+/// sponsor at pop time, and the queue payload is the bare element index.
+template <int Axis, class Queue>
 AxisStats solveOrdered(const AxisProblem& p, AxisScratch& scratch, Queue& queue) {
     AxisStats stats;
-    uint8_t* state = scratch.state.data();
-    float* x = p.positions;
-    const int32_t* nbr = p.neighbours;
-    const uint16_t* mat = p.material;
-    const HalfLimits* lim = p.limits;
-    const uint8_t* flags = p.flags;
+    uint8_t* __restrict state = scratch.state.data();
+    float* __restrict x = p.positions;
+    float* __restrict target = scratch.target.data();
+    const int32_t* __restrict nbr = p.neighbours;
+    const uint16_t* __restrict mat = p.material;
+    const HalfLimits* __restrict lim = p.limits;
+    const uint8_t* __restrict flags = p.flags;
     const float tol = p.tolerance;
-    const int axis = p.axis;
     queue.clear();
 
-    // Examines the neighbours of a just moved element e and queues every violated one with
-    // its violation as key and the direction back to e (its sponsor) in the payload.
+    // Examines the neighbours of a just moved element e and queues every violated one.
     auto pushNeighbours = [&](uint32_t e) {
         const float xe = x[e];
         const HalfLimits le = lim[mat[e]];
         const int32_t* row = nbr + size_t{e} * kDirections;
+#pragma GCC unroll 6
         for (int d = 0; d < kDirections; ++d) {
             const int32_t n = row[d];
             if (n < 0) continue;
             if ((flags[n] & kPinned) || (state[n] & kSponsorBit)) continue;
             const HalfLimits ln = lim[mat[n]];
-            const int back = d ^ 1;  // direction from n to e
-            const Interval iv =
-                allowed(axis, back, xe, le.lo + ln.lo, le.hi + ln.hi, le.shear + ln.shear);
-            const float xn = x[n];
-            const float v = std::max(iv.lo - xn, xn - iv.hi);
-            if (v > tol) {
-                queue.push(keyOf(v), (static_cast<uint32_t>(n) << 3) | static_cast<uint32_t>(back));
-                ++stats.pushes;
+            // Allowed interval of n given e, which sits in direction d ^ 1 from n.
+            float lo, hi;
+            if ((d >> 1) == Axis) {
+                const float a = le.lo + ln.lo, b = le.hi + ln.hi;
+                if (d & 1) {  // n is e's -axis neighbour: a <= xe - xn <= b
+                    lo = xe - b;
+                    hi = xe - a;
+                } else {
+                    lo = xe + a;
+                    hi = xe + b;
+                }
+            } else {
+                const float sh = le.shear + ln.shear;
+                lo = xe - sh;
+                hi = xe + sh;
             }
+            const float xn = x[n];
+            const float up = lo - xn, down = xn - hi;
+            const float v = std::max(up, down);
+            if (v <= tol) continue;
+            const float t = up > down ? lo : hi;
+            const float current = target[n];
+            // NaN (nothing queued) compares false: the candidate is taken.
+            if (std::fabs(current - xn) >= v) continue;
+            target[n] = t;
+            queue.push(std::max(keyOf(v), queue.floorKey()), static_cast<uint32_t>(n));
+            __builtin_prefetch(nbr + size_t(n) * kDirections, 0, 1);
+            ++stats.pushes;
         }
     };
 
@@ -85,44 +115,41 @@ AxisStats solveOrdered(const AxisProblem& p, AxisScratch& scratch, Queue& queue)
     }
     for (const uint32_t s : p.sponsors) pushNeighbours(s);
 
+    const float nan = std::numeric_limits<float>::quiet_NaN();
     while (!queue.empty()) {
-        const uint32_t payload = static_cast<uint32_t>(queue.pop());
-        const uint32_t e = payload >> 3;
-        const int d = static_cast<int>(payload & 7);
+        stats.peakQueue = std::max<uint64_t>(stats.peakQueue, queue.size());
+        const uint32_t e = static_cast<uint32_t>(queue.pop());
+        const float t = target[e];
+        if (std::isnan(t)) continue;  // superseded item of an element already moved
+        target[e] = nan;
         uint8_t st = state[e];
-        if (st & kSponsorBit) continue;
-        const int32_t s = nbr[size_t{e} * kDirections + d];
-        if (s < 0) continue;  // link cut since the item was queued
-        // Re-test against the sponsor's current position (it cannot have changed in an exact
-        // solve, but stale items must never move an element twice).
-        const HalfLimits le = lim[mat[e]];
-        const HalfLimits ls = lim[mat[s]];
-        const Interval iv =
-            allowed(axis, d, x[s], le.lo + ls.lo, le.hi + ls.hi, le.shear + ls.shear);
-        const float xe = x[e];
-        if (iv.lo - xe > tol) {
-            if (st & kDown) {  // never pull back an element another sponsor moved the other way
-                ++stats.conflicts;
-                continue;
-            }
-            x[e] = iv.lo;
-            st |= kUp;
-        } else if (xe - iv.hi > tol) {
-            if (st & kUp) {
-                ++stats.conflicts;
-                continue;
-            }
-            x[e] = iv.hi;
-            st |= kDown;
-        } else {
+        const uint8_t dir = t > x[e] ? kUp : kDown;
+        if (st & (dir ^ (kUp | kDown))) {
+            // Never pull back an element another sponsor moved the other way (the sponsors'
+            // targets conflict; the violated link is left for checkLinks to report).
+            ++stats.conflicts;
             continue;
         }
+        x[e] = t;
+        st |= dir;
         if ((st & kCountMask) != kCountMask) ++st;
         state[e] = st;
         ++stats.moves;
         pushNeighbours(e);
     }
     return stats;
+}
+
+template <class Queue>
+AxisStats solveOrderedAxis(const AxisProblem& p, AxisScratch& scratch, Queue& queue) {
+    switch (p.axis) {
+        case 0:
+            return solveOrdered<0>(p, scratch, queue);
+        case 1:
+            return solveOrdered<1>(p, scratch, queue);
+        default:
+            return solveOrdered<2>(p, scratch, queue);
+    }
 }
 
 AxisStats solveClassic(const AxisProblem& p, AxisScratch& scratch) {
@@ -172,25 +199,31 @@ AxisStats solveClassic(const AxisProblem& p, AxisScratch& scratch) {
             fifo.push_back(static_cast<uint32_t>(n));
         }
     }
+    stats.peakQueue = fifo.size();
     return stats;
 }
 
 }  // namespace
 
 size_t AxisScratch::bytesUsed() const {
-    return state.capacity() + radix.bytesUsed() + heap.bytesUsed() +
-           fifo.capacity() * sizeof(uint32_t);
+    return state.capacity() + target.capacity() * sizeof(float) + radix.bytesUsed() +
+           heap.bytesUsed() + fifo.capacity() * sizeof(uint32_t);
 }
 
 AxisStats solveAxis(Order order, const AxisProblem& problem, AxisScratch& scratch) {
     scratch.state.assign(problem.count, 0);
+    if (order == Order::Classic) {
+        scratch.target.clear();
+    } else {
+        scratch.target.assign(problem.count, std::numeric_limits<float>::quiet_NaN());
+    }
     AxisStats stats;
     switch (order) {
         case Order::Enhanced:
-            stats = solveOrdered(problem, scratch, scratch.radix);
+            stats = solveOrderedAxis(problem, scratch, scratch.radix);
             break;
         case Order::EnhancedHeap:
-            stats = solveOrdered(problem, scratch, scratch.heap);
+            stats = solveOrderedAxis(problem, scratch, scratch.heap);
             break;
         case Order::Classic:
             stats = solveClassic(problem, scratch);
@@ -280,6 +313,7 @@ SolveStats ChainMailSolver::solve(Lattice& lattice, std::span<const Sponsor> spo
         stats.moves[c] = axisStats[c].moves;
         stats.pushes[c] = axisStats[c].pushes;
         stats.conflicts[c] = axisStats[c].conflicts;
+        stats.peakQueue[c] = axisStats[c].peakQueue;
         stats.maxMovesPerElement[c] = axisStats[c].maxMovesPerElement;
     }
     const uint8_t* s0 = scratch_[0].state.data();

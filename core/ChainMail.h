@@ -49,6 +49,7 @@ struct SolveStats {
     std::array<uint32_t, 3> maxMovesPerElement{};  ///< 1 for an exact Dijkstra solve
     std::array<uint64_t, 3> pushes{};              ///< queue insertions per axis
     std::array<uint64_t, 3> conflicts{};  ///< moves refused because they reversed an earlier one
+    std::array<uint64_t, 3> peakQueue{};  ///< largest queue length per axis
     uint64_t elementsTouched = 0;         ///< elements moved on any axis (sponsors excluded)
     uint64_t totalMoves() const { return moves[0] + moves[1] + moves[2]; }
 };
@@ -84,12 +85,14 @@ struct AxisStats {
     uint64_t moves = 0;
     uint64_t pushes = 0;
     uint64_t conflicts = 0;
+    uint64_t peakQueue = 0;
     uint32_t maxMovesPerElement = 0;
 };
 
 /// Reusable per-axis buffers (move counters and the queues).
 struct AxisScratch {
     std::vector<uint8_t> state;  ///< per element: move count, direction, sponsor bit
+    std::vector<float> target;   ///< per element: tentative target while queued (Enhanced)
     detail::RadixQueue radix;
     detail::HeapQueue heap;
     std::vector<uint32_t> fifo;

@@ -73,12 +73,12 @@ bool invert(const Cell& cell, const double q[3], double u[3], double& jacobian) 
 openvdb::Vec3fGrid::Ptr indexDisplacement(const Lattice& lattice) {
     auto grid = openvdb::Vec3fGrid::create(openvdb::Vec3f(0.0f));
     auto acc = grid->getAccessor();
-    for (size_t e = 0; e < lattice.size(); ++e) {
-        if (lattice.removed(e)) continue;
-        const Coord3& r = lattice.restCoord(e);
-        const Vec3f d = lattice.displacement(e);
-        acc.setValue(Coord(r[0], r[1], r[2]), openvdb::Vec3f(d[0], d[1], d[2]));
-    }
+    lattice.forEachElement([&](size_t e, const Coord3& r) {
+        if (lattice.removed(e)) return;
+        const Vec3f p = lattice.position(e);
+        acc.setValue(Coord(r[0], r[1], r[2]),
+                     openvdb::Vec3f(p[0] - float(r[0]), p[1] - float(r[1]), p[2] - float(r[2])));
+    });
     return grid;
 }
 
@@ -158,10 +158,9 @@ openvdb::FloatGrid::Ptr exportDensity(const Lattice& lattice, const DensityExpor
     auto claimAcc = claims->getAccessor();
     double restMass = 0.0;
 
-    for (size_t e = 0; e < lattice.size(); ++e) {
-        if (lattice.removed(e)) continue;
+    lattice.forEachElement([&](size_t e, const Coord3& r) {
+        if (lattice.removed(e)) return;
         restMass += lattice.density(e);
-        const Coord3& r = lattice.restCoord(e);
         Cell cell;
         double lo[3] = {1e30, 1e30, 1e30}, hi[3] = {-1e30, -1e30, -1e30};
         for (int s = 0; s < 8; ++s) {
@@ -199,7 +198,7 @@ openvdb::FloatGrid::Ptr exportDensity(const Lattice& lattice, const DensityExpor
                 }
             }
         }
-    }
+    });
 
     // Mean of the claims per voxel.
     for (auto it = sum->tree().beginValueOn(); it; ++it) {
@@ -226,10 +225,10 @@ openvdb::Vec3fGrid::Ptr exportDisplacement(const Lattice& lattice) {
     const auto& m = lattice.worldFromIndex();
     auto grid = openvdb::Vec3fGrid::create(openvdb::Vec3f(0.0f));
     auto acc = grid->getAccessor();
-    for (size_t e = 0; e < lattice.size(); ++e) {
-        if (lattice.removed(e)) continue;
-        const Coord3& r = lattice.restCoord(e);
-        const Vec3f d = lattice.displacement(e);
+    lattice.forEachElement([&](size_t e, const Coord3& r) {
+        if (lattice.removed(e)) return;
+        const Vec3f p = lattice.position(e);
+        const Vec3f d{p[0] - float(r[0]), p[1] - float(r[1]), p[2] - float(r[2])};
         // Row-vector convention: world offset = [dx dy dz] * M (linear part).
         openvdb::Vec3f w;
         for (int c = 0; c < 3; ++c) {
@@ -237,7 +236,7 @@ openvdb::Vec3fGrid::Ptr exportDisplacement(const Lattice& lattice) {
                 static_cast<float>(d[0] * m[0 * 4 + c] + d[1] * m[1 * 4 + c] + d[2] * m[2 * 4 + c]);
         }
         acc.setValue(Coord(r[0], r[1], r[2]), w);
-    }
+    });
     grid->setTransform(transformOf(lattice));
     grid->setName("displacement");
     grid->setVectorType(openvdb::VEC_CONTRAVARIANT_RELATIVE);
@@ -247,11 +246,10 @@ openvdb::Vec3fGrid::Ptr exportDisplacement(const Lattice& lattice) {
 openvdb::Int32Grid::Ptr exportMaterial(const Lattice& lattice) {
     auto grid = openvdb::Int32Grid::create(-1);
     auto acc = grid->getAccessor();
-    for (size_t e = 0; e < lattice.size(); ++e) {
-        if (lattice.removed(e)) continue;
-        const Coord3& r = lattice.restCoord(e);
+    lattice.forEachElement([&](size_t e, const Coord3& r) {
+        if (lattice.removed(e)) return;
         acc.setValue(Coord(r[0], r[1], r[2]), lattice.materialIndex(e));
-    }
+    });
     grid->setTransform(transformOf(lattice));
     grid->setName("material");
     return grid;

@@ -92,23 +92,12 @@ Lattice Lattice::fromBlocks(std::vector<VoxelBlock> blocks, std::vector<float> d
         }
     }
 
-    lat.rest_.resize(count);
-    for (size_t b = 0; b < blocks.size(); ++b) {
-        const Coord3& o = blocks[b].origin;
-        uint32_t e = lat.blockWordBase_[b][0];
-        for (int w = 0; w < 8; ++w) {
-            for (uint64_t m = blocks[b].mask[w]; m; m &= m - 1) {
-                const int bit = std::countr_zero(m);
-                lat.rest_[e++] = {o[0] + w, o[1] + (bit >> 3), o[2] + (bit & 7)};
-            }
-        }
-    }
     lat.blocks_ = std::move(blocks);
     lat.density_ = std::move(density);
     lat.material_ = std::move(material);
     lat.materials_ = std::move(materials);
     lat.worldFromIndex_ = worldFromIndex;
-    lat.flags_.assign(count, 0);
+    lat.flags_.assign(count, 0);  // defines size()
     for (int c = 0; c < 3; ++c) lat.pos_[c].resize(count);
     lat.resetPositions();
     lat.buildNeighbours();
@@ -171,18 +160,34 @@ void Lattice::buildNeighbours() {
         tbb::blocked_range<size_t>(0, blocks_.size(), 16),
         [&](const tbb::blocked_range<size_t>& r) {
             for (size_t b = r.begin(); b != r.end(); ++b) {
-                const uint32_t first = blockWordBase_[b][0];
-                const uint32_t last = b + 1 < blocks_.size() ? blockWordBase_[b + 1][0]
-                                                             : static_cast<uint32_t>(size());
-                for (uint32_t e = first; e < last; ++e) {
-                    const Coord3& p = rest_[e];
+                forEachInBlock(b, [&](size_t e, const Coord3& p) {
                     for (int d = 0; d < kDirections; ++d) {
-                        nbr_[size_t{e} * kDirections + d] =
+                        nbr_[e * kDirections + d] =
                             find({p[0] + step[d][0], p[1] + step[d][1], p[2] + step[d][2]});
                     }
-                }
+                });
             }
         });
+}
+
+Coord3 Lattice::restCoord(size_t e) const {
+    // Last block whose first element is <= e, then the word, then the bit of that rank.
+    size_t lo = 0, hi = blocks_.size();
+    while (hi - lo > 1) {
+        const size_t mid = (lo + hi) / 2;
+        if (blockWordBase_[mid][0] <= e) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    const VoxelBlock& block = blocks_[lo];
+    int w = 7;
+    while (w > 0 && (blockWordBase_[lo][w] > e || block.mask[w] == 0)) --w;
+    uint64_t m = block.mask[w];
+    for (uint32_t r = static_cast<uint32_t>(e) - blockWordBase_[lo][w]; r > 0; --r) m &= m - 1;
+    const int bit = std::countr_zero(m);
+    return {block.origin[0] + w, block.origin[1] + (bit >> 3), block.origin[2] + (bit & 7)};
 }
 
 int32_t Lattice::find(const Coord3& ijk) const {
@@ -205,9 +210,9 @@ int32_t Lattice::find(const Coord3& ijk) const {
 }
 
 Vec3f Lattice::displacement(size_t e) const {
-    return {pos_[0][e] - static_cast<float>(rest_[e][0]),
-            pos_[1][e] - static_cast<float>(rest_[e][1]),
-            pos_[2][e] - static_cast<float>(rest_[e][2])};
+    const Coord3 r = restCoord(e);
+    return {pos_[0][e] - static_cast<float>(r[0]), pos_[1][e] - static_cast<float>(r[1]),
+            pos_[2][e] - static_cast<float>(r[2])};
 }
 
 void Lattice::setPinned(size_t e, bool pinned) {
@@ -229,9 +234,9 @@ void Lattice::setPosition(size_t e, const Vec3f& p) {
 }
 
 void Lattice::resetPositions() {
-    for (size_t e = 0; e < size(); ++e) {
-        for (int c = 0; c < 3; ++c) pos_[c][e] = static_cast<float>(rest_[e][c]);
-    }
+    forEachElement([&](size_t e, const Coord3& r) {
+        for (int c = 0; c < 3; ++c) pos_[c][e] = static_cast<float>(r[c]);
+    });
 }
 
 size_t Lattice::remove(std::span<const uint32_t> elements) {
@@ -264,9 +269,8 @@ double Lattice::voxelSize() const {
 }
 
 size_t Lattice::bytesUsed() const {
-    size_t bytes = capacityBytes(rest_) + capacityBytes(nbr_) + capacityBytes(density_) +
-                   capacityBytes(material_) + capacityBytes(flags_) + capacityBytes(blocks_) +
-                   capacityBytes(blockWordBase_);
+    size_t bytes = capacityBytes(nbr_) + capacityBytes(density_) + capacityBytes(material_) +
+                   capacityBytes(flags_) + capacityBytes(blocks_) + capacityBytes(blockWordBase_);
     for (const auto& p : pos_) bytes += capacityBytes(p);
     // unordered_map: one node (key, value, next pointer, cached hash) per entry plus buckets.
     bytes += blockIndex_.size() * (sizeof(uint64_t) * 2 + sizeof(void*) * 2) +

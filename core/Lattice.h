@@ -67,11 +67,29 @@ public:
                              MaterialTable materials,
                              ValueMeaning meaning = ValueMeaning::Softness);
 
-    size_t size() const { return rest_.size(); }  ///< elements, including removed ones
+    size_t size() const { return flags_.size(); }  ///< elements, including removed ones
     size_t activeCount() const { return size() - removedCount_; }
     bool empty() const { return size() == 0; }
 
-    const Coord3& restCoord(size_t e) const { return rest_[e]; }
+    /// Rest voxel of element e (found through the block map: O(log blocks); use
+    /// forEachElement to visit all elements in order).
+    Coord3 restCoord(size_t e) const;
+    /// Calls fn(element, restCoord) for every element, in element order.
+    template <class Fn>
+    void forEachElement(Fn&& fn) const {
+        for (size_t b = 0; b < blocks_.size(); ++b) forEachInBlock(b, fn);
+    }
+    template <class Fn>
+    void forEachInBlock(size_t b, Fn&& fn) const {
+        const Coord3& o = blocks_[b].origin;
+        for (int w = 0; w < 8; ++w) {
+            uint32_t e = blockWordBase_[b][w];
+            for (uint64_t m = blocks_[b].mask[w]; m; m &= m - 1, ++e) {
+                const int bit = __builtin_ctzll(m);
+                fn(size_t{e}, Coord3{o[0] + w, o[1] + (bit >> 3), o[2] + (bit & 7)});
+            }
+        }
+    }
     Vec3f position(size_t e) const { return {pos_[0][e], pos_[1][e], pos_[2][e]}; }
     Vec3f displacement(size_t e) const;
     int32_t neighbour(size_t e, int dir) const { return nbr_[e * kDirections + dir]; }
@@ -115,7 +133,6 @@ private:
     static uint64_t blockKey(const Coord3& ijk);
     void buildNeighbours();
 
-    std::vector<Coord3> rest_;
     std::array<std::vector<float>, 3> pos_;
     std::vector<int32_t> nbr_;  // 6 per element
     std::vector<float> density_;

@@ -25,6 +25,8 @@ class RadixQueue {
 public:
     bool empty() const { return size_ == 0; }
     size_t size() const { return size_; }
+    /// Smallest key push() accepts unchanged (the last popped key).
+    uint32_t floorKey() const { return last_; }
 
     void push(uint32_t key, uint32_t payload) {
         key = std::max(key, last_);
@@ -78,17 +80,30 @@ class HeapQueue {
 public:
     bool empty() const { return heap_.empty(); }
     size_t size() const { return heap_.size(); }
+    uint32_t floorKey() const { return 0; }
     void push(uint32_t key, uint32_t payload) { heap_.push((uint64_t{key} << 32) | payload); }
     uint64_t pop() {
         const uint64_t item = heap_.top();
         heap_.pop();
         return item;
     }
-    void clear() { heap_ = {}; }
-    size_t bytesUsed() const { return heap_.size() * sizeof(uint64_t); }
+    void clear() {
+        std::vector<uint64_t> storage = std::move(container());
+        storage.clear();
+        heap_ = decltype(heap_)(std::greater<uint64_t>(), std::move(storage));
+    }
+    size_t bytesUsed() const { return container().capacity() * sizeof(uint64_t); }
 
 private:
-    std::priority_queue<uint64_t, std::vector<uint64_t>, std::greater<uint64_t>> heap_;
+    // std::priority_queue with access to its storage, to reuse and measure it.
+    struct Heap : std::priority_queue<uint64_t, std::vector<uint64_t>, std::greater<uint64_t>> {
+        using priority_queue::priority_queue;
+        std::vector<uint64_t>& storage() { return c; }
+        const std::vector<uint64_t>& storage() const { return c; }
+    };
+    std::vector<uint64_t>& container() { return heap_.storage(); }
+    const std::vector<uint64_t>& container() const { return heap_.storage(); }
+    Heap heap_;
 };
 
 }  // namespace vitreo::core::detail

@@ -1,3 +1,161 @@
-int main() {
-    return 0;
+// vitreo_bench_core: Enhanced ChainMail (radix queue vs binary heap) and Classic ChainMail on
+// a 128^3 block of soft gel with a dozen stiff inclusions, one face grabbed and moved 30 voxels
+// along x, then y, then z. Counters: moves_per_s (element-axis moves per second),
+// bytes_per_element (lattice plus solver scratch), touched (elements moved per solve).
+#include <benchmark/benchmark.h>
+#include <openvdb/openvdb.h>
+
+#include <cmath>
+#include <memory>
+#include <random>
+
+#include "core/ChainMail.h"
+#include "core/GridImport.h"
+#include "core/Lattice.h"
+
+namespace {
+
+using namespace vitreo::core;
+
+constexpr int kN = 128;
+constexpr float kGrab = 30.0f;
+
+/// The scene: density 0.1 gel, density 1 inclusions; the ramp makes density 1 stiff.
+const Lattice& sceneLattice() {
+    static const std::unique_ptr<Lattice> lattice = [] {
+        openvdb::initialize();
+        auto grid = openvdb::FloatGrid::create(0.0f);
+        auto acc = grid->getAccessor();
+        std::mt19937 rng(7);
+        std::uniform_real_distribution<float> pos(20.0f, kN - 20.0f), rad(6.0f, 11.0f);
+        float sphere[12][4];
+        for (auto& s : sphere) s[0] = pos(rng), s[1] = pos(rng), s[2] = pos(rng), s[3] = rad(rng);
+        for (int i = 0; i < kN; ++i) {
+            for (int j = 0; j < kN; ++j) {
+                for (int k = 0; k < kN; ++k) {
+                    float d = 0.1f;
+                    for (const auto& s : sphere) {
+                        const float dx = i - s[0], dy = j - s[1], dz = k - s[2];
+                        if (dx * dx + dy * dy + dz * dz <= s[3] * s[3]) d = 1.0f;
+                    }
+                    acc.setValue({i, j, k}, d);
+                }
+            }
+        }
+        const Material soft = Material::isotropic(0.8f, 1.25f, 0.25f);
+        const Material stiff = Material::isotropic(0.97f, 1.03f, 0.03f);
+        // Ramp from stiff (softness 0) to soft (softness 1); density 1 -> stiff, 0.1 -> level
+        // 0.9 of the ramp.
+        const MaterialTable table = MaterialTable::linearRamp(stiff, soft, 256);
+        return std::make_unique<Lattice>(latticeFromGrid(*grid, table));
+    }();
+    return *lattice;
 }
+
+std::vector<uint32_t> grabbedFace(const Lattice& l) {
+    std::vector<uint32_t> face;
+    for (int j = 0; j < kN; ++j)
+        for (int k = 0; k < kN; ++k) face.push_back(static_cast<uint32_t>(l.find({0, j, k})));
+    return face;
+}
+
+std::vector<Sponsor> moved(const Lattice& l, const std::vector<uint32_t>& face, const Vec3f& by) {
+    std::vector<Sponsor> s(face.size());
+    for (size_t i = 0; i < face.size(); ++i) {
+        const Vec3f p = l.position(face[i]);
+        s[i] = {face[i], {p[0] + by[0], p[1] + by[1], p[2] + by[2]}};
+    }
+    return s;
+}
+
+/// The workload: the face moved 30 voxels along x, then y, then z (three solves,
+/// each from the state the previous one left), on one core.
+void runInTurn(benchmark::State& state, Order order) {
+    Lattice lattice = sceneLattice();
+    const std::vector<uint32_t> face = grabbedFace(lattice);
+    ChainMailSolver solver({.order = order, .parallelAxes = false});
+    uint64_t moves = 0, touched = 0, solves = 0, pushes = 0, peak = 0;
+    uint32_t maxMoves = 0;
+    for (auto _ : state) {
+        state.PauseTiming();
+        lattice.resetPositions();
+        state.ResumeTiming();
+        for (int axis = 0; axis < 3; ++axis) {
+            Vec3f by{0, 0, 0};
+            by[axis] = kGrab;
+            const SolveStats s = solver.solve(lattice, moved(lattice, face, by));
+            moves += s.totalMoves();
+            touched += s.elementsTouched;
+            ++solves;
+            for (int c = 0; c < 3; ++c) {
+                maxMoves = std::max(maxMoves, s.maxMovesPerElement[c]);
+                pushes += s.pushes[c];
+                peak = std::max(peak, s.peakQueue[c]);
+            }
+        }
+    }
+    state.counters["moves_per_s"] = benchmark::Counter(double(moves), benchmark::Counter::kIsRate);
+    state.counters["bytes_per_element"] =
+        double(lattice.bytesUsed() + solver.scratchBytes()) / double(lattice.size());
+    state.counters["elements"] = double(lattice.size());
+    state.counters["touched_per_solve"] = double(touched) / double(solves);
+    state.counters["moves_per_solve"] = double(moves) / double(solves);
+    state.counters["max_moves_per_element"] = maxMoves;
+    state.counters["pushes_per_move"] = double(pushes) / double(moves);
+    state.counters["peak_queue"] = double(peak);
+    state.counters["violated_links"] = double(checkLinks(lattice).violated);
+}
+
+void enhanced(benchmark::State& s) {
+    runInTurn(s, Order::Enhanced);
+}
+void enhanced_heap(benchmark::State& s) {
+    runInTurn(s, Order::EnhancedHeap);
+}
+void classic(benchmark::State& s) {
+    runInTurn(s, Order::Classic);
+}
+
+/// All three axes at once: the face moved (30, 30, 30); the axes solved one after another
+/// (serial) or concurrently (parallel). Same work, same result bit for bit.
+void runThreeAxes(benchmark::State& state, bool parallel) {
+    Lattice lattice = sceneLattice();
+    const std::vector<uint32_t> face = grabbedFace(lattice);
+    ChainMailSolver solver({.order = Order::Enhanced, .parallelAxes = parallel});
+    uint64_t moves = 0, touched = 0, solves = 0;
+    for (auto _ : state) {
+        state.PauseTiming();
+        lattice.resetPositions();
+        const std::vector<Sponsor> sponsors = moved(lattice, face, {kGrab, kGrab, kGrab});
+        state.ResumeTiming();
+        const SolveStats s = solver.solve(lattice, sponsors);
+        moves += s.totalMoves();
+        touched += s.elementsTouched;
+        ++solves;
+    }
+    state.counters["moves_per_s"] = benchmark::Counter(double(moves), benchmark::Counter::kIsRate);
+    state.counters["bytes_per_element"] =
+        double(lattice.bytesUsed() + solver.scratchBytes()) / double(lattice.size());
+    state.counters["touched_per_solve"] = double(touched) / double(solves);
+    state.counters["moves_per_solve"] = double(moves) / double(solves);
+}
+
+void enhanced_3axis_serial(benchmark::State& s) {
+    runThreeAxes(s, false);
+}
+void enhanced_3axis_parallel(benchmark::State& s) {
+    runThreeAxes(s, true);
+}
+
+}  // namespace
+
+// One core: rates per CPU second of the benchmark thread (the machine is shared; wall time
+// is reported beside it).
+BENCHMARK(enhanced)->Unit(benchmark::kMillisecond);
+BENCHMARK(enhanced_heap)->Unit(benchmark::kMillisecond);
+BENCHMARK(classic)->Unit(benchmark::kMillisecond);
+// Several threads: wall time.
+BENCHMARK(enhanced_3axis_serial)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(enhanced_3axis_parallel)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+BENCHMARK_MAIN();
