@@ -13,6 +13,7 @@ std::span<const Command> commands() {
         Command{"make-meshes", "generate the instrument meshes the example scenes load",
                 runMakeMeshes},
         Command{"diff", "compare two images or two PNG sequences (idiff-style thresholds, HTML report)", runDiff},
+        Command{"deform2d", "the paper's 2D demo: drag an element of a gray image (black rigid, white soft)", runDeform2d},
     };
     return table;
 }
