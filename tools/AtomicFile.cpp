@@ -46,7 +46,8 @@ void prepareOutputFolder(const fs::path& dir) {
     if (ec || !fs::is_directory(dir))
         throw IoError(dir.string() + ": cannot create output folder" +
                       (ec ? ": " + ec.message() : std::string()));
-    if (access(dir.c_str(), W_OK) != 0) throw IoError(dir.string() + ": output folder is not writable");
+    if (access(dir.c_str(), W_OK) != 0)
+        throw IoError(dir.string() + ": output folder is not writable");
 }
 
 void removeStaleTemporaries(const fs::path& dir) {

@@ -25,9 +25,8 @@ ArgParser& ArgParser::positional(std::string name, std::string help, bool requir
     return *this;
 }
 
-ArgParser& ArgParser::option(std::vector<std::string> names, std::string metavar,
-                             std::string help, std::optional<std::string> defaultValue,
-                             bool repeatable) {
+ArgParser& ArgParser::option(std::vector<std::string> names, std::string metavar, std::string help,
+                             std::optional<std::string> defaultValue, bool repeatable) {
     Spec s;
     s.names = std::move(names);
     s.metavar = std::move(metavar);
@@ -74,9 +73,9 @@ bool ArgParser::parse(const std::vector<std::string>& args) {
 
     for (std::size_t i = 0; i < args.size(); ++i) {
         const std::string& arg = args[i];
-        const bool looksLikeOption = !onlyPositionals && arg.size() > 1 && arg[0] == '-' &&
-                                     !(std::isdigit(static_cast<unsigned char>(arg[1])) ||
-                                       arg[1] == '.');
+        const bool looksLikeOption =
+            !onlyPositionals && arg.size() > 1 && arg[0] == '-' &&
+            !(std::isdigit(static_cast<unsigned char>(arg[1])) || arg[1] == '.');
         if (!onlyPositionals && arg == "--") {
             onlyPositionals = true;
             continue;
@@ -123,7 +122,8 @@ std::string ArgParser::help() const {
     std::ostringstream out;
     out << "usage: " << mProgram;
     for (const Spec& s : mSpecs)
-        if (s.isPositional) out << (s.required ? " " : " [") << s.names[0] << (s.required ? "" : "]");
+        if (s.isPositional)
+            out << (s.required ? " " : " [") << s.names[0] << (s.required ? "" : "]");
     out << " [options]\n\n" << mSummary << "\n";
     auto row = [&](const std::string& left, const Spec& s) {
         out << "  " << left;
@@ -132,7 +132,8 @@ std::string ArgParser::help() const {
         else
             out << "\n  " << std::string(26, ' ');
         out << s.help;
-        if (s.defaultValue && !s.defaultValue->empty()) out << " (default: " << *s.defaultValue << ")";
+        if (s.defaultValue && !s.defaultValue->empty())
+            out << " (default: " << *s.defaultValue << ")";
         if (s.repeatable) out << " (repeatable)";
         out << "\n";
     };
@@ -157,7 +158,8 @@ std::string ArgParser::help() const {
 
 bool ArgParser::has(const std::string& name) const {
     const std::string k = key(spec(name));
-    return std::any_of(mValues.begin(), mValues.end(), [&](const auto& kv) { return kv.first == k; });
+    return std::any_of(mValues.begin(), mValues.end(),
+                       [&](const auto& kv) { return kv.first == k; });
 }
 
 std::optional<std::string> ArgParser::find(const std::string& name) const {

@@ -17,15 +17,16 @@ constexpr float kMeshLengthMm = 30.0f;  // length of the instrument mesh files
 
 // A sphere of `radius` around the origin, normals inward or outward, without the triangles
 // whose centroid `keep` rejects.
-render::Mesh sphereShell(float radius, bool inward, const std::function<bool(Eigen::Vector3f)>& keep,
-                         int segments = 96, int rings = 64) {
+render::Mesh sphereShell(float radius, bool inward,
+                         const std::function<bool(Eigen::Vector3f)>& keep, int segments = 96,
+                         int rings = 64) {
     render::Mesh m;
     for (int r = 0; r <= rings; ++r) {
         const float theta = kPi * float(r) / float(rings);  // from +z
         for (int s = 0; s <= segments; ++s) {
             const float phi = 2 * kPi * float(s) / float(segments);
-            const Eigen::Vector3f n(std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi),
-                                    std::cos(theta));
+            const Eigen::Vector3f n(std::sin(theta) * std::cos(phi),
+                                    std::sin(theta) * std::sin(phi), std::cos(theta));
             m.positions.push_back(radius * n);
             m.normals.push_back(inward ? -n : n);
             m.uvs.emplace_back(float(s) / float(segments), float(r) / float(rings));
@@ -69,8 +70,8 @@ render::Mesh annulus(float inner, float outer, float zMm, int segments = 96) {
 Eigen::Affine3f instrumentWorldFromObject(const InstrumentSpec& spec, const PoseKey& pose) {
     // Object +z runs from the tip to the handle: world -direction.
     const Eigen::Vector3f zAxis = -pose.direction.cast<float>().normalized();
-    Eigen::Vector3f helper = std::abs(zAxis.z()) < 0.9f ? Eigen::Vector3f::UnitZ()
-                                                        : Eigen::Vector3f::UnitX();
+    Eigen::Vector3f helper =
+        std::abs(zAxis.z()) < 0.9f ? Eigen::Vector3f::UnitZ() : Eigen::Vector3f::UnitX();
     const Eigen::Vector3f xAxis = helper.cross(zAxis).normalized();
     const Eigen::Vector3f yAxis = zAxis.cross(xAxis);
     Eigen::Matrix3f rotation;
@@ -131,8 +132,10 @@ EyeMeshes buildEyeMeshes(const Scene& scene) {
     }
     if (eye.lens) {
         // Schematic lens: 9.5 mm wide, 4 mm thick, between 3.6 and 7.2 mm behind the apex.
-        render::Mesh lens = sphereShell(1.0f, false, [](Eigen::Vector3f) { return true; }, 48, 24);
-        for (Eigen::Vector3f& p : lens.positions) p = p.cwiseProduct(Eigen::Vector3f(4.75f, 4.75f, 1.8f));
+        render::Mesh lens = sphereShell(
+            1.0f, false, [](Eigen::Vector3f) { return true; }, 48, 24);
+        for (Eigen::Vector3f& p : lens.positions)
+            p = p.cwiseProduct(Eigen::Vector3f(4.75f, 4.75f, 1.8f));
         for (Eigen::Vector3f& n : lens.normals)
             n = n.cwiseQuotient(Eigen::Vector3f(4.75f, 4.75f, 1.8f)).normalized();
         for (Eigen::Vector3f& p : lens.positions) p.z() += globeRadius - 5.4f;

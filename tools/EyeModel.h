@@ -14,8 +14,8 @@ namespace vitreo {
 /// Meshes owned together with the instances that point into them.
 struct EyeMeshes {
     std::vector<std::unique_ptr<render::Mesh>> meshes;
-    std::vector<render::MeshInstance> eye;          // static
-    std::vector<const render::Mesh*> instruments;   // one per scene instrument
+    std::vector<render::MeshInstance> eye;         // static
+    std::vector<const render::Mesh*> instruments;  // one per scene instrument
 };
 
 /// Builds the eye's meshes and loads (through assimp) or generates each instrument's mesh.

@@ -25,8 +25,9 @@ void writeCacheFrame(const fs::path& cache, const FrameState& state,
     meta.insertMeta("vitreo_time_s", openvdb::DoubleMetadata(state.timeS));
     for (std::size_t i = 0; i < state.poses.size(); ++i) {
         const PoseKey& p = state.poses[i];
-        meta.insertMeta("instrument_" + std::to_string(i) + "_tip_mm",
-                        openvdb::Vec3DMetadata(openvdb::Vec3d(p.tipMm.x(), p.tipMm.y(), p.tipMm.z())));
+        meta.insertMeta(
+            "instrument_" + std::to_string(i) + "_tip_mm",
+            openvdb::Vec3DMetadata(openvdb::Vec3d(p.tipMm.x(), p.tipMm.y(), p.tipMm.z())));
         meta.insertMeta("instrument_" + std::to_string(i) + "_direction",
                         openvdb::Vec3DMetadata(
                             openvdb::Vec3d(p.direction.x(), p.direction.y(), p.direction.z())));
@@ -56,8 +57,10 @@ openvdb::FloatGrid::Ptr readCacheFrame(const fs::path& cache, int frame,
         state.timeS = meta->metaValue<double>("vitreo_time_s");
         state.poses.assign(instrumentCount, PoseKey{});
         for (std::size_t i = 0; i < instrumentCount; ++i) {
-            const auto tip = meta->metaValue<openvdb::Vec3d>("instrument_" + std::to_string(i) + "_tip_mm");
-            const auto dir = meta->metaValue<openvdb::Vec3d>("instrument_" + std::to_string(i) + "_direction");
+            const auto tip =
+                meta->metaValue<openvdb::Vec3d>("instrument_" + std::to_string(i) + "_tip_mm");
+            const auto dir =
+                meta->metaValue<openvdb::Vec3d>("instrument_" + std::to_string(i) + "_direction");
             state.poses[i].timeS = state.timeS;
             state.poses[i].tipMm = Eigen::Vector3d(tip.x(), tip.y(), tip.z());
             state.poses[i].direction = Eigen::Vector3d(dir.x(), dir.y(), dir.z());
@@ -69,7 +72,8 @@ openvdb::FloatGrid::Ptr readCacheFrame(const fs::path& cache, int frame,
 }
 
 void writeCacheInfo(const fs::path& cache, const CacheInfo& info) {
-    nlohmann::json j{{"format", "vitreo-cache"}, {"version", 1},
+    nlohmann::json j{{"format", "vitreo-cache"},
+                     {"version", 1},
                      {"scene", fs::absolute(info.scene).lexically_normal().string()},
                      {"frames", info.frames}};
     writeTextAtomically(cache / "cache.json", j.dump(2) + "\n");

@@ -4,8 +4,8 @@
 // Object frame of an instrument mesh: the tip at the origin, the shaft along +z toward the
 // handle, millimetres, drawn for a 1 mm outer diameter and a 30 mm shaft. A scene scales x and y
 // by its diameter_mm and z by length_mm / 30, so one file serves every gauge.
-#include <assimp/Exporter.hpp>
 #include <assimp/scene.h>
+#include <assimp/Exporter.hpp>
 
 #include <cmath>
 #include <filesystem>
@@ -36,7 +36,8 @@ struct MeshBuilder {
         const unsigned base = unsigned(positions.size());
         const int rings = int(profile.size());
         for (int r = 0; r < rings; ++r) {
-            const auto prev = profile[std::max(r - 1, 0)], next = profile[std::min(r + 1, rings - 1)];
+            const auto prev = profile[std::max(r - 1, 0)],
+                       next = profile[std::min(r + 1, rings - 1)];
             const float dr = next.first - prev.first, dz = next.second - prev.second;
             for (int s = 0; s <= segments; ++s) {
                 const float a = 2.0f * float(M_PI) * float(s) / float(segments);
@@ -59,9 +60,9 @@ void exportObj(const MeshBuilder& m, const std::filesystem::path& file, const ch
     aiScene scene;
     scene.mRootNode = new aiNode();
     scene.mRootNode->mName = name;
-    scene.mMaterials = new aiMaterial*[1]{new aiMaterial()};
+    scene.mMaterials = new aiMaterial* [1] { new aiMaterial() };
     scene.mNumMaterials = 1;
-    scene.mMeshes = new aiMesh*[1]{new aiMesh()};
+    scene.mMeshes = new aiMesh* [1] { new aiMesh() };
     scene.mNumMeshes = 1;
     scene.mRootNode->mMeshes = new unsigned[1]{0};
     scene.mRootNode->mNumMeshes = 1;
@@ -77,8 +78,8 @@ void exportObj(const MeshBuilder& m, const std::filesystem::path& file, const ch
     mesh->mFaces = new aiFace[mesh->mNumFaces];
     for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
         mesh->mFaces[f].mNumIndices = 3;
-        mesh->mFaces[f].mIndices = new unsigned[3]{m.indices[3 * f], m.indices[3 * f + 1],
-                                                   m.indices[3 * f + 2]};
+        mesh->mFaces[f].mIndices =
+            new unsigned[3]{m.indices[3 * f], m.indices[3 * f + 1], m.indices[3 * f + 2]};
     }
     const std::filesystem::path tmp = file.string() + ".tmp";
     Assimp::Exporter exporter;
@@ -99,8 +100,8 @@ MeshBuilder vitrector() {
 
 MeshBuilder lightPipe() {
     MeshBuilder m;
-    std::vector<std::pair<float, float>> profile{{0.0f, 0.0f}, {0.49f, 0.0f}, {0.5f, 0.01f},
-                                                 {0.5f, 30.0f}, {0.0f, 30.0f}};
+    std::vector<std::pair<float, float>> profile{
+        {0.0f, 0.0f}, {0.49f, 0.0f}, {0.5f, 0.01f}, {0.5f, 30.0f}, {0.0f, 30.0f}};
     m.lathe(profile, 32);
     return m;
 }

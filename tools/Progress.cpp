@@ -10,7 +10,9 @@ namespace vitreo {
 
 namespace {
 std::atomic<bool> gInterrupted{false};
-extern "C" void onSignal(int) { gInterrupted = true; }
+extern "C" void onSignal(int) {
+    gInterrupted = true;
+}
 }  // namespace
 
 void installInterruptHandler() {
@@ -18,7 +20,9 @@ void installInterruptHandler() {
     std::signal(SIGTERM, onSignal);
 }
 
-bool interrupted() { return gInterrupted; }
+bool interrupted() {
+    return gInterrupted;
+}
 
 Progress::Progress(std::string what, int total, bool quiet)
     : mWhat(std::move(what)),
@@ -39,8 +43,8 @@ void Progress::step(int done, const std::string& detail) {
                      filled, "##############################", width - filled, "", done, mTotal,
                      rate, eta, detail.c_str());
     } else {
-        std::fprintf(stderr, "%s: frame %d/%d (%.2f frames/s, ETA %.0f s) %s\n", mWhat.c_str(), done,
-                     mTotal, rate, eta, detail.c_str());
+        std::fprintf(stderr, "%s: frame %d/%d (%.2f frames/s, ETA %.0f s) %s\n", mWhat.c_str(),
+                     done, mTotal, rate, eta, detail.c_str());
     }
     std::fflush(stderr);
 }

@@ -43,8 +43,8 @@ std::pair<int, int> frameRange(const ArgParser& p, int frames) {
     if (!p.has("--frames")) return {0, frames - 1};
     auto range = ArgParser::toRange(p.get("--frames"), "--frames");
     if (range.second >= frames)
-        throw UsageError("--frames " + p.get("--frames") + ": the scene has frames 0:" +
-                         std::to_string(frames - 1));
+        throw UsageError("--frames " + p.get("--frames") +
+                         ": the scene has frames 0:" + std::to_string(frames - 1));
     return range;
 }
 
@@ -135,7 +135,9 @@ int runRender(const Args& args) {
                            {"frames", frames},
                            {"peak_rss_mb", peakRssMb()}};
     writeTextAtomically(outDir / "summary.json", summary.dump(2) + "\n");
-    if (!quiet) std::cerr << "vitreo render: wrote " << frames.size() << " frames to " << outDir.string() << "/\n";
+    if (!quiet)
+        std::cerr << "vitreo render: wrote " << frames.size() << " frames to " << outDir.string()
+                  << "/\n";
     return 0;
 }
 

@@ -94,8 +94,7 @@ Scene loadScene(const std::filesystem::path& path) {
         e.globeDiameterMm = eye->number("globe_diameter_mm", e.globeDiameterMm, 8, 40);
         e.scleraThicknessMm = eye->number("sclera_thickness_mm", e.scleraThicknessMm, 0.05, 3);
         e.pupilDiameterMm = eye->number("pupil_diameter_mm", e.pupilDiameterMm, 1, 10);
-        if (eye->has("fundus_image"))
-            e.fundus = resolveFile(*eye, "fundus_image", dir).string();
+        if (eye->has("fundus_image")) e.fundus = resolveFile(*eye, "fundus_image", dir).string();
         e.lens = eye->boolean("lens", e.lens);
         e.iris = eye->boolean("iris", e.iris);
         if (auto cut = eye->optionalObject("cutaway")) {
@@ -155,8 +154,10 @@ Scene loadScene(const std::filesystem::path& path) {
             v.regions.push_back(g);
         }
         if (auto anchors = gel->optionalObject("anchors")) {
-            v.anchorBaseWidthMm = anchors->number("vitreous_base_width_mm", v.anchorBaseWidthMm, 0, 10);
-            v.anchorDiscRadiusMm = anchors->number("optic_disc_radius_mm", v.anchorDiscRadiusMm, 0, 5);
+            v.anchorBaseWidthMm =
+                anchors->number("vitreous_base_width_mm", v.anchorBaseWidthMm, 0, 10);
+            v.anchorDiscRadiusMm =
+                anchors->number("optic_disc_radius_mm", v.anchorDiscRadiusMm, 0, 5);
             anchors->finish();
         }
         v.relaxIterations = gel->integer("relax_iterations", v.relaxIterations, 0, 100);
@@ -172,7 +173,8 @@ Scene loadScene(const std::filesystem::path& path) {
 
     for (JsonObject in : root.objects("instruments", false)) {
         InstrumentSpec t;
-        const std::string kind = in.string("type", std::nullopt, {"vitrector", "light_pipe", "other"});
+        const std::string kind =
+            in.string("type", std::nullopt, {"vitrector", "light_pipe", "other"});
         t.kind = kind == "vitrector"    ? InstrumentKind::Vitrector
                  : kind == "light_pipe" ? InstrumentKind::LightPipe
                                         : InstrumentKind::Other;
@@ -221,7 +223,8 @@ Scene loadScene(const std::filesystem::path& path) {
             c.targetMm = k.vec3("target_mm", std::nullopt, -1000, 1000);
             c.up = k.direction("up", Eigen::Vector3d::UnitY());
             c.fovDeg = k.number("fov_deg", c.fovDeg, 1, 150);
-            if ((c.targetMm - c.positionMm).norm() < 1e-6) k.fail("target_mm", "a target away from the position");
+            if ((c.targetMm - c.positionMm).norm() < 1e-6)
+                k.fail("target_mm", "a target away from the position");
             if (!s.camera.empty() && c.timeS <= s.camera.back().timeS)
                 k.fail("time", "times increasing from key to key");
             k.finish();
@@ -308,7 +311,8 @@ CameraKey cameraAt(const std::vector<CameraKey>& keys, double timeS) {
     c.positionMm = interpolate(keys, i, t, [](const CameraKey& k) { return k.positionMm; });
     c.targetMm = interpolate(keys, i, t, [](const CameraKey& k) { return k.targetMm; });
     c.up = interpolate(keys, i, t, [](const CameraKey& k) { return k.up; }).normalized();
-    c.fovDeg = keys[i].fovDeg + t * (keys[std::min(i + 1, keys.size() - 1)].fovDeg - keys[i].fovDeg);
+    c.fovDeg =
+        keys[i].fovDeg + t * (keys[std::min(i + 1, keys.size() - 1)].fovDeg - keys[i].fovDeg);
     return c;
 }
 

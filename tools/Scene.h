@@ -20,9 +20,9 @@ struct PoseKey {
 
 /// The light pipe's lamp: a spot light at the fibre's tip (eye.md: 50-100 degree cones).
 struct LampSpec {
-    double coneAngleDeg = 80;   // full angle
-    double falloff = 0.25;      // share of the cone's half angle over which light fades to 0
-    double intensity = 60;      // radiant intensity, arbitrary units at 1 mm
+    double coneAngleDeg = 80;  // full angle
+    double falloff = 0.25;     // share of the cone's half angle over which light fades to 0
+    double intensity = 60;     // radiant intensity, arbitrary units at 1 mm
     Eigen::Vector3d color{1.0, 0.96, 0.88};
     double sourceSizeMm = 0.4;  // diameter of the emitting fibre end: soft shadow edges
 };
@@ -32,8 +32,8 @@ enum class InstrumentKind { Vitrector, LightPipe, Other };
 struct InstrumentSpec {
     std::string name;
     InstrumentKind kind = InstrumentKind::Other;
-    double gaugeMm = 0.6;      // outer diameter (23G)
-    double lengthMm = 30;      // shaft length from the tip
+    double gaugeMm = 0.6;        // outer diameter (23G)
+    double lengthMm = 30;        // shaft length from the tip
     std::filesystem::path mesh;  // resolved file path; empty: generated procedurally
     Eigen::Vector3d color{0.75, 0.76, 0.78};
     bool castsShadow = true;
@@ -60,7 +60,7 @@ struct CameraKey {
 struct EyeSpec {
     double globeDiameterMm = 24;
     double scleraThicknessMm = 0.5;
-    double pupilDiameterMm = 8;  // dilated for surgery
+    double pupilDiameterMm = 8;         // dilated for surgery
     std::string fundus = "procedural";  // or an image path (resolved)
     bool lens = true;
     bool iris = true;

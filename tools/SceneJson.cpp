@@ -75,7 +75,9 @@ void JsonObject::fail(const std::string& key, const std::string& expected) const
     throw InputError(where(key) + ": expected " + expected + ", got " + got);
 }
 
-bool JsonObject::has(const std::string& key) const { return mValue->contains(key); }
+bool JsonObject::has(const std::string& key) const {
+    return mValue->contains(key);
+}
 
 const nlohmann::json& JsonObject::raw(const std::string& key) {
     mRead.insert(key);
@@ -108,7 +110,8 @@ int JsonObject::integer(const std::string& key, std::optional<int> fallback, int
         fail(key, expected);
     }
     const nlohmann::json& v = (*mValue)[key];
-    if (!v.is_number_integer() && !(v.is_number() && std::floor(v.get<double>()) == v.get<double>()))
+    if (!v.is_number_integer() &&
+        !(v.is_number() && std::floor(v.get<double>()) == v.get<double>()))
         fail(key, expected);
     const double d = v.get<double>();
     if (d < lo || d > hi) fail(key, expected);
@@ -193,8 +196,7 @@ std::vector<JsonObject> JsonObject::objects(const std::string& key, bool require
                                             std::size_t minCount) {
     mRead.insert(key);
     std::vector<JsonObject> out;
-    const std::string expected =
-        "an array of at least " + std::to_string(minCount) + " objects";
+    const std::string expected = "an array of at least " + std::to_string(minCount) + " objects";
     if (!mValue->contains(key)) {
         if (required) fail(key, expected);
         return out;
@@ -210,7 +212,8 @@ void JsonObject::finish() const {
     for (const auto& [key, value] : mValue->items()) {
         (void)value;
         if (!mRead.count(key))
-            throw InputError(where(key) + ": unknown key (check the spelling; see scenes/scene.schema.json)");
+            throw InputError(where(key) +
+                             ": unknown key (check the spelling; see scenes/scene.schema.json)");
     }
 }
 

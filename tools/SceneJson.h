@@ -39,7 +39,8 @@ public:
     JsonObject object(const std::string& key);
     std::optional<JsonObject> optionalObject(const std::string& key);
     /// The elements of an array of objects.
-    std::vector<JsonObject> objects(const std::string& key, bool required, std::size_t minCount = 0);
+    std::vector<JsonObject> objects(const std::string& key, bool required,
+                                    std::size_t minCount = 0);
 
     /// Throws for the first key that was never read.
     void finish() const;

@@ -14,8 +14,11 @@ SceneRenderer::SceneRenderer(const Scene& scene, render::GlBackend backend, int 
     settings.shadowMapSize = scene.render.shadowMapSize;
     mRenderer = std::make_unique<render::Renderer>(*mContext, settings);
     mMeshes = buildEyeMeshes(scene);
+    updateGelOptics();
+}
 
-    const VitreousSpec& v = scene.vitreous;
+void SceneRenderer::updateGelOptics() {
+    const VitreousSpec& v = mScene.vitreous;
     // Extinction sigma_t = extinction_per_mm * density (Beer-Lambert); a share `albedo` of it
     // scatters, tinted by the gel's colour, the rest is absorbed.
     render::TransferFunction tf;
@@ -59,8 +62,8 @@ render::Lights SceneRenderer::lights(const std::vector<PoseKey>& poses) const {
 render::Image SceneRenderer::renderFrame(const openvdb::FloatGrid* density,
                                          const std::vector<PoseKey>& poses, double timeS) {
     std::vector<render::MeshInstance> instances = mMeshes.eye;
-    for (std::size_t i = 0; mInstrumentsVisible && i < mScene.instruments.size() && i < poses.size();
-         ++i) {
+    for (std::size_t i = 0;
+         mInstrumentsVisible && i < mScene.instruments.size() && i < poses.size(); ++i) {
         const InstrumentSpec& t = mScene.instruments[i];
         render::MeshInstance m;
         m.mesh = mMeshes.instruments[i];

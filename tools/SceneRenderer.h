@@ -31,6 +31,11 @@ public:
     void setInstrumentShadows(bool enabled) { mInstrumentShadows = enabled; }
     void setInstrumentsVisible(bool visible) { mInstrumentsVisible = visible; }
     render::Renderer& renderer() { return *mRenderer; }
+    /// The mesh of instrument `i` in its object frame (tip at the origin, shaft along +z).
+    const render::Mesh& instrumentMesh(std::size_t i) const { return *mMeshes.instruments.at(i); }
+    /// Re-reads the gel's optics (/vitreous/optics) from the scene, for callers that change
+    /// them between frames (shadow-study's density sweep).
+    void updateGelOptics();
 
 private:
     const Scene& mScene;

@@ -1,9 +1,9 @@
 #include "tools/Vitrectomy.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <Eigen/Geometry>
 #include <map>
 
 #include "core/ChainMail.h"
@@ -36,7 +36,9 @@ core::Vec3f toIndex(const Eigen::Vector3d& mm, double spacing) {
     return {float(mm.x() / spacing), float(mm.y() / spacing), float(mm.z() / spacing)};
 }
 
-Eigen::Vector3f toEigen(const core::Vec3f& v) { return {v[0], v[1], v[2]}; }
+Eigen::Vector3f toEigen(const core::Vec3f& v) {
+    return {v[0], v[1], v[2]};
+}
 
 }  // namespace
 
@@ -126,8 +128,8 @@ struct Vitrectomy::State {
             const bool cutNow = t.cutRateCpm > 0 && std::floor(cuts) > std::floor(cutsDone[i]);
             cutsDone[i] = cuts;
             if (suction <= 0) continue;
-            for (uint32_t e : core::elementsInSphere(lattice, {port.x(), port.y(), port.z()},
-                                                     suction)) {
+            for (uint32_t e :
+                 core::elementsInSphere(lattice, {port.x(), port.y(), port.z()}, suction)) {
                 if (lattice.pinned(e) || sponsors.count(e)) continue;
                 const Eigen::Vector3f p = toEigen(lattice.position(e));
                 if (cutNow && (p - port).norm() <= cutRadius) {

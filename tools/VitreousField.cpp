@@ -30,8 +30,9 @@ double physicalMemoryBytes() {
 // A smooth deterministic pattern for the fibrous texture of the gel (collagen fibres run
 // anterior-posterior): a few sines, no random state, so every run gives the same bytes.
 double fibres(const Eigen::Vector3d& p) {
-    return 0.5 + 0.25 * std::sin(2.1 * p.x() + 0.7 * std::sin(0.9 * p.z())) *
-                     std::sin(1.7 * p.y() + 0.5 * std::sin(1.3 * p.z())) +
+    return 0.5 +
+           0.25 * std::sin(2.1 * p.x() + 0.7 * std::sin(0.9 * p.z())) *
+               std::sin(1.7 * p.y() + 0.5 * std::sin(1.3 * p.z())) +
            0.25 * std::sin(0.8 * p.x() + 1.1 * p.y() + 0.4 * p.z());
 }
 
@@ -66,7 +67,8 @@ VitreousGrids buildVitreous(const Scene& scene) {
             file.close();
             auto grid = openvdb::gridPtrCast<openvdb::FloatGrid>(base);
             if (!grid)
-                throw InputError(v.file.string() + ": grid '" + v.gridName + "' is not a float grid");
+                throw InputError(v.file.string() + ": grid '" + v.gridName +
+                                 "' is not a float grid");
             out.density = grid;
         } catch (const openvdb::Exception& e) {
             throw InputError(v.file.string() + ": cannot read grid '" + v.gridName +
@@ -148,8 +150,8 @@ VitreousGrids buildVitreous(const Scene& scene) {
                 dAcc.setValue(c, float(std::clamp(d, 1e-3, 1.0)));
                 if (material >= 0) mAcc.setValue(c, material);
                 // Anchors (eye.md): the vitreous base around the ora serrata, and the disc.
-                const bool base = radius - r < v.anchorBaseWidthMm && p.z() > front - 2.0 &&
-                                  p.z() > 0.3 * radius;
+                const bool base =
+                    radius - r < v.anchorBaseWidthMm && p.z() > front - 2.0 && p.z() > 0.3 * radius;
                 const bool disc = (p - opticDisc).norm() < v.anchorDiscRadiusMm;
                 if (base || disc) pAcc.setValue(c, true);
             }

@@ -10,7 +10,7 @@
 namespace vitreo {
 
 struct VitreousGrids {
-    openvdb::FloatGrid::Ptr density;  // active voxels = gel elements; voxel size = spacing (mm)
+    openvdb::FloatGrid::Ptr density;   // active voxels = gel elements; voxel size = spacing (mm)
     openvdb::Int32Grid::Ptr material;  // index into Scene::vitreous.materials, or -1: by density
     openvdb::BoolGrid::Ptr pinned;     // anchored elements (vitreous base, optic disc)
 };

@@ -1,10 +1,15 @@
 // vitreo: the command-line program. Typed errors from every library are caught here, once,
 // and printed as one line with a non-zero exit code.
+#include <tbb/global_control.h>
+
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
 #include <iostream>
+#include <memory>
 #include <string>
 
+#include "tools/Cli.h"
 #include "tools/Commands.h"
 #include "tools/Error.h"
 #include "tools/Version.h"
@@ -21,9 +26,10 @@ void printHelp() {
         std::cout << "  " << name << std::string(name.size() < 14 ? 14 - name.size() : 1, ' ')
                   << c.summary << "\n";
     }
-    std::cout << "\noptions:\n"
-                 "  -h, --help    show this help; `vitreo COMMAND --help` shows a command's options\n"
-                 "  --version     print the version and exit\n";
+    std::cout
+        << "\noptions:\n"
+           "  -h, --help    show this help; `vitreo COMMAND --help` shows a command's options\n"
+           "  --version     print the version and exit\n";
 }
 
 }  // namespace
@@ -31,6 +37,13 @@ void printHelp() {
 int main(int argc, char** argv) {
     const vitreo::Args all(argv + 1, argv + argc);
     try {
+        // VITREO_THREADS caps the worker threads (TBB); results are the same bytes for any
+        // count, which the tests check.
+        std::unique_ptr<tbb::global_control> threads;
+        if (const char* n = std::getenv("VITREO_THREADS"); n && *n)
+            threads = std::make_unique<tbb::global_control>(
+                tbb::global_control::max_allowed_parallelism,
+                std::size_t(vitreo::ArgParser::toInt(n, "VITREO_THREADS", 1, 1024)));
         if (all.empty()) {
             printHelp();
             return 2;

@@ -21,8 +21,8 @@ ArgParser makeParser() {
 
 TEST(ArgParser, ParsesOptionsPositionalsAndDefaults) {
     ArgParser p = makeParser();
-    ASSERT_TRUE(p.parse({"scene.json", "--frames=3:7", "--sweep", "a=1:2:1", "--sweep", "b=0:1:1",
-                         "--quiet"}));
+    ASSERT_TRUE(p.parse(
+        {"scene.json", "--frames=3:7", "--sweep", "a=1:2:1", "--sweep", "b=0:1:1", "--quiet"}));
     EXPECT_EQ(p.get("SCENE"), "scene.json");
     EXPECT_EQ(p.get("-o"), "out");
     EXPECT_EQ(ArgParser::toRange(p.get("--frames"), "--frames"), std::make_pair(3, 7));

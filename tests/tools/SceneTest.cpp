@@ -13,7 +13,9 @@ using vitreo::InputError;
 
 namespace {
 
-fs::path scenesDir() { return fs::path(VITREO_SOURCE_DIR) / "scenes"; }
+fs::path scenesDir() {
+    return fs::path(VITREO_SOURCE_DIR) / "scenes";
+}
 
 // Writes `text` as a scene next to the examples (so relative mesh paths resolve) and returns
 // the message loadScene throws.

@@ -1,0 +1,136 @@
+// `vitreo render` / `vitreo simulate` end to end, as a user runs them: one-line errors with a
+// non-zero exit code and nothing written for bad input; the same bytes across runs, thread
+// counts and cache-versus-direct rendering.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct ProcessResult {
+    int exitCode;
+    std::string output;  // stdout and stderr
+};
+
+ProcessResult vitreo(const std::string& args, const std::string& env = "") {
+    const std::string command = env + " " + VITREO_EXE + " " + args + " 2>&1";
+    FILE* pipe = popen(command.c_str(), "r");
+    std::string out;
+    std::array<char, 4096> buffer;
+    while (std::size_t n = fread(buffer.data(), 1, buffer.size(), pipe))
+        out.append(buffer.data(), n);
+    const int status = pclose(pipe);
+    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+std::string readFile(const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    std::ostringstream s;
+    s << in.rdbuf();
+    return s.str();
+}
+
+fs::path tempDir(const std::string& name) {
+    const fs::path dir = fs::path(VITREO_BINARY_DIR) / "test-output" / name;
+    fs::remove_all(dir);
+    return dir;
+}
+
+const std::string kTiny = std::string(VITREO_SOURCE_DIR) + "/tests/tools/data/tiny.json";
+
+int lineCount(const std::string& s) {
+    return int(std::count(s.begin(), s.end(), '\n'));
+}
+
+}  // namespace
+
+TEST(RenderCommand, MalformedCommandLinesGiveOneLineAndExitCode2) {
+    for (const char* args : {"render --frames x", "render --size 0x4", "bogus", "render a b",
+                             "render --gl vulkan " /* bad backend */}) {
+        SCOPED_TRACE(args);
+        const ProcessResult r = vitreo(std::string(args) + " -o " + tempDir("bad-cli").string());
+        EXPECT_NE(r.exitCode, 0);
+        EXPECT_EQ(lineCount(r.output), 1) << r.output;
+        EXPECT_NE(r.output.find("error"), std::string::npos) << r.output;
+    }
+    EXPECT_EQ(vitreo("render --frames x").exitCode, 2);
+}
+
+TEST(RenderCommand, HelpDocumentsEveryOption) {
+    const ProcessResult r = vitreo("render --help");
+    EXPECT_EQ(r.exitCode, 0);
+    for (const char* option : {"--output", "--frames", "--size", "--gl", "--cache", "--quiet"})
+        EXPECT_NE(r.output.find(option), std::string::npos) << option;
+    EXPECT_EQ(vitreo("--version").exitCode, 0);
+}
+
+TEST(RenderCommand, BadInputWritesNothing) {
+    const fs::path out = tempDir("bad-input");
+    const ProcessResult missing = vitreo("render /no/such/scene.json -o " + out.string());
+    EXPECT_EQ(missing.exitCode, 1);
+    EXPECT_NE(missing.output.find("/no/such/scene.json"), std::string::npos) << missing.output;
+    EXPECT_EQ(lineCount(missing.output), 1) << missing.output;
+    EXPECT_FALSE(fs::exists(out));
+
+    const fs::path bad = fs::path(VITREO_BINARY_DIR) / "test-output" / "bad-scene.json";
+    fs::create_directories(bad.parent_path());
+    std::ofstream(bad)
+        << R"({ "format": "vitreo-scene", "version": 1, "render": { "width": -1 } })";
+    const ProcessResult range = vitreo("render " + bad.string() + " -o " + out.string());
+    EXPECT_EQ(range.exitCode, 1);
+    EXPECT_NE(range.output.find("/render/width"), std::string::npos) << range.output;
+    EXPECT_FALSE(fs::exists(out));
+
+    const ProcessResult frames = vitreo("render " + kTiny + " --frames 2:9 -o " + out.string());
+    EXPECT_EQ(frames.exitCode, 2) << frames.output;
+    EXPECT_FALSE(fs::exists(out));
+
+    const ProcessResult unwritable = vitreo("render " + kTiny + " -o /proc/vitreo-out --quiet");
+    EXPECT_EQ(unwritable.exitCode, 1);
+    EXPECT_NE(unwritable.output.find("/proc/vitreo-out"), std::string::npos) << unwritable.output;
+}
+
+TEST(RenderCommand, SameBytesAcrossRunsThreadsAndCache) {
+    const fs::path a = tempDir("det-a"), b = tempDir("det-b"), cache = tempDir("det-cache"),
+                   c = tempDir("det-c");
+    ASSERT_EQ(
+        vitreo("render " + kTiny + " --quiet -o " + a.string(), "VITREO_THREADS=2 LP_NUM_THREADS=2")
+            .exitCode,
+        0);
+    ASSERT_EQ(
+        vitreo("render " + kTiny + " --quiet -o " + b.string(), "VITREO_THREADS=1 LP_NUM_THREADS=1")
+            .exitCode,
+        0);
+    const ProcessResult sim = vitreo("simulate " + kTiny + " --quiet -o " + cache.string());
+    ASSERT_EQ(sim.exitCode, 0) << sim.output;
+    // Two processes, each a part of the sequence, as on a farm.
+    ASSERT_EQ(vitreo("render --cache " + cache.string() + " --frames 0:1 --quiet -o " + c.string())
+                  .exitCode,
+              0);
+    ASSERT_EQ(vitreo("render --cache " + cache.string() + " --frames 2:2 --quiet -o " + c.string())
+                  .exitCode,
+              0);
+    for (const char* f : {"frame_0000.png", "frame_0001.png", "frame_0002.png"}) {
+        SCOPED_TRACE(f);
+        const std::string ref = readFile(a / f);
+        ASSERT_FALSE(ref.empty());
+        EXPECT_EQ(ref, readFile(b / f)) << "thread count changed the bytes";
+        EXPECT_EQ(ref, readFile(c / f)) << "cache render differs from the direct render";
+        EXPECT_TRUE(fs::exists(cache / (std::string(f).substr(0, 10) + ".vdb")));
+    }
+    EXPECT_TRUE(fs::exists(a / "summary.json"));
+    const std::string summary = readFile(a / "summary.json");
+    for (const char* key : {"\"sim_ms\"", "\"render_ms\"", "\"elements\"", "\"peak_rss_mb\""})
+        EXPECT_NE(summary.find(key), std::string::npos) << key;
+    // Only complete files: no temporaries left behind.
+    for (const auto& e : fs::directory_iterator(a))
+        EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos);
+}
