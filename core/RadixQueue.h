@@ -13,6 +13,7 @@
 #include <bit>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <queue>
 #include <vector>
 
@@ -20,9 +21,15 @@ namespace vitreo::core::detail {
 
 /// Min radix heap on 32-bit keys with a 32-bit payload. Keys pushed below the last popped key
 /// (possible only through float rounding or an invalid start state) are raised to it, so they
-/// are popped next.
+/// are popped next. Each of the 33 buckets is a stack of fixed-size chunks drawn from one
+/// shared pool, so the memory held follows the peak number of queued items (the wave front),
+/// not the sum of every bucket's own peak as separate vectors would.
 class RadixQueue {
 public:
+    RadixQueue() { head_.fill(nullptr); }
+    RadixQueue(const RadixQueue&) = delete;
+    RadixQueue& operator=(const RadixQueue&) = delete;
+
     bool empty() const { return size_ == 0; }
     size_t size() const { return size_; }
     /// Smallest key push() accepts unchanged (the last popped key).
@@ -30,47 +37,99 @@ public:
 
     void push(uint32_t key, uint32_t payload) {
         key = std::max(key, last_);
-        buckets_[bucketOf(key)].push_back((uint64_t{key} << 32) | payload);
+        append(bucketOf(key), (uint64_t{key} << 32) | payload);
         ++size_;
     }
 
     /// Removes and returns (key << 32) | payload with the smallest key. Equal keys come out in
     /// a fixed (LIFO) order, so the queue is deterministic.
     uint64_t pop() {
-        if (buckets_[0].empty()) {
-            int i = 1;
-            while (buckets_[i].empty()) ++i;
-            std::vector<uint64_t>& from = buckets_[i];
-            last_ = static_cast<uint32_t>(*std::min_element(from.begin(), from.end()) >> 32);
-            for (const uint64_t item : from) {
-                buckets_[bucketOf(static_cast<uint32_t>(item >> 32))].push_back(item);
-            }
-            from.clear();
-        }
-        const uint64_t item = buckets_[0].back();
-        buckets_[0].pop_back();
+        if (!head_[0]) refill();
+        Chunk* c = head_[0];
+        const uint64_t item = c->items[--c->count];
+        if (c->count == 0) release(0);
         --size_;
         return item;
     }
 
     void clear() {
-        for (auto& b : buckets_) b.clear();
+        for (int b = 0; b < kBuckets; ++b) {
+            while (head_[b]) release(b);
+        }
         last_ = 0;
         size_ = 0;
     }
 
-    size_t bytesUsed() const {
-        size_t bytes = 0;
-        for (const auto& b : buckets_) bytes += b.capacity() * sizeof(uint64_t);
-        return bytes;
-    }
+    size_t bytesUsed() const { return pool_.size() * sizeof(Chunk); }
 
 private:
+    static constexpr int kBuckets = 33;
+    static constexpr uint32_t kChunkItems = 255;
+    struct Chunk {
+        Chunk* next;
+        uint32_t count;
+        uint64_t items[kChunkItems];
+    };
+
     int bucketOf(uint32_t key) const {
         return key == last_ ? 0 : 32 - std::countl_zero(key ^ last_);
     }
 
-    std::array<std::vector<uint64_t>, 33> buckets_;
+    void append(int b, uint64_t item) {
+        Chunk* c = head_[b];
+        if (!c || c->count == kChunkItems) {
+            Chunk* fresh = free_;
+            if (fresh) {
+                free_ = fresh->next;
+            } else {
+                pool_.push_back(std::make_unique<Chunk>());
+                fresh = pool_.back().get();
+            }
+            fresh->next = c;
+            fresh->count = 0;
+            head_[b] = c = fresh;
+        }
+        c->items[c->count++] = item;
+    }
+
+    /// Returns bucket b's top chunk to the free list.
+    void release(int b) {
+        Chunk* c = head_[b];
+        head_[b] = c->next;
+        c->next = free_;
+        free_ = c;
+    }
+
+    /// Bucket 0 is empty: the smallest key of the first non-empty bucket becomes the new last
+    /// key and that bucket's items spread into lower buckets (each item only ever moves down,
+    /// at most 32 times in its life: the radix heap's amortised bound).
+    void refill() {
+        int i = 1;
+        while (!head_[i]) ++i;
+        uint64_t least = UINT64_MAX;
+        for (const Chunk* c = head_[i]; c; c = c->next) {
+            for (uint32_t k = 0; k < c->count; ++k) least = std::min(least, c->items[k]);
+        }
+        last_ = static_cast<uint32_t>(least >> 32);
+        // Oldest chunk first, so items keep their push order (as one vector per bucket would):
+        // the pop order then sweeps memory in long runs.
+        chain_.clear();
+        for (Chunk* c = head_[i]; c; c = c->next) chain_.push_back(c);
+        head_[i] = nullptr;
+        for (auto it = chain_.rbegin(); it != chain_.rend(); ++it) {
+            Chunk* c = *it;
+            for (uint32_t k = 0; k < c->count; ++k) {
+                append(bucketOf(static_cast<uint32_t>(c->items[k] >> 32)), c->items[k]);
+            }
+            c->next = free_;
+            free_ = c;
+        }
+    }
+
+    std::vector<std::unique_ptr<Chunk>> pool_;  // owns every chunk
+    std::array<Chunk*, kBuckets> head_;
+    Chunk* free_ = nullptr;
+    std::vector<Chunk*> chain_;
     uint32_t last_ = 0;
     size_t size_ = 0;
 };

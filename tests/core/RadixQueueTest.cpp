@@ -1,0 +1,63 @@
+// The monotone radix heap pops keys in order, like a binary heap.
+#include "core/RadixQueue.h"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+namespace vitreo::core::detail {
+namespace {
+
+TEST(RadixQueue, PopsInKeyOrderUnderMonotonePushes) {
+    std::mt19937 rng(3);
+    RadixQueue radix;
+    HeapQueue heap;
+    uint32_t payload = 0;
+    for (int round = 0; round < 3; ++round) {  // reuse after clear()
+        radix.clear();
+        heap.clear();
+        for (int i = 0; i < 2000; ++i) {
+            const uint32_t key = rng() % 100000;
+            radix.push(key, payload);
+            heap.push(key, payload++);
+        }
+        uint32_t last = 0;
+        size_t popped = 0;
+        while (!radix.empty()) {
+            const uint64_t r = radix.pop();
+            const uint64_t h = heap.pop();
+            const uint32_t key = static_cast<uint32_t>(r >> 32);
+            ASSERT_EQ(key, static_cast<uint32_t>(h >> 32));  // same key sequence
+            ASSERT_GE(key, last);
+            last = key;
+            ++popped;
+            // Dijkstra-like: new keys are never below the last popped one.
+            if (popped % 3 == 0 && popped < 6000) {
+                const uint32_t k = last + rng() % 5000;
+                radix.push(k, payload);
+                heap.push(k, payload++);
+            }
+        }
+        EXPECT_TRUE(heap.empty());
+        EXPECT_GT(popped, 2000u);
+    }
+    EXPECT_GT(radix.bytesUsed(), 0u);
+    EXPECT_LT(radix.bytesUsed(), 200u * 1024u);  // memory follows the peak, about 2000 items
+}
+
+TEST(RadixQueue, KeysBelowTheFloorAreRaised) {
+    RadixQueue q;
+    q.push(10, 1);
+    q.push(20, 2);
+    EXPECT_EQ(static_cast<uint32_t>(q.pop()), 1u);
+    EXPECT_EQ(q.floorKey(), 10u);
+    q.push(5, 3);  // below the floor: comes out next, with key 10
+    const uint64_t item = q.pop();
+    EXPECT_EQ(item >> 32, 10u);
+    EXPECT_EQ(static_cast<uint32_t>(item), 3u);
+    EXPECT_EQ(static_cast<uint32_t>(q.pop()), 2u);
+    EXPECT_TRUE(q.empty());
+}
+
+}  // namespace
+}  // namespace vitreo::core::detail
