@@ -5,6 +5,7 @@
 #include <benchmark/benchmark.h>
 #include <openvdb/openvdb.h>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <random>
@@ -147,6 +148,39 @@ void enhanced_3axis_parallel(benchmark::State& s) {
     runThreeAxes(s, true);
 }
 
+/// Issue 8's 2D case: a 1000 x 1000 gray image (a rigid diagonal "hair" in soft surroundings),
+/// one element dragged (3, 1) pixels per frame for 30 frames; time per frame.
+void image_1000_frame(benchmark::State& state) {
+    constexpr int kW = 1000;
+    std::vector<float> gray(size_t{kW} * kW, 1.0f);
+    for (int i = 0; i < kW; ++i) {
+        for (int w = -3; w <= 3; ++w) {
+            const int y = std::clamp(i + w, 0, kW - 1);
+            gray[size_t(y) * kW + i] = 0.0f;
+        }
+    }
+    const MaterialTable ramp =
+        MaterialTable::linearRamp(Material::rigid(), Material::isotropic(0.7f, 1.4f, 0.3f));
+    Lattice lattice = Lattice::fromImage(gray, kW, kW, ramp);
+    const uint32_t grabbed = static_cast<uint32_t>(lattice.find({700, 300, 0}));
+    ChainMailSolver solver({.order = Order::Enhanced, .parallelAxes = false});
+    uint64_t moves = 0, frames = 0;
+    for (auto _ : state) {
+        state.PauseTiming();
+        lattice.resetPositions();
+        state.ResumeTiming();
+        for (int f = 1; f <= 30; ++f) {
+            const Sponsor s{grabbed, {700.0f + 3.0f * f, 300.0f + 1.0f * f, 0.0f}};
+            moves += solver.solve(lattice, std::span(&s, 1)).totalMoves();
+            ++frames;
+        }
+    }
+    state.counters["ms_per_frame"] = benchmark::Counter(
+        double(frames), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+    state.counters["moves_per_frame"] = double(moves) / double(frames);
+    state.counters["moves_per_s"] = benchmark::Counter(double(moves), benchmark::Counter::kIsRate);
+}
+
 }  // namespace
 
 // One core: rates per CPU second of the benchmark thread (the machine is shared; wall time
@@ -157,5 +191,6 @@ BENCHMARK(classic)->Unit(benchmark::kMillisecond);
 // Several threads: wall time.
 BENCHMARK(enhanced_3axis_serial)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(enhanced_3axis_parallel)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(image_1000_frame)->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();
