@@ -176,6 +176,11 @@ const char* kScript = R"(
     return problems.length ? 'failed: ' + problems.join('; ') : 'ok';
   }
   window.addEventListener('load', function () {
+    // Small frames are shown enlarged by an integer factor, pixels kept sharp.
+    Array.prototype.forEach.call(document.images, function (i) {
+      if (i.naturalWidth > 0 && i.naturalWidth < 320)
+        i.style.width = (i.naturalWidth * Math.ceil(320 / i.naturalWidth)) + 'px';
+    });
     var status = document.getElementById('vitreo-status');
     var imgs = Array.prototype.slice.call(document.images);
     var broken = imgs.filter(function (i) { return !(i.complete && i.naturalWidth > 0); });
@@ -215,17 +220,15 @@ void metricsRows(std::ostream& out, const FrameResult& f, const Thresholds& t) {
         std::to_string(m.warnPixels) + " (" + num(m.warnPercent(), 4) + "%)");
 }
 
-void imagePane(std::ostream& out, const fs::path& file, const std::string& label, bool flippable,
-               bool withButton) {
+void imagePane(std::ostream& out, const fs::path& file, const std::string& label, bool flippable) {
     std::vector<unsigned char> bytes;
     out << "<figure" << (flippable ? " class=\"flippable\"" : "") << ">";
     if (!file.empty() && readBytes(file, bytes))
         out << "<img alt=\"" << escapeHtml(label) << "\" src=\"" << dataUri(bytes) << "\">";
     else
         out << "<div class=\"missing\">" << (file.empty() ? "missing" : "unreadable") << "</div>";
-    out << "<figcaption><span class=\"label\">" << escapeHtml(label) << "</span>";
-    if (withButton) out << " <button class=\"flip\" type=\"button\">flip reference / new</button>";
-    out << "</figcaption></figure>";
+    out << "<figcaption><span class=\"label\">" << escapeHtml(label)
+        << "</span></figcaption></figure>";
 }
 
 }  // namespace
@@ -386,7 +389,10 @@ void writeHtmlReport(const DiffResult& result, const fs::path& file,
         const FrameResult& f = result.frames[i];
         out << "<section class=\"frame\" id=\"frame-" << i << "\" data-verdict=\""
             << toString(f.verdict) << "\">\n<h2><span class=\"badge v-" << toString(f.verdict)
-            << "\">" << upper(toString(f.verdict)) << "</span> " << escapeHtml(f.name) << "</h2>\n";
+            << "\">" << upper(toString(f.verdict)) << "</span> " << escapeHtml(f.name);
+        if (!f.reference.empty() && !f.test.empty())
+            out << " <button class=\"flip\" type=\"button\">flip reference / new</button>";
+        out << "</h2>\n";
         if (!f.message.empty()) out << "<p class=\"message\">" << escapeHtml(f.message) << "</p>\n";
         if (f.metrics) {
             out << "<table class=\"metrics\">";
@@ -395,8 +401,8 @@ void writeHtmlReport(const DiffResult& result, const fs::path& file,
         }
         const bool both = !f.reference.empty() && !f.test.empty();
         out << "<div class=\"images\">";
-        imagePane(out, f.reference, "reference", both, both);
-        imagePane(out, f.test, "new", both, false);
+        imagePane(out, f.reference, "reference", both);
+        imagePane(out, f.test, "new", both);
         std::vector<unsigned char> diffPng = f.diffPng;
         if (diffPng.empty() && !f.diffImage.empty()) readBytes(f.diffImage, diffPng);
         if (!diffPng.empty())
