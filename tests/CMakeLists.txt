@@ -30,3 +30,10 @@ foreach(dir core render tools)
     add_subdirectory(${dir})
   endif()
 endforeach()
+
+# The Slurm farm test: a real one-node cluster (installs slurm-wlm and munge when missing).
+add_test(NAME farm_slurm
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/farm/farm_test.sh $<TARGET_FILE:vitreo>
+                 ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/test-output/farm)
+set_tests_properties(farm_slurm PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900 LABELS slow
+                     RUN_SERIAL TRUE)

@@ -62,6 +62,7 @@ int runRender(const Args& args) {
         .option({"--cache"}, "DIR",
                 "render from a `vitreo simulate` cache instead of simulating (SCENE is then "
                 "taken from the cache)")
+        .option({"--summary"}, "FILE", "where to write the summary (default: DIR/summary.json)")
         .flag({"--quiet"}, "print nothing but errors");
     if (!p.parse(args)) return 0;
 
@@ -134,7 +135,8 @@ int runRender(const Args& args) {
                            {"source", cache ? "cache" : "simulation"},
                            {"frames", frames},
                            {"peak_rss_mb", peakRssMb()}};
-    writeTextAtomically(outDir / "summary.json", summary.dump(2) + "\n");
+    writeTextAtomically(p.has("--summary") ? fs::path(p.get("--summary")) : outDir / "summary.json",
+                        summary.dump(2) + "\n");
     if (!quiet)
         std::cerr << "vitreo render: wrote " << frames.size() << " frames to " << outDir.string()
                   << "/\n";
