@@ -23,6 +23,10 @@ void writeCacheFrame(const fs::path& cache, const FrameState& state,
     openvdb::MetaMap meta;
     meta.insertMeta("vitreo_frame", openvdb::Int32Metadata(state.frame));
     meta.insertMeta("vitreo_time_s", openvdb::DoubleMetadata(state.timeS));
+    meta.insertMeta("vitreo_sim_ms", openvdb::DoubleMetadata(state.simMs));
+    meta.insertMeta("vitreo_elements", openvdb::Int64Metadata(int64_t(state.elements)));
+    meta.insertMeta("vitreo_cut", openvdb::Int64Metadata(int64_t(state.cut)));
+    meta.insertMeta("vitreo_sponsors", openvdb::Int64Metadata(int64_t(state.sponsors)));
     for (std::size_t i = 0; i < state.poses.size(); ++i) {
         const PoseKey& p = state.poses[i];
         meta.insertMeta(
@@ -55,6 +59,10 @@ openvdb::FloatGrid::Ptr readCacheFrame(const fs::path& cache, int frame,
         if (!density) throw InputError(path.string() + ": grid 'density' is not a float grid");
         state.frame = frame;
         state.timeS = meta->metaValue<double>("vitreo_time_s");
+        state.simMs = meta->metaValue<double>("vitreo_sim_ms");
+        state.elements = std::size_t(meta->metaValue<int64_t>("vitreo_elements"));
+        state.cut = std::size_t(meta->metaValue<int64_t>("vitreo_cut"));
+        state.sponsors = std::size_t(meta->metaValue<int64_t>("vitreo_sponsors"));
         state.poses.assign(instrumentCount, PoseKey{});
         for (std::size_t i = 0; i < instrumentCount; ++i) {
             const auto tip =

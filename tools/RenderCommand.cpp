@@ -99,9 +99,8 @@ int runRender(const Args& args) {
         FrameState state;
         openvdb::FloatGrid::Ptr density;
         if (cache) {
-            const auto t0 = std::chrono::steady_clock::now();
+            // sim_ms is the simulation's time as recorded in the cache.
             density = readCacheFrame(*cache, f, scene.instruments.size(), state);
-            state.simMs = msSince(t0);  // reading the cache replaces the simulation
         } else {
             state = sim->advanceTo(f);
             density = sim->density();
