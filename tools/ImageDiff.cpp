@@ -142,7 +142,8 @@ float linearise(float v) {
 
 double labF(double t) {
     constexpr double d = 6.0 / 29.0;
-    return t > d * d * d ? std::cbrt(t) : t / (3 * d * d) + 4.0 / 29.0;
+    // Single precision: cbrt and pow dominate FLIP's cost, and float is ample for a metric.
+    return t > d * d * d ? std::cbrt(static_cast<float>(t)) : t / (3 * d * d) + 4.0 / 29.0;
 }
 
 struct Lab {
@@ -161,7 +162,7 @@ Lab huntLab(double r, double g, double b) {
 }
 
 double hyab(const Lab& p, const Lab& q) {
-    return std::abs(p.l - q.l) + std::hypot(p.a - q.a, p.b - q.b);
+    return std::abs(p.l - q.l) + std::sqrt((p.a - q.a) * (p.a - q.a) + (p.b - q.b) * (p.b - q.b));
 }
 
 struct Opponent {
@@ -540,7 +541,7 @@ std::vector<float> flipErrorMap(const Image& ref, const Image& test, const FlipV
     const FeatureKernels fk = featureKernels(ppd);
     const Features eRef = features(oRef.luminance, fk), eTest = features(oTest.luminance, fk);
 
-    constexpr double qc = 0.7, pc = 0.4, pt = 0.95, qf = 0.5;
+    constexpr double qc = 0.7, pc = 0.4, pt = 0.95;
     static const double cMax = std::pow(hyab(huntLab(0, 1, 0), huntLab(0, 0, 1)), qc);
     std::vector<float> map(static_cast<std::size_t>(w) * h);
     for (int y = 0; y < h; ++y) {
@@ -551,15 +552,19 @@ std::vector<float> flipErrorMap(const Image& ref, const Image& test, const FlipV
         const float *re = eRef.edge.ptr<float>(y), *rp = eRef.point.ptr<float>(y);
         const float *te = eTest.edge.ptr<float>(y), *tp = eTest.point.ptr<float>(y);
         for (int x = 0; x < w; ++x) {
-            const double de = std::pow(
-                hyab(filteredLab(ry[x], rx[x], rz[x]), filteredLab(ty[x], tx[x], tz[x])), qc);
+            const double de = std::pow(static_cast<float>(hyab(filteredLab(ry[x], rx[x], rz[x]),
+                                                               filteredLab(ty[x], tx[x], tz[x]))),
+                                       static_cast<float>(qc));
             const double colour = de < pc * cMax
                                       ? pt / (pc * cMax) * de
                                       : pt + (de - pc * cMax) / (cMax - pc * cMax) * (1 - pt);
-            const double feature = std::pow(
-                std::max(std::abs(re[x] - te[x]), std::abs(rp[x] - tp[x])) / std::sqrt(2.0), qf);
+            // q_f = 0.5: a square root.
+            const double feature = std::sqrt(
+                std::max(std::abs(re[x] - te[x]), std::abs(rp[x] - tp[x])) / std::sqrt(2.0));
             map[static_cast<std::size_t>(y) * w + x] =
-                static_cast<float>(std::pow(std::min(colour, 1.0), 1 - feature));
+                colour <= 0 ? 0.0f
+                            : std::pow(static_cast<float>(std::min(colour, 1.0)),
+                                       static_cast<float>(1 - feature));
         }
     }
     return map;

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -433,8 +434,9 @@ TEST(Diff, JsonReportHasEveryMetric) {
 }
 
 TEST(Diff, SequenceOf640x480FramesIsFast) {
-    // 8 frames here (the 48-frame figure is in the report of issue 6); the budget is the
-    // issue's "well under a second per frame" at its loosest, for slow or sanitised builds.
+    // 8 frames here (the 48-frame figure is in the report of issue 6). The budget is the
+    // issue's "well under a second per frame" at its loosest, in CPU seconds of all threads,
+    // so that a loaded machine (or a sanitised build) measures the work, not the waiting.
     const fs::path dir = freshDir("speed");
     const int frames = 8;
     for (int i = 0; i < frames; ++i) {
@@ -444,13 +446,15 @@ TEST(Diff, SequenceOf640x480FramesIsFast) {
         });
     }
     const auto start = std::chrono::steady_clock::now();
+    const std::clock_t cpuStart = std::clock();
     const DiffResult r = compareFolders(dir / "ref", dir / "new", Thresholds{});
-    const double seconds =
+    const double cpu = static_cast<double>(std::clock() - cpuStart) / CLOCKS_PER_SEC;
+    const double wall =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     EXPECT_EQ(r.frames.size(), static_cast<std::size_t>(frames));
-    std::printf("compared %d 640x480 frame pairs in %.3f s (%.3f s per frame)\n", frames, seconds,
-                seconds / frames);
-    EXPECT_LT(seconds / frames, 1.0);
+    std::printf("compared %d 640x480 frame pairs: %.3f s wall, %.3f CPU s (%.3f CPU s per frame)\n",
+                frames, wall, cpu, cpu / frames);
+    EXPECT_LT(cpu / frames, 1.0);
 }
 
 namespace {
