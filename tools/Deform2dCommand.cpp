@@ -6,6 +6,7 @@
 // the links the classic order leaves violated: the tears the paper reports for inhomogeneous
 // material.
 #include <tbb/global_control.h>
+#include <time.h>
 
 #include <algorithm>
 #include <array>
@@ -302,8 +303,36 @@ std::vector<Point> sampleDrag(const std::vector<Point>& polyline, int frames) {
     return out;
 }
 
+// CPU time of the whole process (all threads), ms: with --threads 1 the ChainMail time on one
+// core, unaffected by other processes competing for it.
+double cpuMs() {
+    timespec ts{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return double(ts.tv_sec) * 1e3 + double(ts.tv_nsec) * 1e-6;
+}
+
 double msSince(std::chrono::steady_clock::time_point t) {
     return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
+}
+
+// Mean displacement of the elements from rest, in pixels, and the same after removing the mean
+// (a translation): the second measures how far the lattice is from its rest *shape*.
+std::pair<double, double> meanDisplacement(const core::Lattice& lattice, int cell) {
+    const size_t n = lattice.size();
+    std::array<double, 2> mean{0, 0};
+    std::vector<std::array<float, 2>> d(n);
+    lattice.forEachElement([&](size_t e, const core::Coord3& r) {
+        d[e] = {lattice.positions(0)[e] - float(r[0]), lattice.positions(1)[e] - float(r[1])};
+        mean[0] += d[e][0];
+        mean[1] += d[e][1];
+    });
+    mean = {mean[0] / double(n), mean[1] / double(n)};
+    double all = 0, shape = 0;
+    for (const auto& v : d) {
+        all += std::hypot(v[0], v[1]);
+        shape += std::hypot(v[0] - mean[0], v[1] - mean[1]);
+    }
+    return {cell * all / double(n), cell * shape / double(n)};
 }
 
 double median(std::vector<double> v) {
@@ -320,7 +349,7 @@ struct Run {
     core::Lattice lattice;
     core::ChainMailSolver solver;
     nlohmann::json frames = nlohmann::json::array();
-    std::vector<double> solveMs;
+    std::vector<double> solveMs, solveCpuMs;
     uint64_t violatedMax = 0;
     cv::Mat warped;
     std::vector<std::pair<uint32_t, uint32_t>> violated;
@@ -420,7 +449,8 @@ int runDeform2d(const Args& args) {
             "violated when an offset lies outside its hard limits by more than 1e-4 pixels.\n"
             "report.json is a JSON array with one object per mode (two with --compare,\n"
             "classic first): {\"mode\", ..., \"frames\": [{\"frame\", \"moved\",\n"
-            "\"violated_links\", \"ms\", ...}]}.\n\n"
+            "\"violated_links\", \"ms\", ...}]}; ms is the wall time of the ChainMail solve,\n"
+            "cpu_ms its process CPU time (the one-core time with --threads 1).\n\n"
             "example:\n"
             "  vitreo deform2d scenes/images/hair_demo.png --grab 120,100 --to 170,100 \\\n"
             "      --compare --margin 30 -o out/deform2d");
@@ -537,15 +567,17 @@ int runDeform2d(const Args& args) {
         const bool dragging = f < frames;
         for (auto& run : runs) {
             nlohmann::json entry{{"frame", f}, {"phase", dragging ? "drag" : "release"}};
-            double ms = 0, relaxMs = 0;
+            double ms = 0, cpu = 0, relaxMs = 0;
             uint64_t moved = 0;
             if (dragging) {
                 const Point target{map.restImagePosition(gi, gj)[0] + drag[f][0] - grab[0],
                                    map.restImagePosition(gi, gj)[1] + drag[f][1] - grab[1]};
                 const core::Sponsor sponsor{grabbed, map.latticePosition(gi, gj, target)};
                 const auto t0 = std::chrono::steady_clock::now();
+                const double c0 = cpuMs();
                 moved = run->solver.solve(run->lattice, {&sponsor, 1}).elementsTouched;
                 ms = msSince(t0);
+                cpu = cpuMs() - c0;
                 entry["target"] = {drag[f][0], drag[f][1]};
             }
             if (relaxSweeps > 0) {
@@ -561,18 +593,27 @@ int runDeform2d(const Args& args) {
             const core::LinkCheck check = core::checkLinks(run->lattice, kLinkTolerance);
             run->violated = violatedLinks(run->lattice, kLinkTolerance);
             const auto t0 = std::chrono::steady_clock::now();
+            const double c0 = cpuMs();
             run->warped = cv::Mat(canvas, CV_8UC1, cv::Scalar(background));
             warpImage(gray, map.mesh(run->lattice, offset), run->warped);
-            const double warpMs = msSince(t0);
+            const double warpMs = msSince(t0), warpCpuMs = cpuMs() - c0;
             entry["moved"] = moved;
             entry["violated_links"] = run->violated.size();
             entry["max_excess"] = std::max(0.0f, check.maxExcess);
             entry["ms"] = ms;
+            entry["cpu_ms"] = cpu;
             entry["relax_ms"] = relaxMs;
             entry["warp_ms"] = warpMs;
+            entry["warp_cpu_ms"] = warpCpuMs;
             entry["energy"] = core::elasticEnergy(run->lattice);
+            const auto [meanDisp, shapeDisp] = meanDisplacement(run->lattice, cell);
+            entry["mean_displacement"] = meanDisp;
+            entry["shape_displacement"] = shapeDisp;
             run->frames.push_back(std::move(entry));
-            if (dragging) run->solveMs.push_back(ms);
+            if (dragging) {
+                run->solveMs.push_back(ms);
+                run->solveCpuMs.push_back(cpu);
+            }
             run->violatedMax = std::max<uint64_t>(run->violatedMax, run->violated.size());
         }
 
@@ -619,6 +660,7 @@ int runDeform2d(const Args& args) {
                           {"grab", {grab[0], grab[1]}},
                           {"relax", relaxSweeps},
                           {"ms_median", median(run->solveMs)},
+                          {"cpu_ms_median", median(run->solveCpuMs)},
                           {"violated_links_max", run->violatedMax},
                           {"frames", run->frames}});
     }

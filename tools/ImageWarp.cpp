@@ -125,6 +125,12 @@ ImageLatticeMap::ImageLatticeMap(const core::Lattice& lattice, int imageWidth, i
             elements_[static_cast<size_t>(j) * cols_ + i] = static_cast<uint32_t>(e);
         }
     }
+    if (lattice.size() != elements_.size())
+        throw std::invalid_argument("ImageLatticeMap: the lattice has " +
+                                    std::to_string(lattice.size()) + " elements, the image " +
+                                    std::to_string(elements_.size()));
+    cellOf_.resize(elements_.size());
+    for (size_t c = 0; c < elements_.size(); ++c) cellOf_[elements_[c]] = uint32_t(c);
     // A block's centre; the last block of a row or column may be partial.
     const auto centre = [cell](int i, int extent) {
         return 0.5f * float(cell * i + std::min(cell * i + cell, extent) - 1);
@@ -135,10 +141,10 @@ ImageLatticeMap::ImageLatticeMap(const core::Lattice& lattice, int imageWidth, i
 
 std::array<float, 2> ImageLatticeMap::imagePosition(const core::Lattice& lattice,
                                                     uint32_t e) const {
-    const core::Coord3& r = lattice.restCoord(e);
+    const int i = int(cellOf_[e] % uint32_t(cols_)), j = int(cellOf_[e] / uint32_t(cols_));
     const core::Vec3f p = lattice.position(e);
-    return {centreX_[r[0]] + float(cell_) * (p[0] - float(r[0])),
-            centreY_[r[1]] + float(cell_) * (p[1] - float(r[1]))};
+    return {centreX_[i] + float(cell_) * (p[0] - float(i)),
+            centreY_[j] + float(cell_) * (p[1] - float(j))};
 }
 
 WarpMesh ImageLatticeMap::mesh(const core::Lattice& lattice, std::array<float, 2> offset) const {

@@ -49,7 +49,7 @@ WarpStats warpImage(const cv::Mat& source, const WarpMesh& mesh, cv::Mat& out,
 /// `cell` x `cell` block) sits on that image.
 class ImageLatticeMap {
 public:
-    /// `lattice` must hold the elements (i, j, 0) for 0 <= i < ceil(width / cell),
+    /// `lattice` must hold exactly the elements (i, j, 0), 0 <= i < ceil(width / cell),
     /// 0 <= j < ceil(height / cell); throws std::invalid_argument otherwise.
     ImageLatticeMap(const core::Lattice& lattice, int imageWidth, int imageHeight, int cell);
 
@@ -84,7 +84,8 @@ public:
 
 private:
     int width_, height_, cell_, cols_, rows_;
-    std::vector<uint32_t> elements_;
+    std::vector<uint32_t> elements_;  // (i, j) -> element
+    std::vector<uint32_t> cellOf_;    // element -> j * cols + i
     std::vector<float> centreX_, centreY_;
 };
 

@@ -314,12 +314,12 @@ TEST(Deform2dCommand, RelaxationMovesBackTowardRestAfterRelease) {
     // Gibson's relaxation is a diffusion: 100 sweeps on a 48x48 lattice remove about half of
     // the energy (measured 0.44).
     EXPECT_LT(previous, 0.6 * atRelease);
-    // The image itself moves back: the last frame is closer to the rest image than the release.
-    const cv::Mat rest = cv::imread(image.string(), cv::IMREAD_GRAYSCALE);
-    const cv::Mat released =
-        cv::imread((dir / "out" / frameName(3)).string(), cv::IMREAD_GRAYSCALE);
-    const cv::Mat last = cv::imread((dir / "out" / frameName(13)).string(), cv::IMREAD_GRAYSCALE);
-    EXPECT_LT(cv::norm(last, rest, cv::NORM_L1), cv::norm(released, rest, cv::NORM_L1));
+    // The shape too: the mean displacement from rest, less its mean (the free lattice may
+    // drift as a whole once released), decreases in every release frame.
+    for (int f = 4; f < 14; ++f)
+        EXPECT_LT(frames[f]["shape_displacement"].get<double>(),
+                  frames[f - 1]["shape_displacement"].get<double>())
+            << "frame " << f;
 }
 
 TEST(Deform2dCommand, LookupTableFileEqualToTheLinearDefaultGivesTheSameFrames) {
