@@ -24,11 +24,13 @@ using impl::ShaderProgram;
 using Clock = std::chrono::steady_clock;
 
 constexpr int kMaxLights = Lights::kMaxSpotLights + Lights::kMaxDirectionalLights;
-// Texture units, fixed per role (each sampler uniform has its own unit).
-constexpr int kUnitDensity = 0, kUnitOccupancy = 1, kUnitOpaqueColor = 2, kUnitOpaqueDepth = 3,
-              kUnitShadowDepth = 4, kUnitShadowCompare = kUnitShadowDepth + kMaxLights,
-              kUnitLightVolume = kUnitShadowCompare + kMaxLights,
-              kUnitMaterial = kUnitLightVolume + kMaxLights, kUnitLinear = kUnitMaterial + 1;
+// Texture units, fixed per role (each sampler uniform has its own unit). The gel march's
+// samplers come first: llvmpipe generates much slower code for high sampler units.
+constexpr int kUnitDensity = 0, kUnitOccupancy = 1, kUnitInScatter = 2, kUnitHighlight = 3,
+              kUnitOpaqueColor = 4, kUnitOpaqueDepth = 5, kUnitLightVolume = 6,
+              kUnitShadowDepth = kUnitLightVolume + kMaxLights,
+              kUnitShadowCompare = kUnitShadowDepth + kMaxLights,
+              kUnitMaterial = kUnitShadowCompare + kMaxLights, kUnitLinear = kUnitMaterial + 1;
 
 double msSince(Clock::time_point t0) {
     return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
@@ -81,21 +83,23 @@ struct Renderer::State {
     TransferFunction transfer;
     FrameStats stats;
 
-    std::unique_ptr<ShaderProgram> meshProgram, shadowProgram, volumeProgram, encodeProgram,
-        lightVolumeProgram;
+    std::unique_ptr<ShaderProgram> meshProgram, shadowProgram, volumeProgram,
+        volumeHighlightProgram, encodeProgram, lightVolumeProgram, inScatterProgram;
     GLuint emptyVao = 0;
     GLuint opaqueFbo = 0, opaqueColor = 0, opaqueDepth = 0;
     GLuint volumeFbo = 0, volumeColor = 0, volumeSamples = 0;
     GLuint encodeFbo = 0, encodeColor = 0;
     GLuint shadowFbo[kMaxLights] = {}, shadowDepth[kMaxLights] = {};
     GLuint lightVolume[kMaxLights] = {};
+    GLuint inScatter = 0;  // the lamps' light scattered towards the eye, per light voxel
+    GLuint highlight = 0;  // the lamps' light reflected off gel surfaces towards the eye
     Eigen::Vector3i lightVolumeDims = Eigen::Vector3i::Zero();
     GLuint samplerRaw = 0, samplerCompare = 0;
     GLuint dummy3d = 0, dummyDepth = 0, dummy2d = 0;
 
     bool hasVolume = false;
     GLuint density = 0, occupancy = 0;
-    Eigen::Vector3i dims = Eigen::Vector3i::Zero();
+    Eigen::Vector3i dims = Eigen::Vector3i::Zero(), occupancyDims = Eigen::Vector3i::Ones();
     Eigen::Affine3f worldFromIndex = Eigen::Affine3f::Identity();
 
     std::map<const Mesh*, GpuMesh> gpuMeshes;
@@ -161,6 +165,8 @@ struct Renderer::State {
         p.set("uOpaqueDepth", kUnitOpaqueDepth);
         p.set("uTexture", kUnitMaterial);
         p.set("uLinear", kUnitLinear);
+        p.set("uInScatter", kUnitInScatter);
+        p.set("uHighlight", kUnitHighlight);
         for (int i = 0; i < kMaxLights; ++i) {
             const std::string k = "[" + std::to_string(i) + "]";
             p.set("uShadowDepth" + k, kUnitShadowDepth + i);
@@ -209,11 +215,12 @@ Renderer::Renderer(GlContext& context, RenderSettings settings)
         std::vector<std::pair<GLenum, std::string>>{{GL_VERTEX_SHADER, "shadow.vert"},
                                                     {GL_FRAGMENT_SHADER, "shadow.frag"}},
         defines);
-    s.volumeProgram = std::make_unique<ShaderProgram>(
-        gl,
-        std::vector<std::pair<GLenum, std::string>>{{GL_VERTEX_SHADER, "fullscreen.vert"},
-                                                    {GL_FRAGMENT_SHADER, "volume.frag"}},
-        defines);
+    const std::vector<std::pair<GLenum, std::string>> volumeStages{
+        {GL_VERTEX_SHADER, "fullscreen.vert"}, {GL_FRAGMENT_SHADER, "volume.frag"}};
+    s.volumeProgram =
+        std::make_unique<ShaderProgram>(gl, volumeStages, defines + "#define GEL_HIGHLIGHTS 0\n");
+    s.volumeHighlightProgram =
+        std::make_unique<ShaderProgram>(gl, volumeStages, defines + "#define GEL_HIGHLIGHTS 1\n");
     s.encodeProgram = std::make_unique<ShaderProgram>(
         gl,
         std::vector<std::pair<GLenum, std::string>>{{GL_VERTEX_SHADER, "fullscreen.vert"},
@@ -222,8 +229,12 @@ Renderer::Renderer(GlContext& context, RenderSettings settings)
     s.lightVolumeProgram = std::make_unique<ShaderProgram>(
         gl, std::vector<std::pair<GLenum, std::string>>{{GL_COMPUTE_SHADER, "lightvolume.comp"}},
         defines);
-    for (ShaderProgram* p : {s.meshProgram.get(), s.volumeProgram.get(), s.encodeProgram.get(),
-                             s.lightVolumeProgram.get()})
+    s.inScatterProgram = std::make_unique<ShaderProgram>(
+        gl, std::vector<std::pair<GLenum, std::string>>{{GL_COMPUTE_SHADER, "inscatter.comp"}},
+        defines);
+    for (ShaderProgram* p :
+         {s.meshProgram.get(), s.volumeProgram.get(), s.volumeHighlightProgram.get(),
+          s.encodeProgram.get(), s.lightVolumeProgram.get(), s.inScatterProgram.get()})
         s.bindSamplerUnits(*p);
 
     gl.GenVertexArrays(1, &s.emptyVao);
@@ -292,6 +303,8 @@ Renderer::~Renderer() {
     gl.DeleteTextures(sizeof tex / sizeof tex[0], tex);
     gl.DeleteTextures(kMaxLights, s.shadowDepth);
     gl.DeleteTextures(kMaxLights, s.lightVolume);
+    gl.DeleteTextures(1, &s.inScatter);
+    gl.DeleteTextures(1, &s.highlight);
     GLuint fbo[] = {s.opaqueFbo, s.volumeFbo, s.encodeFbo};
     gl.DeleteFramebuffers(3, fbo);
     gl.DeleteFramebuffers(kMaxLights, s.shadowFbo);
@@ -301,8 +314,10 @@ Renderer::~Renderer() {
     s.meshProgram.reset();
     s.shadowProgram.reset();
     s.volumeProgram.reset();
+    s.volumeHighlightProgram.reset();
     s.encodeProgram.reset();
     s.lightVolumeProgram.reset();
+    s.inScatterProgram.reset();
 }
 
 const RenderSettings& Renderer::settings() const {
@@ -385,12 +400,17 @@ void Renderer::setVolume(const VolumeData* volume) {
     const Eigen::Vector3i ld = (d.array() + factor - 1) / factor;
     if (ld != s.lightVolumeDims || !s.lightVolume[0]) {
         gl.DeleteTextures(kMaxLights, s.lightVolume);
+        gl.DeleteTextures(1, &s.inScatter);
+        gl.DeleteTextures(1, &s.highlight);
+        s.inScatter = s.makeTexture3D(GL_RGBA32F, ld, GL_RGBA, GL_FLOAT, nullptr, GL_LINEAR);
+        s.highlight = s.makeTexture3D(GL_RGBA32F, ld, GL_RGBA, GL_FLOAT, nullptr, GL_LINEAR);
         for (int i = 0; i < kMaxLights; ++i)
             s.lightVolume[i] =
-                s.makeTexture3D(GL_RGBA16F, ld, GL_RGBA, GL_FLOAT, nullptr, GL_LINEAR);
+                s.makeTexture3D(GL_RGBA32F, ld, GL_RGBA, GL_FLOAT, nullptr, GL_LINEAR);
         s.lightVolumeDims = ld;
     }
     s.dims = d;
+    s.occupancyDims = od;
     s.worldFromIndex = volume->worldFromIndex;
     s.hasVolume = true;
     s.checkGl("volume upload");
@@ -625,6 +645,8 @@ Image Renderer::renderFrame(const Camera& camera, const Lights& lights, bool lin
         gl.BindSampler(kUnitShadowCompare + i, s.samplerCompare);
         bindTex(kUnitLightVolume + i, GL_TEXTURE_3D, s.hasVolume ? s.lightVolume[i] : s.dummy3d);
     }
+    bindTex(kUnitInScatter, GL_TEXTURE_3D, s.hasVolume ? s.inScatter : s.dummy3d);
+    bindTex(kUnitHighlight, GL_TEXTURE_3D, s.hasVolume ? s.highlight : s.dummy3d);
     auto setCommon = [&](ShaderProgram& p) {
         p.use();
         p.set("uLightCount", int(lg.size()));
@@ -648,6 +670,8 @@ Image Renderer::renderFrame(const Camera& camera, const Lights& lights, bool lin
         p.set("uHasVolume", s.hasVolume ? 1 : 0);
         p.set("uDims", s.dims.cast<float>().eval());
         p.set("uOccBlock", float(rs.occupancyBlock));
+        gl.Uniform3i(p.location("uOccDims"), s.occupancyDims.x(), s.occupancyDims.y(),
+                     s.occupancyDims.z());
         p.set("uIndexFromWorld", indexFromWorld);
         p.set("uWorldFromIndex", Eigen::Matrix4f(s.worldFromIndex.matrix()));
         p.set("uAbsorption", tf.absorption);
@@ -666,9 +690,20 @@ Image Renderer::renderFrame(const Camera& camera, const Lights& lights, bool lin
         const Eigen::Vector3i ld = s.lightVolumeDims;
         for (std::size_t i = 0; i < lg.size(); ++i) {
             p.set("uLight", int(i));
-            gl.BindImageTexture(0, s.lightVolume[i], 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_RGBA16F);
+            gl.BindImageTexture(0, s.lightVolume[i], 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_RGBA32F);
             gl.DispatchCompute((ld.x() + 3) / 4, (ld.y() + 3) / 4, (ld.z() + 3) / 4);
         }
+        gl.MemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
+        ShaderProgram& q = *s.inScatterProgram;
+        setCommon(q);
+        q.set("uEye", camera.eye);
+        q.set("uAnisotropy", tf.anisotropy);
+        q.set("uSpecular", tf.specular);
+        q.set("uShininess", std::max(tf.shininess, 1.0f));
+        q.set("uGradientFull", tf.gradientForFullSurface);
+        gl.BindImageTexture(0, s.inScatter, 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_RGBA32F);
+        gl.BindImageTexture(1, s.highlight, 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_RGBA32F);
+        gl.DispatchCompute((ld.x() + 3) / 4, (ld.y() + 3) / 4, (ld.z() + 3) / 4);
         gl.MemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
         gl.Finish();
     }
@@ -718,7 +753,8 @@ Image Renderer::renderFrame(const Camera& camera, const Lights& lights, bool lin
     bindTex(kUnitOpaqueColor, GL_TEXTURE_2D, s.opaqueColor);
     bindTex(kUnitOpaqueDepth, GL_TEXTURE_2D, s.opaqueDepth);
     {
-        ShaderProgram& p = *s.volumeProgram;
+        const bool highlights = tf.specular > 0.0f && !lg.empty();
+        ShaderProgram& p = highlights ? *s.volumeHighlightProgram : *s.volumeProgram;
         setCommon(p);
         p.set("uWorldFromClip", worldFromClip);
         p.set("uEye", camera.eye);
@@ -726,10 +762,6 @@ Image Renderer::renderFrame(const Camera& camera, const Lights& lights, bool lin
         p.set("uStep", rs.stepVoxels);
         p.set("uMinT", rs.minTransmittance);
         p.set("uAmbient", ambient);
-        p.set("uAnisotropy", tf.anisotropy);
-        p.set("uSpecular", tf.specular);
-        p.set("uShininess", std::max(tf.shininess, 1.0f));
-        p.set("uGradientFull", tf.gradientForFullSurface);
         gl.BindVertexArray(s.emptyVao);
         gl.DrawArrays(GL_TRIANGLES, 0, 3);
     }

@@ -27,10 +27,10 @@ struct RenderSettings {
     /// Ray-march step along camera rays, in voxels.
     float stepVoxels = 1.0f;
     /// Step of the march towards the lamp that fills the light volume, in voxels.
-    float shadowStepVoxels = 2.0f;
+    float shadowStepVoxels = 3.0f;
     /// Light-volume resolution: the volume's dims divided down until the largest is at most
     /// this (each light volume voxel then covers 1, 2, ... grid voxels).
-    int lightVolumeMaxDim = 96;
+    int lightVolumeMaxDim = 64;
     int shadowMapSize = 1024;
     /// Edge of the blocks of the empty-space-skipping occupancy grid, in voxels.
     int occupancyBlock = 8;

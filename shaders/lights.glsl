@@ -75,8 +75,8 @@ float meshVisibility(int i, vec3 p, vec3 n, bool soft) {
         float searchUv = min(k * R / dQ, 0.1);
         float sum = 0.0;
         int count = 0;
-        for (int s = 0; s < 16; ++s) {
-            float z = texture(uShadowDepth[i], uv + vogelDisc(s, 16) * searchUv).r;
+        for (int s = 0; s < 12; ++s) {
+            float z = textureLod(uShadowDepth[i], uv + vogelDisc(s, 12) * searchUv, 0.0).r;
             if (z < ref) {
                 sum += z;
                 ++count;
@@ -86,13 +86,13 @@ float meshVisibility(int i, vec3 p, vec3 n, bool soft) {
         float dB = max(sum / float(count) * uShadowFar[i], 1e-3);
         filterUv = clamp(k * R * (dQ - dB) / (dB * dQ), uShadowTexel[i], 0.1);
         float lit = 0.0;
-        for (int s = 0; s < 32; ++s)
-            lit += texture(uShadowCompare[i], vec3(uv + vogelDisc(s, 32) * filterUv, ref));
-        return lit / 32.0;
+        for (int s = 0; s < 16; ++s)
+            lit += textureLod(uShadowCompare[i], vec3(uv + vogelDisc(s, 16) * filterUv, ref), 0.0);
+        return lit / 16.0;
     }
-    if (!soft) return texture(uShadowCompare[i], vec3(uv, ref));
+    if (!soft) return textureLod(uShadowCompare[i], vec3(uv, ref), 0.0);
     float lit = 0.0;
     for (int s = 0; s < 8; ++s)
-        lit += texture(uShadowCompare[i], vec3(uv + vogelDisc(s, 8) * filterUv, ref));
+        lit += textureLod(uShadowCompare[i], vec3(uv + vogelDisc(s, 8) * filterUv, ref), 0.0);
     return lit / 8.0;
 }

@@ -5,19 +5,18 @@
 // T = exp(-sum sigma_t * ds) (Beer-Lambert), marched through the density towards the lamp,
 // plus the shadow-map visibility of the meshes there (alpha).
 layout(local_size_x = 4, local_size_y = 4, local_size_z = 4) in;
-layout(rgba16f, binding = 0) uniform writeonly image3D uOut;
+layout(rgba32f, binding = 0) uniform writeonly image3D uOut;
 uniform int uLight;
 uniform float uShadowStep;  // voxels
 uniform float uGain;        // vdb_render's -gain: attenuation / (1 + gain * t)
 uniform float uMinT;
 
-void main() {
+void fill(int i) {
     ivec3 cell = ivec3(gl_GlobalInvocationID);
     ivec3 size = imageSize(uOut);
     if (any(greaterThanEqual(cell, size))) return;
     vec3 pIdx = (vec3(cell) + 0.5) * (uDims / vec3(size)) - 0.5;
     vec3 pWorld = (uWorldFromIndex * vec4(pIdx, 1.0)).xyz;
-    int i = uLight;
     vec3 dIdx;
     float tLight = 1e30;
     if (uLightType[i] == LIGHT_DIRECTIONAL) {
@@ -50,4 +49,11 @@ void main() {
     }
     float vis = meshVisibility(i, pWorld, vec3(0.0), false);
     imageStore(uOut, cell, vec4(exp(-tau), vis));
+}
+
+void main() {
+    // Constant light indices: see volume.frag.
+    if (uLight == 0) fill(0);
+    else if (uLight == 1) fill(1);
+    else fill(2);
 }

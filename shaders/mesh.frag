@@ -24,7 +24,7 @@ layout(location = 0) out vec4 outColor;
 vec3 gelTransmittance(int i, vec3 p) {
     if (uHasVolume == 0) return vec3(1.0);
     vec3 pIdx = (uIndexFromWorld * vec4(p, 1.0)).xyz;
-    return texture(uLightVolume[i], texFromIndex(pIdx)).rgb;
+    return textureLod(uLightVolume[i], texFromIndex(pIdx), 0.0).rgb;
 }
 
 // Distance (radians on the unit sphere) from the direction n to the great-circle-ish curve
@@ -69,6 +69,17 @@ vec3 fundusColor(vec3 objectPos) {
     return mix(color, discColor, discMask);
 }
 
+vec3 lightContribution(int i, vec3 n, vec3 v, vec3 albedo) {
+    vec3 l;
+    vec3 e = lightIncident(i, vWorld, l);
+    float nl = dot(n, l);
+    if (nl <= 0.0 || max(e.r, max(e.g, e.b)) <= 0.0) return vec3(0.0);
+    vec3 lit = e * meshVisibility(i, vWorld, n, true) * gelTransmittance(i, vWorld);
+    vec3 h = normalize(l + v);
+    float spec = uSpecular * pow(max(dot(n, h), 0.0), uShininess);
+    return lit * (albedo * nl + spec * nl);
+}
+
 void main() {
     vec3 n = normalize(vNormal);
     vec3 v = normalize(uEye - vWorld);
@@ -78,15 +89,9 @@ void main() {
     if (uHasTexture != 0) albedo *= texture(uTexture, vUv).rgb;
 
     vec3 color = albedo * uAmbient * (uAmbientCoaxial != 0 ? max(dot(n, v), 0.0) : 1.0);
-    for (int i = 0; i < uLightCount; ++i) {
-        vec3 l;
-        vec3 e = lightIncident(i, vWorld, l);
-        float nl = dot(n, l);
-        if (nl <= 0.0 || max(e.r, max(e.g, e.b)) <= 0.0) continue;
-        vec3 lit = e * meshVisibility(i, vWorld, n, true) * gelTransmittance(i, vWorld);
-        vec3 h = normalize(l + v);
-        float spec = uSpecular * pow(max(dot(n, h), 0.0), uShininess);
-        color += lit * (albedo * nl + spec * nl);
-    }
+    // Constant light indices: see volume.frag.
+    if (uLightCount > 0) color += lightContribution(0, n, v, albedo);
+    if (uLightCount > 1) color += lightContribution(1, n, v, albedo);
+    if (uLightCount > 2) color += lightContribution(2, n, v, albedo);
     outColor = vec4(color, 1.0);
 }

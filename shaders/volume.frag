@@ -3,7 +3,7 @@
 #include "volume_common.glsl"
 // The gel, front to back over the opaque meshes: emission-absorption with the lamps' single
 // scattering (Beer-Lambert per step: dT = exp(-sigma_t h), in-scatter albedo * L * T (1 - dT),
-// the form vdb_render integrates), gradient highlights, stopping at the opaque depth, early
+// the form vdb_render integrates), gradient highlights (precomputed per light voxel), stopping at the opaque depth, early
 // ray termination and empty-space skipping over the occupancy grid.
 uniform mat4 uWorldFromClip;
 uniform vec3 uEye;
@@ -13,10 +13,8 @@ uniform sampler2D uOpaqueDepth;
 uniform float uStep;  // voxels
 uniform float uMinT;
 uniform vec3 uAmbient;
-uniform float uAnisotropy;
-uniform float uSpecular;
-uniform float uShininess;
-uniform float uGradientFull;
+uniform sampler3D uInScatter;  // from inscatter.comp
+uniform sampler3D uHighlight;  // from inscatter.comp (GEL_HIGHLIGHTS)
 
 layout(location = 0) out vec4 outColor;
 layout(location = 1) out float outSamples;
@@ -25,14 +23,6 @@ vec3 worldAt(vec2 pixel, float depth) {
     vec4 clip = vec4(pixel / uViewport * 2.0 - 1.0, depth * 2.0 - 1.0, 1.0);
     vec4 w = uWorldFromClip * clip;
     return w.xyz / w.w;
-}
-
-// Henyey-Greenstein, scaled so that g = 0 gives 1 (vdb_render's convention).
-float phase(float cosTheta) {
-    float g = uAnisotropy;
-    if (g == 0.0) return 1.0;
-    float den = 1.0 + g * g - 2.0 * g * cosTheta;
-    return (1.0 - g * g) / (den * sqrt(den));
 }
 
 void main() {
@@ -67,7 +57,6 @@ void main() {
     vec3 T = vec3(1.0);
     vec3 L = vec3(0.0);
     float samples = 0.0;
-    float prevDensity = 0.0;
     // Segments end on multiples k dt of the distance from the eye (samples stay put as the
     // box or the opaque depth moves); the first and last are clipped to the box and the opaque
     // surface, so their lengths add up exactly. k counts, so rounding cannot stall the loop.
@@ -82,52 +71,25 @@ void main() {
         if (!blockOccupied(pIdx)) {
             t = max(skipEmptyBlock(o, invD, pIdx), tNext);
             k = max(k, floor(t / dt) + 1.0);
-            prevDensity = 0.0;
             continue;
         }
         t = tNext;
         float rho = densityAt(pIdx);
         samples += 1.0;
         if (rho < uCutoff) {
-            prevDensity = rho;
             continue;
         }
         vec3 dT = exp(-sigmaT * (rho * h));
-        vec3 pWorld = (uWorldFromIndex * vec4(pIdx, 1.0)).xyz;
         vec3 inScatter = uAmbient;
+        if (uLightCount > 0) inScatter += textureLod(uInScatter, texFromIndex(pIdx), 0.0).rgb;
         vec3 highlight = vec3(0.0);
-        bool surface = uSpecular > 0.0 && abs(rho - prevDensity) > 0.05 * uGradientFull;
-        vec3 nWorld = vec3(0.0);
-        float surfaceWeight = 0.0;
-        if (surface) {
-            vec3 g = vec3(densityAt(pIdx + vec3(1, 0, 0)) - densityAt(pIdx - vec3(1, 0, 0)),
-                          densityAt(pIdx + vec3(0, 1, 0)) - densityAt(pIdx - vec3(0, 1, 0)),
-                          densityAt(pIdx + vec3(0, 0, 1)) - densityAt(pIdx - vec3(0, 0, 1))) *
-                     0.5;
-            samples += 6.0;
-            surfaceWeight = clamp(length(g) / uGradientFull, 0.0, 1.0);
-            // Gradients transform with the transpose of the inverse map.
-            nWorld = transpose(mat3(uIndexFromWorld)) * g;
-            float len = length(nWorld);
-            nWorld = len > 0.0 ? nWorld / len : vec3(0.0);
-            if (dot(nWorld, -dir) < 0.0) nWorld = -nWorld;
-        }
-        for (int i = 0; i < uLightCount; ++i) {
-            vec3 l;
-            vec3 e = lightIncident(i, pWorld, l);
-            if (max(e.r, max(e.g, e.b)) <= 0.0) continue;
-            vec4 lv = texture(uLightVolume[i], texFromIndex(pIdx));
-            vec3 lit = e * lv.rgb * lv.a;
-            inScatter += lit * phase(dot(l, -dir));
-            if (surfaceWeight > 0.0) {
-                vec3 hv = normalize(l - dir);
-                highlight += lit * pow(max(dot(nWorld, hv), 0.0), uShininess);
-            }
-        }
-        L += T * (albedo * inScatter * (vec3(1.0) - dT) +
-                  uSpecular * surfaceWeight * min(h * voxelsPerMm, 1.0) * highlight);
+#if GEL_HIGHLIGHTS
+        // llvmpipe runs both sides of every branch under a mask, so optional work is compiled
+        // in or out rather than skipped at run time.
+        highlight = textureLod(uHighlight, texFromIndex(pIdx), 0.0).rgb * min(h * voxelsPerMm, 1.0);
+#endif
+        L += T * (albedo * inScatter * (vec3(1.0) - dT) + highlight);
         T *= dT;
-        prevDensity = rho;
         if (max(T.r, max(T.g, T.b)) < uMinT) break;
     }
     float transmittance = (T.r + T.g + T.b) / 3.0;

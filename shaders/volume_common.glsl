@@ -15,11 +15,13 @@ uniform sampler3D uLightVolume[MAX_LIGHTS];  // rgb: gel transmittance, a: mesh 
 
 vec3 texFromIndex(vec3 pIdx) { return (pIdx + 0.5) / uDims; }
 
-float densityAt(vec3 pIdx) { return texture(uDensity, texFromIndex(pIdx)).r; }
+// textureLod: no implicit derivatives, which llvmpipe computes slowly in divergent loops.
+float densityAt(vec3 pIdx) { return textureLod(uDensity, texFromIndex(pIdx), 0.0).r; }
+
+uniform ivec3 uOccDims;
 
 bool blockOccupied(vec3 pIdx) {
-    ivec3 size = textureSize(uOccupancy, 0);
-    ivec3 b = clamp(ivec3(floor((pIdx + 0.5) / uOccBlock)), ivec3(0), size - 1);
+    ivec3 b = clamp(ivec3(floor((pIdx + 0.5) / uOccBlock)), ivec3(0), uOccDims - 1);
     return texelFetch(uOccupancy, b, 0).r >= uCutoff;
 }
 

@@ -78,7 +78,8 @@ struct FullScene {
         lights.spots.push_back(lamp);
         lights.ambient.intensity = 0.03f;
         lights.ambient.coaxial = true;
-        camera = Camera::lookAt({0, 0, 30}, {0, 0, -4}, {0, 1, 0}, 40.0f);
+        // From inside the globe (a wide-angle viewing system): every pixel marches the gel.
+        camera = Camera::lookAt({0, 0, 9}, {0, 0, -12}, {0, 1, 0}, 60.0f);
     }
 
     void load(Renderer& r) const {
