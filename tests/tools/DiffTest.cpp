@@ -661,3 +661,35 @@ TEST(DiffHtml, ReportLoadsInChromiumShowsAllImagesAndFlips) {
     EXPECT_EQ(bad.attribute("data-broken"), "1");
     EXPECT_NE(bad.attribute("data-errors"), "0");
 }
+
+// What a golden-image test does on failure: compare folders, keep the diff images, write the
+// report into the build folder.
+TEST(DiffHtml, ApiComparesFoldersAndWritesTheReport) {
+    const fs::path dir = freshDir("api");
+    writePng(dir / "ref" / frameName(0), 24, 16, 3, 8, gradient);
+    writePng(dir / "new" / frameName(0), 24, 16, 3, 8, [](int x, int y, int c) {
+        return std::clamp(gradient(x, y, c) + noise(x, y, c, 20), 0, 255);
+    });
+    Thresholds t;
+    t.fail = 0.016;  // Blender's render tests
+    t.failPercent = 1;
+    DiffOutputs outputs;
+    outputs.diffImages = dir / "diff";
+    outputs.keepDiffPng = true;
+    const DiffResult result = compareFolders(dir / "ref", dir / "new", t, outputs);
+    ASSERT_EQ(result.frames.size(), 1u);
+    EXPECT_EQ(result.verdict(), Verdict::Fail);
+    EXPECT_EQ(result.exitCode(), 2);
+    EXPECT_FALSE(result.frames[0].diffPng.empty());
+    EXPECT_EQ(result.frames[0].diffImage, dir / "diff" / frameName(0));
+    EXPECT_TRUE(fs::exists(result.frames[0].diffImage));
+    writeHtmlReport(result, dir / "report" / "index.html");
+    const std::string page = slurp(dir / "report" / "index.html");
+    std::size_t images = 0;
+    for (std::size_t at = page.find("data:image/png;base64,"); at != std::string::npos;
+         at = page.find("data:image/png;base64,", at + 1))
+        ++images;
+    EXPECT_EQ(images, 3u);  // reference, new, diff
+    EXPECT_NE(summaryLine(result.frames[0]).find("FAIL"), std::string::npos);
+    EXPECT_NE(overallLine(result).find("1 fail"), std::string::npos);
+}
