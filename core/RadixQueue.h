@@ -27,8 +27,28 @@ namespace vitreo::core::detail {
 class RadixQueue {
 public:
     RadixQueue() { head_.fill(nullptr); }
-    RadixQueue(const RadixQueue&) = delete;
-    RadixQueue& operator=(const RadixQueue&) = delete;
+    // The queue is empty between solves, so a copy starts empty (a solver holding one stays
+    // copyable); moves keep the chunks, whose addresses the unique_ptrs keep stable.
+    RadixQueue(const RadixQueue&) : RadixQueue() {}
+    RadixQueue& operator=(const RadixQueue& other) {
+        if (this != &other) clear();
+        return *this;
+    }
+    RadixQueue(RadixQueue&& other) noexcept { *this = std::move(other); }
+    RadixQueue& operator=(RadixQueue&& other) noexcept {
+        if (this == &other) return *this;
+        pool_ = std::move(other.pool_);
+        head_ = other.head_;
+        free_ = other.free_;
+        last_ = other.last_;
+        size_ = other.size_;
+        other.pool_.clear();
+        other.head_.fill(nullptr);
+        other.free_ = nullptr;
+        other.last_ = 0;
+        other.size_ = 0;
+        return *this;
+    }
 
     bool empty() const { return size_ == 0; }
     size_t size() const { return size_; }
@@ -127,7 +147,7 @@ private:
     }
 
     std::vector<std::unique_ptr<Chunk>> pool_;  // owns every chunk
-    std::array<Chunk*, kBuckets> head_;
+    std::array<Chunk*, kBuckets> head_{};
     Chunk* free_ = nullptr;
     std::vector<Chunk*> chain_;
     uint32_t last_ = 0;

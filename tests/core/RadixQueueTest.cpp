@@ -61,3 +61,22 @@ TEST(RadixQueue, KeysBelowTheFloorAreRaised) {
 
 }  // namespace
 }  // namespace vitreo::core::detail
+
+namespace vitreo::core::detail {
+namespace {
+
+TEST(RadixQueue, CopiesStartEmptyMovesKeepItems) {
+    RadixQueue q;
+    q.push(7, 1);
+    RadixQueue copy(q);
+    EXPECT_TRUE(copy.empty());
+    RadixQueue moved(std::move(q));
+    ASSERT_EQ(moved.size(), 1u);
+    EXPECT_EQ(static_cast<uint32_t>(moved.pop()), 1u);
+    EXPECT_TRUE(q.empty());  // moved-from: empty and usable
+    q.push(3, 4);
+    EXPECT_EQ(static_cast<uint32_t>(q.pop()), 4u);
+}
+
+}  // namespace
+}  // namespace vitreo::core::detail
