@@ -116,11 +116,15 @@ int checkSequence(const fs::path& dir) {
         for (const auto& f : j.at("frames")) frames.push_back(f);
         peak = std::max(peak, j.value("peak_rss_mb", 0.0));
     }
-    std::sort(frames.begin(), frames.end(),
-              [](const nlohmann::json& a, const nlohmann::json& b) { return a["frame"] < b["frame"]; });
-    nlohmann::json summary{{"scene", info.scene.string()}, {"source", "slurm"},
-                           {"frames", frames},          {"complete", true},
-                           {"tasks", parts.size()},     {"peak_rss_mb", peak}};
+    std::sort(frames.begin(), frames.end(), [](const nlohmann::json& a, const nlohmann::json& b) {
+        return a["frame"] < b["frame"];
+    });
+    nlohmann::json summary{{"scene", info.scene.string()},
+                           {"source", "slurm"},
+                           {"frames", frames},
+                           {"complete", true},
+                           {"tasks", parts.size()},
+                           {"peak_rss_mb", peak}};
     writeTextAtomically(dir / "summary.json", summary.dump(2) + "\n");
     std::cout << "vitreo farm: " << info.frames << " frames complete in "
               << (dir / "frames").string() << "\n";
@@ -153,7 +157,8 @@ int runFarm(const Args& args) {
             "failed task (or the whole farm command)\ncompletes the work: finished files are "
             "complete and kept.");
     if (!p.parse(args)) return 0;
-    if (!p.has("--slurm")) throw UsageError("vitreo farm: --slurm is required (the only scheduler supported)");
+    if (!p.has("--slurm"))
+        throw UsageError("vitreo farm: --slurm is required (the only scheduler supported)");
     if (!p.has("-o")) throw UsageError("vitreo farm: missing -o DIR");
     const int tasks = int(p.getInt("--tasks", 1, 10000));
     const std::string partition = p.has("--partition") ? p.get("--partition") : "";
@@ -205,23 +210,24 @@ int runFarm(const Args& args) {
         int last = scene.frames - 1;
         if (p.has("--frames")) last = ArgParser::toRange(p.get("--frames"), "--frames").second;
         if (last >= scene.frames)
-            throw UsageError("--frames: the scene has frames 0:" + std::to_string(scene.frames - 1));
+            throw UsageError("--frames: the scene has frames 0:" +
+                             std::to_string(scene.frames - 1));
         const int frames = last + 1, n = std::min(tasks, frames);
         std::ostringstream sim;
         sim << header("vitreo-simulate", dir, partition, false)
-            << joinQuoted({exe, "simulate", scenePath.string(), "--frames", "0:" + std::to_string(last),
-                           "-o", (dir / "cache").string(), "--quiet"})
+            << joinQuoted({exe, "simulate", scenePath.string(), "--frames",
+                           "0:" + std::to_string(last), "-o", (dir / "cache").string(), "--quiet"})
             << "\n";
         std::ostringstream render;
-        render << header("vitreo-render", dir, partition, true)
-               << "FRAMES=" << frames << "; TASKS=" << n << "; ID=$SLURM_ARRAY_TASK_ID\n"
+        render << header("vitreo-render", dir, partition, true) << "FRAMES=" << frames
+               << "; TASKS=" << n << "; ID=$SLURM_ARRAY_TASK_ID\n"
                << "FIRST=$(( ID * FRAMES / TASKS )); LAST=$(( (ID + 1) * FRAMES / TASKS - 1 ))\n"
                << "mkdir -p " << shellQuote((dir / "parts").string()) << "\n"
                << joinQuoted({exe, "render", "--cache", (dir / "cache").string()})
-               << " --frames \"$FIRST:$LAST\" "
-               << joinQuoted(sizeArgs) << (sizeArgs.empty() ? "" : " ")
-               << joinQuoted({"-o", (dir / "frames").string(), "--quiet", "--summary"})
-               << " " << shellQuote((dir / "parts").string()) << "/summary_$(printf %04d $ID).json\n";
+               << " --frames \"$FIRST:$LAST\" " << joinQuoted(sizeArgs)
+               << (sizeArgs.empty() ? "" : " ")
+               << joinQuoted({"-o", (dir / "frames").string(), "--quiet", "--summary"}) << " "
+               << shellQuote((dir / "parts").string()) << "/summary_$(printf %04d $ID).json\n";
         std::ostringstream check;
         check << header("vitreo-check", dir, partition, false)
               << joinQuoted({exe, "farm", "--internal-check", dir.string()}) << "\n";
@@ -244,9 +250,9 @@ int runFarm(const Args& args) {
     for (const Job& j : jobs) {
         const fs::path script = dir / "slurm" / (j.name + ".sbatch");
         writeTextAtomically(script, j.script);
-        const int id = submit(script, partition,
-                              dependency.empty() ? "" : j.dependencyType + ":" + dependency,
-                              j.arrayTasks);
+        const int id =
+            submit(script, partition, dependency.empty() ? "" : j.dependencyType + ":" + dependency,
+                   j.arrayTasks);
         dependency = std::to_string(id);
         std::cout << j.name << " job " << id;
         if (j.arrayTasks) std::cout << " (array of " << *j.arrayTasks << " tasks)";
