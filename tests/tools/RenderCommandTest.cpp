@@ -134,3 +134,27 @@ TEST(RenderCommand, SameBytesAcrossRunsThreadsAndCache) {
     for (const auto& e : fs::directory_iterator(a))
         EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos);
 }
+
+TEST(RenderCommand, InterruptLeavesOnlyCompleteFilesAndRerunFinishes) {
+    const fs::path out = tempDir("interrupt");
+    // Ctrl-C (SIGINT) shortly after the start: the run stops after the frame in progress.
+    const ProcessResult stopped = vitreo(
+        "render " + kTiny + " --size 320x240 --quiet -o " + out.string(), "timeout --preserve-status -s INT 1.5");
+    EXPECT_TRUE(stopped.exitCode == 130 || stopped.exitCode == 0) << stopped.output;
+    if (fs::exists(out))
+        for (const auto& e : fs::directory_iterator(out)) {
+            const std::string name = e.path().filename().string();
+            EXPECT_EQ(name.find(".tmp"), std::string::npos) << name;
+            if (e.path().extension() == ".png") {
+                const std::string bytes = readFile(e.path());
+                // A complete PNG ends with its IEND chunk.
+                ASSERT_GE(bytes.size(), 12u);
+                EXPECT_EQ(bytes.substr(bytes.size() - 8, 4), "IEND") << name;
+            }
+        }
+    const ProcessResult rerun =
+        vitreo("render " + kTiny + " --size 320x240 --quiet -o " + out.string());
+    EXPECT_EQ(rerun.exitCode, 0) << rerun.output;
+    for (const char* f : {"frame_0000.png", "frame_0001.png", "frame_0002.png", "summary.json"})
+        EXPECT_TRUE(fs::exists(out / f)) << f;
+}
