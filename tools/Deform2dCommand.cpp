@@ -435,7 +435,7 @@ int runDeform2d(const Args& args) {
         .option({"--margin"}, "PX", "border around the image in the output frames", "0")
         .option({"--background"}, "GRAY", "output value where no cell lands", "64")
         .flag({"--mark"}, "mark violated links and the grab also without --compare (colour)")
-        .option({"--threads"}, "N", "worker threads (default: all cores; 1 for timings)", "0")
+        .option({"--threads"}, "N", "worker threads, 0 = all cores (1 for one-core timings)", "0")
         .option({"-o", "--output"}, "DIR", "output folder")
         .option({"--make-demo"}, "PATH",
                 "write the demonstration image (black strands in soft surroundings) to PATH and "
@@ -446,14 +446,23 @@ int runDeform2d(const Args& args) {
             "Each frame moves the grabbed element to its next point on the path (the sponsor),\n"
             "solves ChainMail from the previous frame's state, then runs --relax sweeps. Link\n"
             "limits are the average of both elements' limits (core/Material.h). A link is\n"
-            "violated when an offset lies outside its hard limits by more than 1e-4 pixels.\n"
+            "violated when an offset lies outside its hard limits by more than 1e-4 lattice\n"
+            "units. Relaxation moves offsets toward their equilibrium intervals without\n"
+            "enforcing the hard limits, so with --relax even enhanced frames may show some.\n"
             "report.json is a JSON array with one object per mode (two with --compare,\n"
             "classic first): {\"mode\", ..., \"frames\": [{\"frame\", \"moved\",\n"
             "\"violated_links\", \"ms\", ...}]}; ms is the wall time of the ChainMail solve,\n"
             "cpu_ms its process CPU time (the one-core time with --threads 1).\n\n"
-            "example:\n"
-            "  vitreo deform2d scenes/images/hair_demo.png --grab 120,100 --to 170,100 \\\n"
-            "      --compare --margin 30 -o out/deform2d");
+            "examples:\n"
+            "  vitreo deform2d scenes/images/hair_demo.png --grab 95,110 --to 155,110 \\\n"
+            "      --compare --margin 20 -o out/deform2d\n"
+            "  vitreo deform2d photo.jpg --cell 2 --grab 300,200 --path '340,180;380,200' \\\n"
+            "      --to 400,260 --lut my.lut --relax 5 --release 20 -o out/photo\n"
+            "a --lut file (linear between rows, so these 3 rows make gray 0..64 rigid):\n"
+            "  # gray  min  max  shear\n"
+            "  0       1    1    0\n"
+            "  64      1    1    0\n"
+            "  255     0.6  1.8  0.6");
     if (!p.parse(args)) return 0;
 
     if (p.has("--make-demo")) {
