@@ -42,6 +42,7 @@ std::string readBytes(const std::string& path) {
 TEST(Determinism, IdenticalBytesAcrossRuns) {
     const Image a = renderScene(test::sharedContext());
     const Image b = renderScene(test::sharedContext());
+    writeImage(outputDir() + "/full_scene_96x72.png", a);  // for a look
     ASSERT_EQ(a.total() * a.elemSize(), b.total() * b.elemSize());
     EXPECT_EQ(0, std::memcmp(a.data, b.data, a.total() * a.elemSize()));
 }
