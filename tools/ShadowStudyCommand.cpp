@@ -1,0 +1,560 @@
+// `vitreo shadow-study`: sweeps scene parameters, renders each configuration four ways (with
+// everything; instruments without shadows; instruments hidden; and with the lamp off), measures
+// the shadow depth cue from the pixels and predicts it by geometry (tools/ShadowStudy.h).
+//
+// Configurations are independent: --jobs N runs them in N worker processes (this program
+// re-executed through /proc/self/exe with a hidden option naming the configurations), each
+// writing DIR/renders/config_NNNN.png and then DIR/rows/config_NNNN.json atomically. A rerun
+// keeps the rows that match the study and renders only the rest; then the parent merges the
+// rows into DIR/study.csv, DIR/study.png, DIR/contact_sheet.png and DIR/summary.json.
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgproc.hpp>
+#include <sstream>
+#include <thread>
+
+#include "render/ImageIO.h"
+#include "tools/AtomicFile.h"
+#include "tools/Cli.h"
+#include "tools/Commands.h"
+#include "tools/Error.h"
+#include "tools/Plot.h"
+#include "tools/Progress.h"
+#include "tools/SceneRenderer.h"
+#include "tools/ShadowStudy.h"
+#include "tools/Vitrectomy.h"
+#include "tools/VitreousField.h"
+
+extern char** environ;
+
+namespace vitreo {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// Hidden: the configurations a worker process renders ("3,5,7").
+constexpr const char* kWorkerOption = "--internal-worker-configs";
+
+std::string configName(int index, const char* ext) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "config_%04d.%s", index, ext);
+    return buf;
+}
+
+// FNV-1a: a stable fingerprint of the scene file, so that rows of an edited scene are redone.
+uint64_t fingerprint(const std::string& text) {
+    uint64_t h = 1469598103934665603ull;
+    for (unsigned char c : text) h = (h ^ c) * 1099511628211ull;
+    return h;
+}
+
+std::string readText(const fs::path& file) {
+    std::ifstream in(file, std::ios::binary);
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+}
+
+struct StudyOptions {
+    fs::path sceneFile, outDir;
+    int width = 0, height = 0;
+    render::GlBackend backend = render::GlBackend::OSMesa;
+    bool quiet = false;
+    std::string keyBase;  // scene fingerprint and image size
+};
+
+std::string rowKey(const StudyOptions& o, const StudyConfig& c) {
+    std::string key = o.keyBase;
+    for (int p = 0; p < kStudyParamCount; ++p) {
+        char buf[40];
+        std::snprintf(buf, sizeof buf, "|%.9g", c.values[std::size_t(p)]);
+        key += buf;
+    }
+    return key;
+}
+
+std::optional<StudyRow> readRow(const fs::path& file, const std::string& key) {
+    std::error_code ec;
+    if (!fs::exists(file, ec)) return std::nullopt;
+    try {
+        StudyRow row = rowFromJson(nlohmann::json::parse(readText(file)));
+        if (row.key != key) return std::nullopt;
+        return row;
+    } catch (const std::exception&) {
+        return std::nullopt;  // a damaged row is rendered again
+    }
+}
+
+// Renders, measures and predicts `todo` in this process with one GL context.
+void renderConfigs(const StudySetup& setup, const std::vector<StudyConfig>& todo,
+                   const StudyOptions& o) {
+    Scene work = setup.scene;  // the renderer reads the configured scene through this reference
+    SceneRenderer renderer(work, o.backend, o.width, o.height);
+    const VitreousGrids gel = buildVitreous(setup.scene);  // the rest gel, once
+    const render::Mesh& mesh = renderer.instrumentMesh(setup.vitrector);
+    const PixelProjector projector(renderer.camera(0.0), o.width, o.height);
+    // Renders without instruments depend only on the lamp and the gel: keep them.
+    std::map<std::string, cv::Mat> noInstruments, noLamp;
+    auto cacheKey = [](const StudyConfig& c, std::initializer_list<StudyParam> params) {
+        std::string k;
+        for (StudyParam p : params) k += std::to_string(at(c.values, p)) + "|";
+        return k;
+    };
+    for (const StudyConfig& c : todo) {
+        if (interrupted()) return;
+        applyConfig(setup, c, work);
+        renderer.updateGelOptics();
+        const std::vector<PoseKey> poses = posesAt(work, 0.0);
+        // Without extinction the gel is invisible: skip its ray march.
+        const openvdb::FloatGrid* density =
+            at(c.values, StudyParam::Density) > 0 ? gel.density.get() : nullptr;
+        StudyImages images;
+        renderer.setInstrumentsVisible(true);
+        renderer.setInstrumentShadows(true);
+        images.full = renderer.renderFrame(density, poses, 0.0);
+        renderer.setInstrumentShadows(false);
+        images.noShadow = renderer.renderFrame(density, poses, 0.0);
+        renderer.setInstrumentsVisible(false);
+        const std::string lampKey = cacheKey(c, {StudyParam::LampDistance, StudyParam::LampAngle,
+                                                 StudyParam::ConeAngle, StudyParam::Density});
+        if (!noInstruments.count(lampKey))
+            noInstruments[lampKey] = renderer.renderFrame(density, poses, 0.0);
+        images.noInstruments = noInstruments[lampKey];
+        const std::string gelKey = cacheKey(c, {StudyParam::Density});
+        if (!noLamp.count(gelKey)) {
+            const double intensity = work.instruments[setup.lightPipe].lamp->intensity;
+            work.instruments[setup.lightPipe].lamp->intensity = 0;
+            noLamp[gelKey] = renderer.renderFrame(density, poses, 0.0);
+            work.instruments[setup.lightPipe].lamp->intensity = intensity;
+        }
+        images.noLamp = noLamp[gelKey];
+
+        StudyRow row;
+        row.config = c;
+        row.key = rowKey(o, c);
+        const ShadowPredictor predictor(setup, work, mesh, projector);
+        row.predicted = predictor.predict();
+        row.mmPerPx = row.predicted.mmPerPx;
+        row.measured = measureShadow(images, projector, setup.retinaRadiusMm, row.predicted.apexPx);
+        row.penumbraPxPredicted = row.penumbraPxFormula = std::nan("");
+        if (row.measured.ok) {
+            row.penumbraPxPredicted =
+                predictor.penumbraPx(row.measured.sectionCentre, row.measured.sectionOutward,
+                                     row.measured.sectionHalfLengthPx);
+            row.penumbraPxFormula =
+                predictor.penumbraFormulaPx(0.5 * (row.measured.edge10 + row.measured.edge90));
+        }
+        render::writeImage((o.outDir / "renders" / configName(c.index, "png")).string(),
+                           images.full);
+        writeTextAtomically(o.outDir / "rows" / configName(c.index, "json"),
+                            toJson(row).dump(1) + "\n");
+    }
+}
+
+// Starts `count` workers over `todo` (round robin) and waits for them, showing progress.
+void runWorkers(const Args& args, const std::vector<StudyConfig>& todo, int count,
+                const StudyOptions& o, const std::vector<StudyConfig>& all) {
+    std::vector<pid_t> pids;
+    for (int w = 0; w < count; ++w) {
+        std::string list;
+        for (std::size_t i = std::size_t(w); i < todo.size(); i += std::size_t(count))
+            list += (list.empty() ? "" : ",") + std::to_string(todo[i].index);
+        std::vector<std::string> argv{"vitreo", "shadow-study"};
+        argv.insert(argv.end(), args.begin(), args.end());
+        argv.push_back(kWorkerOption);
+        argv.push_back(list);
+        std::vector<char*> cargv;
+        for (std::string& a : argv) cargv.push_back(a.data());
+        cargv.push_back(nullptr);
+        pid_t pid = 0;
+        const int rc = posix_spawn(&pid, "/proc/self/exe", nullptr, nullptr, cargv.data(), environ);
+        if (rc != 0) {
+            for (pid_t p : pids) kill(p, SIGTERM);
+            throw IoError("shadow-study: cannot start a worker process: " +
+                          std::string(std::strerror(rc)));
+        }
+        pids.push_back(pid);
+    }
+    Progress progress("shadow-study", int(todo.size()), o.quiet);
+    std::vector<int> status(pids.size(), -1);
+    std::size_t running = pids.size();
+    int lastDone = -1;
+    while (running > 0) {
+        for (std::size_t i = 0; i < pids.size(); ++i) {
+            if (status[i] != -1) continue;
+            int st = 0;
+            if (waitpid(pids[i], &st, WNOHANG) == pids[i]) {
+                status[i] = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+                --running;
+            }
+        }
+        if (interrupted()) {
+            for (std::size_t i = 0; i < pids.size(); ++i)
+                if (status[i] == -1) kill(pids[i], SIGTERM);
+        }
+        int done = 0;
+        std::error_code ec;
+        for (const StudyConfig& c : todo)
+            done += fs::exists(o.outDir / "rows" / configName(c.index, "json"), ec) ? 1 : 0;
+        if (done != lastDone) progress.step(done), lastDone = done;
+        if (running > 0) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    progress.finish();
+    (void)all;
+    if (interrupted()) return;
+    for (std::size_t i = 0; i < pids.size(); ++i)
+        if (status[i] != 0)
+            throw IoError("shadow-study: worker " + std::to_string(i) + " failed (exit status " +
+                          std::to_string(status[i]) + "); rerun to finish the missing rows");
+}
+
+// --- Outputs -------------------------------------------------------------------------------------
+
+std::string paramLabel(StudyParam p) {
+    const StudyParamInfo& info = studyParamInfo(p);
+    return std::string(info.name) + (info.unit[0] ? std::string(" (") + info.unit + ")" : "");
+}
+
+std::string valueText(StudyParam p, double v) {
+    char buf[64];
+    const StudyParamInfo& info = studyParamInfo(p);
+    std::snprintf(buf, sizeof buf, "%s=%g%s%s", info.name, v, info.unit[0] ? " " : "", info.unit);
+    return buf;
+}
+
+// Rows grouped by the values of every swept parameter but the first: one line per group.
+std::vector<std::pair<std::string, std::vector<const StudyRow*>>> lineGroups(
+    const std::vector<StudyRow>& rows, const std::vector<Sweep>& sweeps) {
+    std::vector<std::pair<std::string, std::vector<const StudyRow*>>> groups;
+    for (const StudyRow& r : rows) {
+        std::string label;
+        for (std::size_t s = 1; s < sweeps.size(); ++s)
+            label += (label.empty() ? "" : ", ") +
+                     valueText(sweeps[s].param, at(r.config.values, sweeps[s].param));
+        auto it = std::find_if(groups.begin(), groups.end(),
+                               [&](const auto& g) { return g.first == label; });
+        if (it == groups.end()) {
+            groups.push_back({label, {}});
+            it = groups.end() - 1;
+        }
+        it->second.push_back(&r);
+    }
+    return groups;
+}
+
+cv::Mat studyPlot(const std::vector<StudyRow>& rows, const std::vector<Sweep>& sweeps) {
+    const StudyParam xParam = sweeps.empty() ? StudyParam::TipHeight : sweeps.front().param;
+    PlotPanel gap{"Gap between the tip and the tip of its shadow",
+                  paramLabel(xParam),
+                  "gap on the retina (mm)",
+                  {}};
+    PlotPanel pen{"Penumbra (10-90 % across the shadow's edge)",
+                  paramLabel(xParam),
+                  "penumbra width (px)",
+                  {}};
+    const auto groups = lineGroups(rows, sweeps);
+    for (std::size_t g = 0; g < groups.size(); ++g) {
+        const std::string suffix = groups[g].first.empty() ? "" : ", " + groups[g].first;
+        PlotSeries gm{"measured" + suffix, {}, {}, seriesColour(int(g)), false, true};
+        PlotSeries gp{"predicted" + suffix, {}, {}, seriesColour(int(g)), true, true};
+        PlotSeries pm = gm, pp = gp;
+        for (const StudyRow* r : groups[g].second) {
+            const double x = at(r->config.values, xParam);
+            const bool ok = r->measured.ok;
+            gm.x.push_back(x), gm.y.push_back(ok ? r->measured.gapMm : NAN);
+            gp.x.push_back(x), gp.y.push_back(r->predicted.gapMm);
+            pm.x.push_back(x), pm.y.push_back(ok ? r->measured.penumbraPx : NAN);
+            pp.x.push_back(x), pp.y.push_back(r->penumbraPxPredicted);
+        }
+        gap.series.push_back(gm), gap.series.push_back(gp);
+        pen.series.push_back(pm), pen.series.push_back(pp);
+    }
+    return sideBySide({drawLinePlot(gap, 640, 480), drawLinePlot(pen, 640, 480)});
+}
+
+cv::Mat markedTile(const fs::path& renderFile, const StudyRow& row) {
+    cv::Mat rgba = render::readImageRgba(renderFile.string());
+    cv::Mat img;
+    cv::cvtColor(rgba, img, cv::COLOR_RGBA2BGR);
+    const ShadowMeasurement& m = row.measured;
+    const ShadowPrediction& p = row.predicted;
+    auto pt = [](const Eigen::Vector2d& v) { return cv::Point2d(v.x(), v.y()); };
+    const cv::Scalar green(60, 220, 60), yellow(0, 230, 255), cyan(255, 255, 0),
+        orange(0, 140, 255);
+    if (std::isfinite(p.gapPx)) {
+        cv::drawMarker(img, cv::Point(pt(p.tipPx)), cyan, cv::MARKER_CROSS, 9, 1);
+        cv::drawMarker(img, cv::Point(pt(p.shadowTipPx)), cyan, cv::MARKER_CROSS, 9, 1);
+    }
+    if (m.ok) {
+        cv::line(img, cv::Point(pt(m.tipPx)), cv::Point(pt(m.shadowTipPx)), yellow, 1, cv::LINE_AA);
+        cv::circle(img, cv::Point(pt(m.tipPx)), 4, green, 1, cv::LINE_AA);
+        cv::circle(img, cv::Point(pt(m.shadowTipPx)), 4, yellow, 1, cv::LINE_AA);
+        const Eigen::Vector2d a = m.sectionCentre - m.sectionHalfLengthPx * m.sectionOutward;
+        const Eigen::Vector2d b = m.sectionCentre + m.sectionHalfLengthPx * m.sectionOutward;
+        cv::line(img, cv::Point(pt(a)), cv::Point(pt(b)), orange, 1, cv::LINE_AA);
+        cv::circle(img, cv::Point(pt(m.edge10)), 2, orange, cv::FILLED);
+        cv::circle(img, cv::Point(pt(m.edge90)), 2, orange, cv::FILLED);
+    }
+    // A window around the tip and its shadow, half the image in each direction.
+    const Eigen::Vector2d c =
+        m.ok ? 0.5 * (m.tipPx + m.shadowTipPx) : 0.5 * (p.apexPx + p.apexShadowPx);
+    const int w = img.cols / 2, h = img.rows / 2;
+    const int x = std::clamp(int(c.x()) - w / 2, 0, img.cols - w);
+    const int y = std::clamp(int(c.y()) - h / 2, 0, img.rows - h);
+    return img(cv::Rect(x, y, w, h)).clone();
+}
+
+void writeBgr(const fs::path& file, const cv::Mat& bgr) {
+    cv::Mat rgba;
+    cv::cvtColor(bgr, rgba, cv::COLOR_BGR2RGBA);
+    render::writeImage(file.string(), rgba);
+}
+
+// Checks of the issue's "done when" on the rows, for summary.json.
+nlohmann::json checks(const std::vector<StudyRow>& rows, const std::vector<Sweep>& sweeps) {
+    nlohmann::json out;
+    int agree = 0, measured = 0;
+    double worst = 0;
+    for (const StudyRow& r : rows) {
+        if (!r.measured.ok || !std::isfinite(r.predicted.gapPx)) continue;
+        ++measured;
+        const double tolPx = std::max(2.0, 0.05 / r.mmPerPx);
+        const double err = std::abs(r.measured.gapPx - r.predicted.gapPx);
+        worst = std::max(worst, err);
+        agree += err <= tolPx ? 1 : 0;
+    }
+    out["measured_rows"] = measured;
+    out["gap_within_tolerance"] = agree;
+    out["gap_max_abs_error_px"] = worst;
+    out["gap_tolerance"] = "max(2 px, 0.05 mm)";
+    // Along tip_height (when it is swept): zero at contact, monotonic growth, wider penumbra.
+    const auto it = std::find_if(sweeps.begin(), sweeps.end(),
+                                 [](const Sweep& s) { return s.param == StudyParam::TipHeight; });
+    if (it != sweeps.end()) {
+        bool gapMonotonic = true, penumbraMonotonic = true, zeroAtContact = true;
+        std::map<std::string, std::vector<const StudyRow*>> lines;
+        for (const StudyRow& r : rows) {
+            std::string k;
+            for (int p = 0; p < kStudyParamCount; ++p)
+                if (StudyParam(p) != StudyParam::TipHeight)
+                    k += std::to_string(r.config.values[std::size_t(p)]) + "|";
+            lines[k].push_back(&r);
+        }
+        for (auto& [k, line] : lines) {
+            std::sort(line.begin(), line.end(), [](const StudyRow* a, const StudyRow* b) {
+                return at(a->config.values, StudyParam::TipHeight) <
+                       at(b->config.values, StudyParam::TipHeight);
+            });
+            for (std::size_t i = 0; i < line.size(); ++i) {
+                const StudyRow& r = *line[i];
+                if (!r.measured.ok) continue;
+                if (at(r.config.values, StudyParam::TipHeight) == 0 && r.measured.gapPx > 1.0)
+                    zeroAtContact = false;
+                if (i == 0 || !line[i - 1]->measured.ok) continue;
+                const StudyRow& q = *line[i - 1];
+                if (r.measured.gapPx < q.measured.gapPx) gapMonotonic = false;
+                if (r.measured.penumbraPx < q.measured.penumbraPx) penumbraMonotonic = false;
+            }
+        }
+        out["gap_zero_at_contact"] = zeroAtContact;
+        out["gap_non_decreasing_with_tip_height"] = gapMonotonic;
+        out["penumbra_non_decreasing_with_tip_height"] = penumbraMonotonic;
+    }
+    return out;
+}
+
+void writeOutputs(const StudyOptions& o, const StudySetup& setup, const std::vector<Sweep>& sweeps,
+                  const std::vector<StudyRow>& rows) {
+    std::string csv = csvHeader() + "\n";
+    for (const StudyRow& r : rows) csv += csvLine(r) + "\n";
+    writeTextAtomically(o.outDir / "study.csv", csv);
+    writeBgr(o.outDir / "study.png", studyPlot(rows, sweeps));
+
+    std::vector<cv::Mat> tiles;
+    std::vector<std::vector<std::string>> captions;
+    for (const StudyRow& r : rows) {
+        tiles.push_back(markedTile(o.outDir / "renders" / configName(r.config.index, "png"), r));
+        std::string params;
+        for (const Sweep& s : sweeps)
+            params +=
+                (params.empty() ? "" : " ") + valueText(s.param, at(r.config.values, s.param));
+        char l2[160], l3[160];
+        if (r.measured.ok) {
+            std::snprintf(l2, sizeof l2, "gap %.1f px (pred %.1f) %.3f mm", r.measured.gapPx,
+                          r.predicted.gapPx, r.measured.gapMm);
+            std::snprintf(l3, sizeof l3, "penumbra %.1f px (pred %.1f), contrast %.2f",
+                          r.measured.penumbraPx, r.penumbraPxPredicted, r.measured.contrast);
+        } else {
+            std::snprintf(l2, sizeof l2, "not measured: %s", r.measured.failure.c_str());
+            std::snprintf(l3, sizeof l3, "predicted gap %.1f px", r.predicted.gapPx);
+        }
+        captions.push_back({"#" + std::to_string(r.config.index) + " " + params, l2, l3});
+    }
+    cv::Mat sheet = contactSheet(tiles, captions, 5, cv::Size(320, 240));
+    {
+        // Key to the marks.
+        cv::Mat key(22, sheet.cols, CV_8UC3, cv::Scalar(255, 255, 255));
+        cv::putText(
+            key,
+            "o green: instrument tip, o yellow: shadow tip (measured closest pair); + cyan: "
+            "predicted; orange: penumbra cross-section, 10/90 % points",
+            cv::Point(6, 15), cv::FONT_HERSHEY_SIMPLEX, 0.38, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+        cv::vconcat(key, sheet, sheet);
+    }
+    writeBgr(o.outDir / "contact_sheet.png", sheet);
+
+    nlohmann::json sweepJson = nlohmann::json::array();
+    for (const Sweep& s : sweeps)
+        sweepJson.push_back(
+            {{"parameter", studyParamInfo(s.param).name}, {"text", s.text}, {"values", s.values}});
+    nlohmann::json defaults;
+    for (int p = 0; p < kStudyParamCount; ++p)
+        defaults[studyParamInfo(StudyParam(p)).name] = setup.defaults[std::size_t(p)];
+    nlohmann::json rowsJson = nlohmann::json::array();
+    for (const StudyRow& r : rows) rowsJson.push_back(toJson(r));
+    const nlohmann::json summary{
+        {"scene", o.sceneFile.string()},
+        {"width", o.width},
+        {"height", o.height},
+        {"configurations", rows.size()},
+        {"sweeps", sweepJson},
+        {"defaults", defaults},
+        {"checks", checks(rows, sweeps)},
+        {"outputs", {"study.csv", "study.png", "contact_sheet.png", "renders/", "rows/"}},
+        {"rows", rowsJson}};
+    writeTextAtomically(o.outDir / "summary.json", summary.dump(2) + "\n");
+}
+
+}  // namespace
+
+int runShadowStudy(const Args& allArgs) {
+    // The hidden worker option is taken out before parsing; the rest is passed on to workers.
+    Args args;
+    std::optional<std::string> workerList;
+    for (std::size_t i = 0; i < allArgs.size(); ++i) {
+        if (allArgs[i] == kWorkerOption && i + 1 < allArgs.size()) {
+            workerList = allArgs[++i];
+        } else {
+            args.push_back(allArgs[i]);
+        }
+    }
+    ArgParser p("vitreo shadow-study",
+                "Sweep scene parameters and measure the shadow depth cue (the gap between the "
+                "vitrector's tip and\nthe tip of its shadow, the penumbra, the contrast) in "
+                "renders, against geometry's prediction.\nWrites DIR/study.csv, DIR/study.png, "
+                "DIR/contact_sheet.png, DIR/summary.json, DIR/renders/ and DIR/rows/.");
+    p.positional("SCENE", "study scene (default: scenes/shadow_study.json)", false)
+        .option({"--sweep"}, "NAME=FROM:TO:STEP",
+                "sweep a parameter (also NAME=V1,V2,... or NAME=V); repeat for a grid, the first "
+                "varying fastest",
+                std::nullopt, true)
+        .option({"-o", "--output"}, "DIR", "output folder", "shadow-study")
+        .option({"--size"}, "WxH", "image size (default: the scene's render.width x height)")
+        .option({"-j", "--jobs"}, "N", "worker processes rendering configurations in parallel", "1")
+        .option({"--gl"}, "osmesa|egl", "OpenGL backend (default: the scene's render.gl)")
+        .flag({"--quiet"}, "print nothing but errors")
+        .epilog(
+            "parameters: tip_height (mm above the posterior pole), lamp_distance (mm from "
+            "the lamp to its aim\non the retina), lamp_angle (deg off the retina's normal), "
+            "cone_angle (deg, full), source_size\n(mm, lamp diameter), gauge (needle gauge "
+            "18-30), density (scale of the gel's extinction).\n\nexample:\n  vitreo "
+            "shadow-study --sweep tip_height=0:5:0.5 --sweep source_size=0.2,0.8 -o study "
+            "--jobs 2");
+    if (!p.parse(args)) return 0;
+
+    StudyOptions o;
+    o.sceneFile = p.has("SCENE") ? fs::path(p.get("SCENE"))
+                                 : defaultScenePath().parent_path() / "shadow_study.json";
+    Scene scene = loadScene(o.sceneFile);
+    o.width = scene.render.width, o.height = scene.render.height;
+    if (p.has("--size")) std::tie(o.width, o.height) = ArgParser::toSize(p.get("--size"), "--size");
+    o.backend = render::parseGlBackend(p.has("--gl") ? p.get("--gl") : scene.render.gl);
+    o.outDir = p.get("-o");
+    o.quiet = p.has("--quiet");
+    const int jobs = int(p.getInt("--jobs", 1, 64));
+    const StudySetup setup = makeStudySetup(std::move(scene));
+    std::vector<Sweep> sweeps;
+    for (const std::string& s : p.getAll("--sweep")) sweeps.push_back(parseSweep(s));
+    const std::vector<StudyConfig> configs = expandSweeps(setup, sweeps);
+    // Every configuration is checked before anything renders.
+    for (const StudyConfig& c : configs) validateConfig(setup, c, o.width, o.height);
+    char size[32];
+    std::snprintf(size, sizeof size, "%dx%d", o.width, o.height);
+    o.keyBase = std::to_string(fingerprint(readText(o.sceneFile))) + "|" + size;
+    installInterruptHandler();
+
+    if (workerList) {
+        prepareOutputFolder(o.outDir / "rows");
+        prepareOutputFolder(o.outDir / "renders");
+        std::vector<StudyConfig> todo;
+        std::stringstream in(*workerList);
+        for (std::string item; std::getline(in, item, ',');) {
+            const long i = ArgParser::toInt(item, kWorkerOption, 0, long(configs.size()) - 1);
+            todo.push_back(configs[std::size_t(i)]);
+        }
+        renderConfigs(setup, todo, o);
+        return interrupted() ? 130 : 0;
+    }
+
+    prepareOutputFolder(o.outDir);
+    prepareOutputFolder(o.outDir / "rows");
+    prepareOutputFolder(o.outDir / "renders");
+    for (const fs::path& d : {o.outDir, o.outDir / "rows", o.outDir / "renders"})
+        removeStaleTemporaries(d);
+    std::vector<StudyConfig> todo;
+    for (const StudyConfig& c : configs)
+        if (!readRow(o.outDir / "rows" / configName(c.index, "json"), rowKey(o, c)))
+            todo.push_back(c);
+    if (!o.quiet)
+        std::cerr << "vitreo shadow-study: " << o.sceneFile.string() << ", " << configs.size()
+                  << " configurations (" << configs.size() - todo.size() << " done) at " << size
+                  << ", " << jobs << " job" << (jobs > 1 ? "s" : "") << " -> " << o.outDir.string()
+                  << "/\n";
+    const auto t0 = std::chrono::steady_clock::now();
+    const int workers = std::min<int>(jobs, int(todo.size()));
+    if (workers == 1) {
+        renderConfigs(setup, todo, o);
+    } else if (workers > 1) {
+        runWorkers(args, todo, workers, o, configs);
+    }
+    if (interrupted()) {
+        std::cerr << "vitreo shadow-study: interrupted; the rows written are complete, rerun to "
+                     "finish\n";
+        return 130;
+    }
+    std::vector<StudyRow> rows;
+    for (const StudyConfig& c : configs) {
+        auto row = readRow(o.outDir / "rows" / configName(c.index, "json"), rowKey(o, c));
+        if (!row)
+            throw IoError((o.outDir / "rows" / configName(c.index, "json")).string() +
+                          ": missing after rendering");
+        rows.push_back(std::move(*row));
+    }
+    writeOutputs(o, setup, sweeps, rows);
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (!o.quiet) {
+        int ok = 0;
+        for (const StudyRow& r : rows) ok += r.measured.ok ? 1 : 0;
+        std::fprintf(stderr,
+                     "vitreo shadow-study: %zu configurations (%zu rendered in %.1f s), %d "
+                     "measured; wrote %s/study.csv\n",
+                     rows.size(), todo.size(), seconds, ok, o.outDir.string().c_str());
+    }
+    return 0;
+}
+
+}  // namespace vitreo
