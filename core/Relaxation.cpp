@@ -37,6 +37,9 @@ inline float excess(int axis, int d, float o, const HalfLimits& a, const HalfLim
 
 constexpr size_t kGrain = 4096;
 
+// Violations of hard limits below this (voxels) count as none, as in the solver's tests.
+constexpr float kHardTolerance = 1e-5f;
+
 }  // namespace
 
 float relaxationDeltas(const RelaxProblem& p, float step, float* delta, bool parallel) {
@@ -71,6 +74,74 @@ float relaxationDeltas(const RelaxProblem& p, float step, float* delta, bool par
             return std::max(m, body(r.begin(), r.end()));
         },
         [](float a, float b) { return std::max(a, b); });
+}
+
+namespace {
+
+// One pass of keepHardLimits over moves `delta`: returns with `accepted` set for the moves no
+// link objects to.
+void acceptWithinHardLimits(const RelaxProblem& p, const float* delta, uint8_t* accepted,
+                            std::vector<uint8_t>& next, bool parallel) {
+    // Rounds: every move starts accepted; a link that would end further outside its hard
+    // interval than it is now rejects the moves of both its elements; repeat with the moves
+    // left until no link objects. The accepted set only shrinks, so this ends, and each round
+    // reads the previous round's flags only (a Jacobi step), so the result is deterministic.
+    for (size_t e = 0; e < p.count; ++e) accepted[e] = delta[e] != 0.0f;
+    auto round = [&](size_t begin, size_t end) {
+        size_t changed = 0;
+        for (size_t e = begin; e < end; ++e) {
+            next[e] = accepted[e];
+            if (!accepted[e]) continue;
+            const float xe = p.positions[e], moved = xe + delta[e];
+            const HalfLimits& le = p.hardLimits[p.material[e]];
+            for (int d = 0; d < kDirections; ++d) {
+                const int32_t n = p.neighbours[e * kDirections + d];
+                if (n < 0) continue;
+                const HalfLimits& ln = p.hardLimits[p.material[n]];
+                const float xn = p.positions[n];
+                const float before = std::fabs(excess(p.axis, d, xn - xe, le, ln));
+                const float after = std::fabs(
+                    excess(p.axis, d, xn + (accepted[n] ? delta[n] : 0.0f) - moved, le, ln));
+                if (after > std::max(before, kHardTolerance)) {
+                    next[e] = 0;
+                    ++changed;
+                    break;
+                }
+            }
+        }
+        return changed;
+    };
+    // A link objects from both of its ends in the same round (the check is symmetric), so
+    // both moves go; then the neighbours see the new flags in the next round.
+    while (true) {
+        size_t changed = 0;
+        if (parallel) {
+            changed = tbb::parallel_reduce(
+                tbb::blocked_range<size_t>(0, p.count, kGrain), size_t{0},
+                [&](const tbb::blocked_range<size_t>& r, size_t c) {
+                    return c + round(r.begin(), r.end());
+                },
+                std::plus<size_t>());
+        } else {
+            changed = round(0, p.count);
+        }
+        std::copy(next.begin(), next.end(), accepted);
+        if (changed == 0) break;
+    }
+}
+
+}  // namespace
+
+size_t keepHardLimits(const RelaxProblem& p, float* delta, uint8_t* accepted, bool parallel) {
+    std::vector<uint8_t> next(p.count);
+    acceptWithinHardLimits(p, delta, accepted, next, parallel);
+    size_t rejected = 0;
+    for (size_t e = 0; e < p.count; ++e)
+        if (!accepted[e] && delta[e] != 0.0f) {
+            delta[e] = 0.0f;
+            ++rejected;
+        }
+    return rejected;
 }
 
 double axisEnergy(const RelaxProblem& p) {
@@ -137,9 +208,12 @@ RelaxStats relax(Lattice& lattice, const RelaxOptions& options, std::span<const 
     RelaxStats stats;
     const std::vector<uint8_t> hold = holdMask(lattice, held);
     std::vector<float> delta(lattice.size());
+    std::vector<uint8_t> accepted(lattice.size());
     for (int c = 0; c < 3; ++c) {
         const std::vector<HalfLimits> lim = halfLimitsForAxis(lattice.materials(), c, true);
-        const RelaxProblem p = problemFor(lattice, c, lim, hold);
+        const std::vector<HalfLimits> hard = halfLimitsForAxis(lattice.materials(), c, false);
+        RelaxProblem p = problemFor(lattice, c, lim, hold);
+        p.hardLimits = hard.data();
         stats.energyBefore += axisEnergy(p);
         float* x = lattice.positions(c);
         float most = 0.0f;
@@ -148,6 +222,7 @@ RelaxStats relax(Lattice& lattice, const RelaxOptions& options, std::span<const 
         for (int it = 0; it < options.iterations; ++it) {
             most = relaxationDeltas(p, options.step, delta.data(), options.parallel);
             if (most == 0.0f) break;
+            keepHardLimits(p, delta.data(), accepted.data(), options.parallel);
             auto apply = [&](size_t b, size_t e) {
                 for (size_t i = b; i < e; ++i) x[i] += delta[i];
             };

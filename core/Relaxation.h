@@ -14,6 +14,13 @@
 // gradient); step = 0.5 decreases it strictly while anything is outside. Jacobi also removes
 // the directional bias an in-place scan-order sweep has. Pinned elements (and the given held
 // elements) keep their positions.
+//
+// Relaxation never breaks the hard limits that ChainMail established (Gibson 1997 relaxes
+// within the min/max constraints): a sweep's moves are accepted unless a link would end up
+// further outside its hard interval than before; such a link rejects the moves of both its
+// elements, in deterministic rounds until no link objects (keepHardLimits). A rejected move is a
+// smaller step on a subset of coordinates; with the bound above, E(x + S d) <= E(x) - step (1 -
+// step) sum_S g^2 / D, so the energy still never increases.
 #pragma once
 
 #include <cstdint>
@@ -54,13 +61,19 @@ struct RelaxProblem {
     size_t count = 0;
     const int32_t* neighbours = nullptr;
     const uint16_t* material = nullptr;
-    const HalfLimits* limits = nullptr;  ///< equilibrium half limits, this axis
-    const uint8_t* hold = nullptr;       ///< non-zero: element keeps its position
+    const HalfLimits* limits = nullptr;      ///< equilibrium half limits, this axis
+    const HalfLimits* hardLimits = nullptr;  ///< hard half limits, this axis (null: unchecked)
+    const uint8_t* hold = nullptr;           ///< non-zero: element keeps its position
     const float* positions = nullptr;
 };
 
 /// Per-element Jacobi move for one sweep (0 for held elements); returns the largest |delta|.
 float relaxationDeltas(const RelaxProblem& problem, float step, float* delta, bool parallel);
+
+/// Zeroes the deltas of elements whose move could push one of their links further outside its
+/// hard limits (see above). `accepted` is scratch of `problem.count` bytes. Returns how many
+/// moves were rejected.
+size_t keepHardLimits(const RelaxProblem& problem, float* delta, uint8_t* accepted, bool parallel);
 
 /// Energy of one axis.
 double axisEnergy(const RelaxProblem& problem);

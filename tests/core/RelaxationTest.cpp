@@ -60,13 +60,31 @@ TEST(Relaxation, EnergyNeverIncreasesAndPinnedElementsHold) {
     EXPECT_EQ(l.position(held[0]), grabAt);
 }
 
+TEST(Relaxation, KeepsEveryHardLimitThatTheSolveEstablished) {
+    // A stiff inclusion in soft gel, grabbed hard: after the Enhanced solve no link is
+    // violated; relaxation toward equilibrium must not violate any either.
+    Lattice l = deformedBlock();
+    ASSERT_EQ(checkLinks(l).violated, 0u);
+    std::vector<uint32_t> held{static_cast<uint32_t>(l.find({13, 6, 5}))};
+    const double before = elasticEnergy(l);
+    for (int sweep = 0; sweep < 20; ++sweep) {
+        relax(l, {.iterations = 1}, held);
+        const LinkCheck check = checkLinks(l);
+        ASSERT_EQ(check.violated, 0u) << "sweep " << sweep << ", excess " << check.maxExcess;
+    }
+    EXPECT_LT(elasticEnergy(l), before);
+}
+
 TEST(Relaxation, ReleasedLatticeReturnsTowardRest) {
     Lattice l = deformedBlock();
     const double start = elasticEnergy(l);
-    // Nothing is held, so the slow (diffusive) modes of damped Jacobi dominate: 200 sweeps
-    // on a 14-voxel block remove well over 99 % of the energy.
+    // Nothing is held. Relaxation keeps every hard limit (a move that would push a link past
+    // one is rejected), so the stiff inclusion, whose links sit at their hard limits after the
+    // grab, can only creep back: 200 sweeps remove over 90 % of the energy (measured: 94.7 %)
+    // and break no link.
     relax(l, {.iterations = 200});
-    EXPECT_LT(elasticEnergy(l), 1e-2 * start);
+    EXPECT_LT(elasticEnergy(l), 0.1 * start);
+    EXPECT_EQ(checkLinks(l).violated, 0u);
 }
 
 // A chain squeezed symmetrically about its centre must relax symmetrically: an in-place
