@@ -757,6 +757,12 @@ Image Renderer::renderFrame(const Camera& camera, const Lights& lights, bool lin
         ShaderProgram& p = highlights ? *s.volumeHighlightProgram : *s.volumeProgram;
         setCommon(p);
         p.set("uWorldFromClip", worldFromClip);
+        const float tanY =
+            std::tan(0.5f * camera.verticalFovDeg * std::numbers::pi_v<float> / 180.0f);
+        const Eigen::Matrix3f worldRayFromNdc =
+            camera.worldFromCamera().linear() *
+            Eigen::Vector3f(tanY * aspect, tanY, 1.0f).asDiagonal();
+        p.set("uWorldRayFromNdc", worldRayFromNdc);
         p.set("uEye", camera.eye);
         p.set("uViewport", Eigen::Vector2f(float(rs.width), float(rs.height)));
         p.set("uStep", rs.stepVoxels);

@@ -7,6 +7,7 @@
 // ray termination and empty-space skipping over the occupancy grid.
 uniform mat4 uWorldFromClip;
 uniform vec3 uEye;
+uniform mat3 uWorldRayFromNdc;  // camera axes scaled by tan(half fov)
 uniform vec2 uViewport;
 uniform sampler2D uOpaqueColor;
 uniform sampler2D uOpaqueDepth;
@@ -34,8 +35,9 @@ void main() {
         outColor = opaque;
         return;
     }
-    vec3 farPoint = worldAt(gl_FragCoord.xy, 1.0);
-    vec3 dir = normalize(farPoint - uEye);
+    // From the camera's axes, not by unprojecting the far plane (which may be at 1e30).
+    vec2 ndc = gl_FragCoord.xy / uViewport * 2.0 - 1.0;
+    vec3 dir = normalize(uWorldRayFromNdc * vec3(ndc, -1.0));
     float tOpaque = depth < 1.0 ? length(worldAt(gl_FragCoord.xy, depth) - uEye) : 1e30;
 
     // March in index space; t is the world distance (mm) from the eye.

@@ -57,8 +57,10 @@ int runRenderVdb(const Args& args) {
     p.option({"-cpus"}, "N", "llvmpipe threads (LP_NUM_THREADS); 0: all CPUs", "0");
     p.option({"--gl"}, "osmesa|egl", "OpenGL backend", "osmesa");
     p.option({"--light-res"}, "N", "largest dimension of the light-transmittance volume (voxels)",
-             "128");
+             "64");
     p.flag({"-v"}, "verbose: print timings");
+    p.flag({"--linear-png"},
+           "write PNG values linearly (no sRGB curve), RGB only, as vdb_render does");
     p.epilog(
         "Example (as in vdb_render):\n"
         "  vitreo render-vdb sphere.vdb out.png -res 640x480 -translate 0,0,30 -lookat 0,0,0 \\\n"
@@ -143,7 +145,8 @@ int runRenderVdb(const Args& args) {
     camera.verticalFovDeg = render::Camera::verticalFromHorizontalFov(
         static_cast<float>(p.getDouble("-fov", 1e-3, 179.0)), aspect);
     camera.nearMm = static_cast<float>(p.getDouble("-near", 1e-9, 1e30));
-    camera.farMm = static_cast<float>(std::min(p.getDouble("-far", 1e-9, 1e38), 1e30));
+    // A finite far plane keeps the depth buffer meaningful; rays ignore it.
+    camera.farMm = static_cast<float>(std::min(p.getDouble("-far", 1e-9, 1e38), 1e6));
 
     auto context = render::createGlContext(backend);
     render::Renderer renderer(*context, rs);
@@ -152,9 +155,17 @@ int runRenderVdb(const Args& args) {
     const double tSetup = secondsSince(t0);
     const std::string out = p.get("OUT");
     const bool exr = out.size() >= 4 && out.substr(out.size() - 4) == ".exr";
-    const render::Image image =
-        exr ? renderer.renderLinear(camera, lights) : renderer.render(camera, lights);
+    const bool linearPng = p.has("--linear-png") && !exr;
+    render::Image image =
+        exr || linearPng ? renderer.renderLinear(camera, lights) : renderer.render(camera, lights);
     const double tRender = secondsSince(t0);
+    if (linearPng) {
+        cv::Mat rgb8(image.size(), CV_8UC4);
+        image.convertTo(rgb8, CV_8UC4, 255.0);  // saturating, rounded
+        for (int y = 0; y < rgb8.rows; ++y)
+            for (int x = 0; x < rgb8.cols; ++x) rgb8.at<cv::Vec4b>(y, x)[3] = 255;
+        image = rgb8;
+    }
     render::writeImage(out, image);
     if (p.has("-v")) {
         const render::FrameStats& s = renderer.lastFrameStats();

@@ -34,15 +34,18 @@ for n in 128 256; do
     t0=$(now)
     vdb_render "$vdb" "$out/vdb_render_$n.png" "${common[@]}"
     t1=$(now)
-    "$vitreo" render-vdb "$vdb" "$out/vitreo_$n.png" "${common[@]}" -v > "$out/vitreo_$n.log"
+    "$vitreo" render-vdb "$vdb" "$out/vitreo_$n.png" "${common[@]}" --linear-png -v > "$out/vitreo_$n.log"
     t2=$(now)
     tv=$(echo "$t1 - $t0" | bc -l); tr=$(echo "$t2 - $t1" | bc -l)
     ratio=$(echo "$tv / $tr" | bc -l)
-    cmp=$(idiff "$out/vitreo_$n.png" "$out/vdb_render_$n.png" 2>&1 | grep -E "Mean error|Max error" \
+    # vdb_render writes linear RGB; --linear-png makes vitreo write the same encoding (opaque
+    # alpha), so idiff compares the RGB channels.
+    oiiotool "$out/vitreo_$n.png" --ch R,G,B -o "$out/vitreo_${n}_rgb.png"
+    cmp=$(idiff "$out/vitreo_${n}_rgb.png" "$out/vdb_render_$n.png" 2>&1 | grep -E "Mean error|Max error" \
           | tr -s ' ' | paste -sd';' || true)
     printf '%-6s %12.2f %12.2f %8.1f  %s\n' "${n}^3" "$tv" "$tr" "$ratio" "$cmp" | tee -a "$table"
     if command -v oiiotool > /dev/null; then
-        oiiotool "$out/vdb_render_$n.png" "$out/vitreo_$n.png" --mosaic 2x1 \
+        oiiotool "$out/vdb_render_$n.png" "$out/vitreo_${n}_rgb.png" --mosaic 2x1 \
             -o "$out/side_by_side_$n.png" 2> /dev/null || true
     fi
 done
