@@ -138,8 +138,9 @@ TEST(RenderCommand, SameBytesAcrossRunsThreadsAndCache) {
 TEST(RenderCommand, InterruptLeavesOnlyCompleteFilesAndRerunFinishes) {
     const fs::path out = tempDir("interrupt");
     // Ctrl-C (SIGINT) shortly after the start: the run stops after the frame in progress.
-    const ProcessResult stopped = vitreo(
-        "render " + kTiny + " --size 320x240 --quiet -o " + out.string(), "timeout --preserve-status -s INT 1.5");
+    const ProcessResult stopped =
+        vitreo("render " + kTiny + " --size 320x240 --quiet -o " + out.string(),
+               "timeout --preserve-status -s INT 1.5");
     EXPECT_TRUE(stopped.exitCode == 130 || stopped.exitCode == 0) << stopped.output;
     if (fs::exists(out))
         for (const auto& e : fs::directory_iterator(out)) {
