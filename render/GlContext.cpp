@@ -123,7 +123,8 @@ public:
     ~EglContext() override {
         eglMakeCurrent(mDisplay, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
         eglDestroyContext(mDisplay, mContext);
-        eglTerminate(mDisplay);
+        // No eglTerminate: the display is shared process-wide (another context may use it),
+        // and unloading the driver would hide its allocations from leak checkers' suppressions.
     }
     GlBackend backend() const override { return GlBackend::EGL; }
     void makeCurrent() override {

@@ -7,6 +7,12 @@
 #include "render/impl/ShaderProgram.h"
 #include "tests/render/RenderTestUtil.h"
 
+// assimp's STL importer and OpenVDB's file reader leak a few objects when they reject a corrupt
+// file (the error paths tested here); tests/lsan.supp covers Mesa, these are for this suite.
+extern "C" const char* __lsan_default_suppressions() {
+    return "leak:libassimp\nleak:libopenvdb\n";
+}
+
 namespace vitreo::render {
 namespace {
 
