@@ -242,9 +242,10 @@ TEST(ShadowStudy, PredictionFollowsEyeMdGeometry) {
         const double H = (lamp - s.pole).dot(s.normal);
         const double d = (lamp - s.pole - H * s.normal).norm();
         const double flat = d * h / (H - h);
-        // Within 12 %: the sphere curves up toward the shadow, which shortens it, and the
-        // camera, 2 mm to the right, sees the tip in front of a retina point left of its foot.
-        EXPECT_NEAR(p.pointGapMm, flat, 0.02 + 0.12 * flat);
+        // The sphere curves up toward the shadow, which shortens it (by about 17 % at 5 mm,
+        // where the shadow falls 4 mm from the pole), and the camera, 2 mm to the right, sees
+        // the tip in front of a retina point left of its foot (+0.3 mm at 5 mm).
+        EXPECT_NEAR(p.pointGapMm, flat, 0.02 + (h <= 1 ? 0.05 : 0.2) * flat);
         if (h == 0) {
             EXPECT_NEAR(p.pointGapPx, 0.0, 1e-6);
             EXPECT_NEAR(p.gapPx, 0.0, 1e-9);
