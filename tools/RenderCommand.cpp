@@ -83,16 +83,17 @@ int runRender(const Args& args) {
     const fs::path outDir = p.get("-o");
     const bool quiet = p.has("--quiet");
 
+    // Everything that can fail on bad input (meshes, the lattice's memory, the GL context)
+    // comes before the output folder is touched.
+    SceneRenderer renderer(scene, backend, width, height);
+    std::unique_ptr<Vitrectomy> sim;
+    if (!cache) sim = std::make_unique<Vitrectomy>(scene);
     prepareOutputFolder(outDir);
     removeStaleTemporaries(outDir);
     installInterruptHandler();
     if (!quiet)
         std::cerr << "vitreo render: " << scene.file.string() << " frames " << first << ":" << last
                   << " at " << width << "x" << height << " -> " << outDir.string() << "/\n";
-
-    SceneRenderer renderer(scene, backend, width, height);
-    std::unique_ptr<Vitrectomy> sim;
-    if (!cache) sim = std::make_unique<Vitrectomy>(scene);
     Progress progress("render", last - first + 1, quiet);
     nlohmann::json frames = nlohmann::json::array();
     for (int f = first; f <= last && !interrupted(); ++f) {
@@ -158,11 +159,11 @@ int runSimulate(const Args& args) {
     (void)first;
     const fs::path cache = p.get("-o");
     const bool quiet = p.has("--quiet");
+    Vitrectomy sim(scene);  // bad input fails here, before anything is written
     prepareOutputFolder(cache);
     removeStaleTemporaries(cache);
     installInterruptHandler();
     writeCacheInfo(cache, CacheInfo{scene.file, scene.frames});
-    Vitrectomy sim(scene);
     Progress progress("simulate", last + 1, quiet);
     for (int f = 0; f <= last && !interrupted(); ++f) {
         const FrameState state = sim.advanceTo(f);

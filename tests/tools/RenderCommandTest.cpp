@@ -93,6 +93,28 @@ TEST(RenderCommand, BadInputWritesNothing) {
     EXPECT_EQ(frames.exitCode, 2) << frames.output;
     EXPECT_FALSE(fs::exists(out));
 
+    // A lattice that would not fit in memory is refused before allocating, naming the key.
+    std::ofstream(bad) << R"({ "format": "vitreo-scene", "version": 1,
+                              "vitreous": { "spacing_mm": 0.02 } })";
+    const ProcessResult huge = vitreo("render " + bad.string() + " -o " + out.string());
+    EXPECT_EQ(huge.exitCode, 1);
+    EXPECT_NE(huge.output.find("/vitreous/spacing_mm"), std::string::npos) << huge.output;
+    EXPECT_NE(huge.output.find("GiB"), std::string::npos) << huge.output;
+    EXPECT_FALSE(fs::exists(out));
+
+    // A corrupt mesh file: the error names it.
+    const fs::path mesh = bad.parent_path() / "corrupt.obj";
+    std::ofstream(mesh) << "v 1 2\nf 1 2 7 9\nthis is not an OBJ file\n";
+    std::ofstream(bad) << R"({ "format": "vitreo-scene", "version": 1,
+        "vitreous": { "spacing_mm": 1.0 },
+        "instruments": [ { "type": "vitrector", "mesh": "corrupt.obj",
+                           "keyframes": [ { "tip_mm": [0, 0, 0], "direction": [0, 0, -1] } ] } ] })";
+    const ProcessResult corrupt = vitreo("render " + bad.string() + " -o " + out.string());
+    EXPECT_EQ(corrupt.exitCode, 1);
+    EXPECT_NE(corrupt.output.find("corrupt.obj"), std::string::npos) << corrupt.output;
+    EXPECT_EQ(lineCount(corrupt.output), 1) << corrupt.output;
+    EXPECT_FALSE(fs::exists(out));
+
     const ProcessResult unwritable = vitreo("render " + kTiny + " -o /proc/vitreo-out --quiet");
     EXPECT_EQ(unwritable.exitCode, 1);
     EXPECT_NE(unwritable.output.find("/proc/vitreo-out"), std::string::npos) << unwritable.output;
