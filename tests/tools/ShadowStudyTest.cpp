@@ -204,8 +204,8 @@ TEST(ShadowStudy, PixelsRoundTripThroughTheRetina) {
     const render::Camera cam = render::Camera::lookAt({2, 0, 30}, {2, 0, -11.2}, {0, 1, 0}, 14);
     const PixelProjector proj(cam, 320, 240);
     const double R = 11.2;
-    for (const Eigen::Vector3d dir : {Eigen::Vector3d(0, 0, -1), Eigen::Vector3d(0.2, 0.1, -1),
-                                      Eigen::Vector3d(0.3, -0.2, -1)}) {
+    for (const Eigen::Vector3d& dir : {Eigen::Vector3d(0, 0, -1), Eigen::Vector3d(0.2, 0.1, -1),
+                                       Eigen::Vector3d(0.3, -0.2, -1)}) {
         const Eigen::Vector3d p = R * dir.normalized();
         const auto px = proj.project(p);
         ASSERT_TRUE(px);
@@ -288,7 +288,9 @@ TEST(ShadowStudy, MeasuredCueAgreesWithGeometry) {
             const double cur = num(*line[i], "gap_px_measured");
             EXPECT_GE(cur, prev) << "tip_height " << num(*line[i], "tip_height");
             // Once the shadow has left the instrument's outline, the gap grows strictly.
-            if (num(*line[i], "gap_px_predicted") > 2) EXPECT_GT(cur, prev + 1);
+            if (num(*line[i], "gap_px_predicted") > 2) {
+                EXPECT_GT(cur, prev + 1);
+            }
         }
         // The penumbra widens with height (from 1 mm up, where it is wider than a pixel).
         for (std::size_t i = 3; i < line.size(); ++i)
