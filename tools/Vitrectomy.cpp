@@ -40,6 +40,17 @@ Eigen::Vector3f toEigen(const core::Vec3f& v) {
     return {v[0], v[1], v[2]};
 }
 
+// The vitrector's port (index space): on the shaft's surface, port_offset_mm behind the tip,
+// on the side facing the posterior pole (-z), where the surgeon turns it to cut gel.
+Eigen::Vector3f portCentre(const InstrumentSpec& t, const PoseKey& pose, double spacing) {
+    const Eigen::Vector3f tip = toEigen(toIndex(pose.tipMm, spacing));
+    const Eigen::Vector3f axis = pose.direction.cast<float>().normalized();
+    Eigen::Vector3f side = -Eigen::Vector3f::UnitZ() - axis * (-axis.z());
+    if (side.norm() < 1e-3f) side = axis.unitOrthogonal();
+    return tip - axis * float(t.portOffsetMm / spacing) +
+           side.normalized() * float(t.gaugeMm / 2 / spacing);
+}
+
 }  // namespace
 
 std::vector<PoseKey> posesAt(const Scene& scene, double timeS) {
@@ -94,6 +105,28 @@ struct Vitrectomy::State {
         std::vector<uint32_t> toCut;
         for (std::size_t i = 0; i < scene.instruments.size(); ++i) {
             const InstrumentSpec& t = scene.instruments[i];
+            if (t.kind != InstrumentKind::Vitrector) continue;
+            // The knife cuts what sits in the port, a side opening on the shaft's surface
+            // port_offset_mm behind the tip, facing the posterior pole. Cuts happen at the cut
+            // rate, so a frame holds cutRate / 60 / fps of them; one is enough to clear the port.
+            const PoseKey& pose = out.poses[i];
+            const Eigen::Vector3f port = portCentre(t, pose, h);
+            const double cuts = t.cutRateCpm / 60.0 * out.timeS;
+            const bool cutNow = t.cutRateCpm > 0 && std::floor(cuts) > std::floor(cutsDone[i]);
+            cutsDone[i] = cuts;
+            if (!cutNow) continue;
+            const float cutRadius = float(t.portSizeMm / 2 / h) + 1.0f;
+            for (uint32_t e :
+                 core::elementsInSphere(lattice, {port.x(), port.y(), port.z()}, cutRadius))
+                toCut.push_back(e);
+        }
+        std::sort(toCut.begin(), toCut.end());
+        toCut.erase(std::unique(toCut.begin(), toCut.end()), toCut.end());
+        out.cut = core::cutElements(lattice, toCut);
+        toCut.clear();
+
+        for (std::size_t i = 0; i < scene.instruments.size(); ++i) {
+            const InstrumentSpec& t = scene.instruments[i];
             const PoseKey& pose = out.poses[i];
             const Eigen::Vector3f tip = toEigen(toIndex(pose.tipMm, h));
             const Eigen::Vector3f axis = pose.direction.cast<float>().normalized();
@@ -119,24 +152,14 @@ struct Vitrectomy::State {
                 sponsors.emplace(e, core::Vec3f{target.x(), target.y(), target.z()});
             }
             if (t.kind != InstrumentKind::Vitrector) continue;
-            // 2. Suction pulls gel toward the port; each cut of the knife removes what reached
-            //    it. Cuts happen at the cut rate, so a frame holds cutRate / 60 / fps of them.
-            const Eigen::Vector3f port = tip - axis * float(t.portOffsetMm / h);
+            // Suction pulls the gel around the port toward it (the next cut takes it).
+            const Eigen::Vector3f port = portCentre(t, pose, h);
             const float suction = float(t.suctionRadiusMm / h);
-            const float cutRadius = float(t.portSizeMm / 2 / h) + 0.5f;
-            const double cuts = t.cutRateCpm / 60.0 * out.timeS;
-            const bool cutNow = t.cutRateCpm > 0 && std::floor(cuts) > std::floor(cutsDone[i]);
-            cutsDone[i] = cuts;
-            if (suction <= 0) continue;
+            if (suction <= 0 || t.suctionStrength <= 0) continue;
             for (uint32_t e :
                  core::elementsInSphere(lattice, {port.x(), port.y(), port.z()}, suction)) {
                 if (lattice.pinned(e) || sponsors.count(e)) continue;
                 const Eigen::Vector3f p = toEigen(lattice.position(e));
-                if (cutNow && (p - port).norm() <= cutRadius) {
-                    toCut.push_back(e);
-                    continue;
-                }
-                if (t.suctionStrength <= 0) continue;
                 const Eigen::Vector3f target = p + float(t.suctionStrength) * (port - p);
                 sponsors.emplace(e, core::Vec3f{target.x(), target.y(), target.z()});
             }
@@ -144,7 +167,7 @@ struct Vitrectomy::State {
         std::sort(toCut.begin(), toCut.end());
         toCut.erase(std::unique(toCut.begin(), toCut.end()), toCut.end());
         for (uint32_t e : toCut) sponsors.erase(e);
-        out.cut = core::cutElements(lattice, toCut);
+        out.cut += core::cutElements(lattice, toCut);
 
         // 3. Enhanced ChainMail: the sponsors move, the rest follows within the limits.
         std::vector<core::Sponsor> list;

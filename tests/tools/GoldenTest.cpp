@@ -48,6 +48,11 @@ struct GoldenScene {
     const char* frames;  // rendered range
 };
 
+// Names the parameter in ctest's and gtest's output.
+[[maybe_unused]] void PrintTo(const GoldenScene& g, std::ostream* os) {
+    *os << g.name;
+}
+
 int runVitreo(const std::string& args) {
     const std::string command = std::string(VITREO_EXE) + " " + args + " 2>&1";
     const int status = std::system(command.c_str());
@@ -146,7 +151,9 @@ TEST_P(GoldenCanFail, ReportsAFailure) {
             e = e.get<double>() * 1.2;
         }
     });
-    const fs::path base = render(sceneFile("shadow_study"), "0:0", outputRoot() / "perturb_base");
+    // Each test its own base folder: ctest runs them as parallel processes.
+    const fs::path base =
+        render(sceneFile("shadow_study"), "0:0", outputRoot() / ("perturb_base_" + change));
     const fs::path changed = render(file, "0:0", outputRoot() / ("perturb_" + change));
     const vitreo::diff::DiffResult result =
         vitreo::diff::compareFolders(base, changed, tolerance());

@@ -20,7 +20,10 @@ fs::path scenesDir() {
 // Writes `text` as a scene next to the examples (so relative mesh paths resolve) and returns
 // the message loadScene throws.
 std::string errorOf(const std::string& text) {
-    const fs::path file = fs::path(VITREO_BINARY_DIR) / "test-scenes" / "bad.json";
+    // One folder per test: ctest runs the tests of this file as parallel processes.
+    const fs::path file = fs::path(VITREO_BINARY_DIR) / "test-scenes" /
+                          ::testing::UnitTest::GetInstance()->current_test_info()->name() /
+                          "bad.json";
     fs::create_directories(file.parent_path());
     fs::create_directories(file.parent_path() / "meshes");
     fs::copy_file(scenesDir() / "meshes" / "vitrector.obj",
