@@ -115,6 +115,28 @@ TEST(RenderCommand, BadInputWritesNothing) {
     EXPECT_EQ(lineCount(corrupt.output), 1) << corrupt.output;
     EXPECT_FALSE(fs::exists(out));
 
+    // A missing and a corrupt .vdb gel, and an unreadable gray image for the 2D gel.
+    std::ofstream(bad) << R"({ "format": "vitreo-scene", "version": 1,
+        "vitreous": { "source": "vdb", "file": "nope.vdb" } })";
+    const ProcessResult noVdb = vitreo("render " + bad.string() + " -o " + out.string());
+    EXPECT_EQ(noVdb.exitCode, 1);
+    EXPECT_NE(noVdb.output.find("/vitreous/file: file not found"), std::string::npos)
+        << noVdb.output;
+    const fs::path vdb = bad.parent_path() / "corrupt.vdb";
+    std::ofstream(vdb) << "not an OpenVDB file";
+    std::ofstream(bad) << R"({ "format": "vitreo-scene", "version": 1,
+        "vitreous": { "source": "vdb", "file": "corrupt.vdb" } })";
+    const ProcessResult badVdb = vitreo("render " + bad.string() + " -o " + out.string());
+    EXPECT_EQ(badVdb.exitCode, 1);
+    EXPECT_NE(badVdb.output.find("corrupt.vdb"), std::string::npos) << badVdb.output;
+    EXPECT_EQ(lineCount(badVdb.output), 1) << badVdb.output;
+    std::ofstream(bad) << R"({ "format": "vitreo-scene", "version": 1,
+        "vitreous": { "source": "image", "file": "corrupt.vdb" } })";
+    const ProcessResult badImage = vitreo("render " + bad.string() + " -o " + out.string());
+    EXPECT_EQ(badImage.exitCode, 1);
+    EXPECT_NE(badImage.output.find("cannot read image"), std::string::npos) << badImage.output;
+    EXPECT_FALSE(fs::exists(out));
+
     const ProcessResult unwritable = vitreo("render " + kTiny + " -o /proc/vitreo-out --quiet");
     EXPECT_EQ(unwritable.exitCode, 1);
     EXPECT_NE(unwritable.output.find("/proc/vitreo-out"), std::string::npos) << unwritable.output;
