@@ -20,6 +20,7 @@
 #include <stdexcept>
 #include <system_error>
 
+#include "tools/AtomicFile.h"
 #include "tools/Error.h"
 
 namespace fs = std::filesystem;
@@ -460,31 +461,19 @@ std::vector<unsigned char> encodePng(int width, int height, int channels,
 }
 
 void writeFileAtomically(const fs::path& file, std::span<const unsigned char> bytes) {
-    static std::atomic<unsigned> counter{0};
     std::error_code ec;
     const fs::path dir = file.parent_path();
     if (!dir.empty()) fs::create_directories(dir, ec);
     if (ec) throw IoError("cannot create folder " + quoted(dir) + ": " + ec.message());
-    const fs::path tmp = (dir.empty() ? fs::path(".") : dir) /
-                         ("." + file.filename().string() + ".tmp-" + std::to_string(::getpid()) +
-                          "-" + std::to_string(counter++));
-    {
+    // The project's one atomic-write mechanism (tools/AtomicFile.h).
+    vitreo::writeAtomically(file, [&](const fs::path& tmp) {
         std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
         if (!out) throw IoError("cannot write " + quoted(tmp) + ": " + std::strerror(errno));
         out.write(reinterpret_cast<const char*>(bytes.data()),
                   static_cast<std::streamsize>(bytes.size()));
         out.close();
-        if (!out) {
-            fs::remove(tmp, ec);
-            throw IoError("cannot write " + quoted(file) + ": write error");
-        }
-    }
-    fs::rename(tmp, file, ec);
-    if (ec) {
-        std::error_code ignored;
-        fs::remove(tmp, ignored);
-        throw IoError("cannot write " + quoted(file) + ": " + ec.message());
-    }
+        if (!out) throw IoError("cannot write " + quoted(file) + ": write error");
+    });
 }
 
 double ssimPlane(const float* a, const float* b, int width, int height) {
