@@ -23,6 +23,9 @@ constexpr uint8_t kUp = 0x20;
 constexpr uint8_t kDown = 0x40;
 constexpr uint8_t kSponsorBit = 0x80;
 
+constexpr uint32_t kPageShift = AxisScratch::kPageShift;
+constexpr uint32_t kPrefetchAhead = 6;
+
 struct Interval {
     float lo, hi;
 };
@@ -43,6 +46,69 @@ inline uint32_t keyOf(float violation) {
     return 0x7F800000u - std::bit_cast<uint32_t>(violation);
 }
 
+/// The arrays one axis solve reads and writes, passed by value into the inlined neighbour
+/// visit so the pointers stay in registers (stores through them and into the queue cannot
+/// alias a local copy).
+struct AxisArrays {
+    uint8_t* __restrict state;
+    float* __restrict x;
+    float* __restrict target;
+    uint8_t* __restrict dirty;
+    const int32_t* __restrict nbr;
+    const uint16_t* __restrict mat;
+    const HalfLimits* __restrict lim;
+    const uint8_t* __restrict flags;
+    float tol;
+};
+
+/// Examines the neighbours of element e, just moved to xe, and queues every one whose link to
+/// e is violated, with the target that satisfies that link. Returns the number of pushes.
+///
+/// Lazy decrease-key: a neighbour already queued keeps its target unless e violates it more
+/// (then the target is replaced and a second item queued; the first is skipped when popped
+/// because its element has moved by then or carries the newer target).
+template <int Axis, class Queue>
+[[gnu::always_inline]] inline uint32_t queueNeighbours(const AxisArrays a, uint32_t e, float xe,
+                                                       Queue& queue) {
+    const HalfLimits le = a.lim[a.mat[e]];
+    const int32_t* row = a.nbr + size_t{e} * kDirections;
+    uint32_t pushes = 0;
+#pragma GCC unroll 6
+    for (int d = 0; d < kDirections; ++d) {
+        const int32_t n = row[d];
+        if (n < 0) continue;
+        if ((a.flags[n] & kPinned) | (a.state[n] & kSponsorBit)) continue;
+        const HalfLimits ln = a.lim[a.mat[n]];
+        // Allowed interval of n given e, which sits in direction d ^ 1 from n.
+        float lo, hi;
+        if ((d >> 1) == Axis) {
+            const float sa = le.lo + ln.lo, sb = le.hi + ln.hi;
+            if (d & 1) {  // n is e's -axis neighbour: sa <= xe - xn <= sb
+                lo = xe - sb;
+                hi = xe - sa;
+            } else {
+                lo = xe + sa;
+                hi = xe + sb;
+            }
+        } else {
+            const float sh = le.shear + ln.shear;
+            lo = xe - sh;
+            hi = xe + sh;
+        }
+        const float xn = a.x[n];
+        const float up = lo - xn, down = xn - hi;
+        const float v = std::max(up, down);
+        if (v <= a.tol) continue;
+        // NaN (nothing queued) compares false: the candidate is taken.
+        if (std::fabs(a.target[n] - xn) >= v) continue;
+        a.target[n] = up > down ? lo : hi;
+        a.dirty[uint32_t(n) >> kPageShift] = 1;
+        queue.push(keyOf(v), static_cast<uint32_t>(n));
+        ++pushes;
+    }
+    return pushes;
+}
+
 /// Largest-violation-first solve of one axis (Dijkstra's order on the link constraints).
 ///
 /// Every queued element carries a tentative target: the position that satisfies its link to
@@ -55,88 +121,65 @@ inline uint32_t keyOf(float violation) {
 /// sponsor at pop time, and the queue payload is the bare element index.
 template <int Axis, class Queue>
 AxisStats solveOrdered(const AxisProblem& p, AxisScratch& scratch, Queue& queue) {
-    AxisStats stats;
-    uint8_t* __restrict state = scratch.state.data();
-    float* __restrict x = p.positions;
-    float* __restrict target = scratch.target.data();
-    const int32_t* __restrict nbr = p.neighbours;
-    const uint16_t* __restrict mat = p.material;
-    const HalfLimits* __restrict lim = p.limits;
-    const uint8_t* __restrict flags = p.flags;
-    const float tol = p.tolerance;
+    const AxisArrays a{scratch.state.data(),
+                       p.positions,
+                       scratch.target.data(),
+                       scratch.dirty.data(),
+                       p.neighbours,
+                       p.material,
+                       p.limits,
+                       p.flags,
+                       p.tolerance};
     queue.clear();
-
-    // Examines the neighbours of a just moved element e and queues every violated one.
-    auto pushNeighbours = [&](uint32_t e) {
-        const float xe = x[e];
-        const HalfLimits le = lim[mat[e]];
-        const int32_t* row = nbr + size_t{e} * kDirections;
-#pragma GCC unroll 6
-        for (int d = 0; d < kDirections; ++d) {
-            const int32_t n = row[d];
-            if (n < 0) continue;
-            if ((flags[n] & kPinned) || (state[n] & kSponsorBit)) continue;
-            const HalfLimits ln = lim[mat[n]];
-            // Allowed interval of n given e, which sits in direction d ^ 1 from n.
-            float lo, hi;
-            if ((d >> 1) == Axis) {
-                const float a = le.lo + ln.lo, b = le.hi + ln.hi;
-                if (d & 1) {  // n is e's -axis neighbour: a <= xe - xn <= b
-                    lo = xe - b;
-                    hi = xe - a;
-                } else {
-                    lo = xe + a;
-                    hi = xe + b;
-                }
-            } else {
-                const float sh = le.shear + ln.shear;
-                lo = xe - sh;
-                hi = xe + sh;
-            }
-            const float xn = x[n];
-            const float up = lo - xn, down = xn - hi;
-            const float v = std::max(up, down);
-            if (v <= tol) continue;
-            const float t = up > down ? lo : hi;
-            const float current = target[n];
-            // NaN (nothing queued) compares false: the candidate is taken.
-            if (std::fabs(current - xn) >= v) continue;
-            target[n] = t;
-            queue.push(std::max(keyOf(v), queue.floorKey()), static_cast<uint32_t>(n));
-            __builtin_prefetch(nbr + size_t(n) * kDirections, 0, 1);
-            ++stats.pushes;
-        }
-    };
+    uint64_t pushes = 0, moves = 0, conflicts = 0;
+    size_t peak = 0;
+    uint8_t most = 0;
 
     for (size_t i = 0; i < p.sponsors.size(); ++i) {
         const uint32_t s = p.sponsors[i];
-        x[s] = p.targets[i];
-        state[s] |= kSponsorBit;
+        a.x[s] = p.targets[i];
+        a.state[s] |= kSponsorBit;
+        a.dirty[s >> kPageShift] = 1;
     }
-    for (const uint32_t s : p.sponsors) pushNeighbours(s);
+    for (const uint32_t s : p.sponsors) pushes += queueNeighbours<Axis>(a, s, a.x[s], queue);
 
     const float nan = std::numeric_limits<float>::quiet_NaN();
     while (!queue.empty()) {
-        stats.peakQueue = std::max<uint64_t>(stats.peakQueue, queue.size());
+        peak = std::max(peak, queue.size());
         const uint32_t e = static_cast<uint32_t>(queue.pop());
-        const float t = target[e];
+        // The pop order is known a few items ahead: fetch their rows while this one works.
+        if (const uint32_t f = queue.upcoming(kPrefetchAhead); f != UINT32_MAX) {
+            __builtin_prefetch(a.nbr + size_t{f} * kDirections);
+            __builtin_prefetch(a.x + f);
+            __builtin_prefetch(a.target + f);
+            __builtin_prefetch(a.mat + f);
+            __builtin_prefetch(a.state + f);
+        }
+        const float t = a.target[e];
         if (std::isnan(t)) continue;  // superseded item of an element already moved
-        target[e] = nan;
-        uint8_t st = state[e];
-        const uint8_t dir = t > x[e] ? kUp : kDown;
+        a.target[e] = nan;
+        uint8_t st = a.state[e];
+        const uint8_t dir = t > a.x[e] ? kUp : kDown;
         if (st & (dir ^ (kUp | kDown))) {
             // Never pull back an element another sponsor moved the other way (the sponsors'
             // targets conflict; the violated link is left for checkLinks to report).
-            ++stats.conflicts;
+            ++conflicts;
             continue;
         }
-        x[e] = t;
+        a.x[e] = t;
         st |= dir;
         if ((st & kCountMask) != kCountMask) ++st;
-        state[e] = st;
-        ++stats.moves;
-        pushNeighbours(e);
+        a.state[e] = st;
+        most = std::max<uint8_t>(most, st & kCountMask);
+        ++moves;
+        pushes += queueNeighbours<Axis>(a, e, t, queue);
     }
+    AxisStats stats;
+    stats.moves = moves;
+    stats.pushes = pushes;
+    stats.conflicts = conflicts;
+    stats.peakQueue = peak;
+    stats.maxMovesPerElement = most;
     return stats;
 }
 
@@ -155,6 +198,7 @@ AxisStats solveOrderedAxis(const AxisProblem& p, AxisScratch& scratch, Queue& qu
 AxisStats solveClassic(const AxisProblem& p, AxisScratch& scratch) {
     AxisStats stats;
     uint8_t* state = scratch.state.data();
+    uint8_t* dirty = scratch.dirty.data();
     float* x = p.positions;
     const int32_t* nbr = p.neighbours;
     const uint16_t* mat = p.material;
@@ -171,6 +215,7 @@ AxisStats solveClassic(const AxisProblem& p, AxisScratch& scratch) {
         const uint32_t s = p.sponsors[i];
         x[s] = p.targets[i];
         state[s] |= kSponsorBit;
+        dirty[s >> kPageShift] = 1;
         fifo.push_back(s);
     }
     for (size_t head = 0; head < fifo.size(); ++head) {
@@ -194,47 +239,53 @@ AxisStats solveClassic(const AxisProblem& p, AxisScratch& scratch) {
             } else {
                 continue;
             }
+            dirty[uint32_t(n) >> kPageShift] = 1;
             ++stats.moves;
             ++stats.pushes;
             fifo.push_back(static_cast<uint32_t>(n));
         }
     }
     stats.peakQueue = fifo.size();
+    stats.maxMovesPerElement = stats.moves > 0 ? 1 : 0;
     return stats;
 }
 
 }  // namespace
 
 size_t AxisScratch::bytesUsed() const {
-    return state.capacity() + target.capacity() * sizeof(float) + radix.bytesUsed() +
-           heap.bytesUsed() + fifo.capacity() * sizeof(uint32_t);
+    return state.capacity() + target.capacity() * sizeof(float) + dirty.capacity() +
+           radix.bytesUsed() + heap.bytesUsed() + fifo.capacity() * sizeof(uint32_t);
+}
+
+void AxisScratch::prepare(size_t count) {
+    const size_t pages = (count + kPageSize - 1) >> kPageShift;
+    if (state.size() != count) {
+        state.assign(count, 0);
+        target.assign(count, std::numeric_limits<float>::quiet_NaN());
+        dirty.assign(pages, 0);
+        return;
+    }
+    for (size_t page = 0; page < pages; ++page) {
+        if (!dirty[page]) continue;
+        const size_t begin = page << kPageShift, end = std::min(count, begin + kPageSize);
+        std::fill(state.begin() + begin, state.begin() + end, uint8_t{0});
+        std::fill(target.begin() + begin, target.begin() + end,
+                  std::numeric_limits<float>::quiet_NaN());
+        dirty[page] = 0;
+    }
 }
 
 AxisStats solveAxis(Order order, const AxisProblem& problem, AxisScratch& scratch) {
-    scratch.state.assign(problem.count, 0);
-    if (order == Order::Classic) {
-        scratch.target.clear();
-    } else {
-        scratch.target.assign(problem.count, std::numeric_limits<float>::quiet_NaN());
-    }
-    AxisStats stats;
+    scratch.prepare(problem.count);
     switch (order) {
         case Order::Enhanced:
-            stats = solveOrderedAxis(problem, scratch, scratch.radix);
-            break;
+            return solveOrderedAxis(problem, scratch, scratch.radix);
         case Order::EnhancedHeap:
-            stats = solveOrderedAxis(problem, scratch, scratch.heap);
-            break;
+            return solveOrderedAxis(problem, scratch, scratch.heap);
         case Order::Classic:
-            stats = solveClassic(problem, scratch);
-            break;
+            return solveClassic(problem, scratch);
     }
-    uint8_t most = 0;
-    for (size_t e = 0; e < problem.count; ++e) {
-        most = std::max<uint8_t>(most, scratch.state[e] & kCountMask);
-    }
-    stats.maxMovesPerElement = most;
-    return stats;
+    return {};
 }
 
 size_t ChainMailSolver::scratchBytes() const {
@@ -316,11 +367,20 @@ SolveStats ChainMailSolver::solve(Lattice& lattice, std::span<const Sponsor> spo
         stats.peakQueue[c] = axisStats[c].peakQueue;
         stats.maxMovesPerElement[c] = axisStats[c].maxMovesPerElement;
     }
+    // Elements moved on any axis, from the pages some axis touched (the move counts stay in
+    // the scratch until the next solve's prepare()).
     const uint8_t* s0 = scratch_[0].state.data();
     const uint8_t* s1 = scratch_[1].state.data();
     const uint8_t* s2 = scratch_[2].state.data();
-    for (size_t e = 0; e < lattice.size(); ++e) {
-        stats.elementsTouched += ((s0[e] | s1[e] | s2[e]) & kCountMask) != 0;
+    const size_t count = lattice.size();
+    for (size_t page = 0; page < scratch_[0].dirty.size(); ++page) {
+        if (!(scratch_[0].dirty[page] | scratch_[1].dirty[page] | scratch_[2].dirty[page])) {
+            continue;
+        }
+        const size_t end = std::min(count, (page + 1) << kPageShift);
+        for (size_t e = page << kPageShift; e < end; ++e) {
+            stats.elementsTouched += ((s0[e] | s1[e] | s2[e]) & kCountMask) != 0;
+        }
     }
     return stats;
 }

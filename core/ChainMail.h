@@ -89,18 +89,25 @@ struct AxisStats {
     uint32_t maxMovesPerElement = 0;
 };
 
-/// Reusable per-axis buffers (move counters and the queues).
+/// Reusable per-axis buffers (move counters and the queues). Elements are grouped in pages
+/// of 512 consecutive indices; a solve marks the pages it touches, and the next prepare()
+/// clears only those, so an axis with nothing to do costs nothing per element.
 struct AxisScratch {
+    static constexpr uint32_t kPageShift = 9;
+    static constexpr size_t kPageSize = size_t{1} << kPageShift;
     std::vector<uint8_t> state;  ///< per element: move count, direction, sponsor bit
-    std::vector<float> target;   ///< per element: tentative target while queued (Enhanced)
+    std::vector<float> target;   ///< per element: tentative target while queued (NaN: none)
+    std::vector<uint8_t> dirty;  ///< per page: touched by the last solve
     detail::RadixQueue radix;
     detail::HeapQueue heap;
     std::vector<uint32_t> fifo;
     size_t bytesUsed() const;
+    /// Sizes the buffers for `count` elements and clears what the last solve left.
+    void prepare(size_t count);
 };
 
 /// Solves one axis in place. `scratch.state` holds afterwards, per element, the number of
-/// moves in its low 5 bits.
+/// moves in its low 5 bits (until the next prepare()).
 AxisStats solveAxis(Order order, const AxisProblem& problem, AxisScratch& scratch);
 
 // ---- The solver that owns scratch buffers between solves.

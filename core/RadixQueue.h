@@ -19,11 +19,18 @@
 
 namespace vitreo::core::detail {
 
-/// Min radix heap on 32-bit keys with a 32-bit payload. Keys pushed below the last popped key
-/// (possible only through float rounding or an invalid start state) are raised to it, so they
-/// are popped next. Each of the 33 buckets is a stack of fixed-size chunks drawn from one
-/// shared pool, so the memory held follows the peak number of queued items (the wave front),
-/// not the sum of every bucket's own peak as separate vectors would.
+/// Min radix heap on 32-bit keys with a 32-bit payload, in base 256. An item's bucket is
+/// (level, digit): level = the highest byte in which its key differs from the last popped key,
+/// digit = that byte of the key. Level 0 buckets therefore each hold one key value, and an item
+/// only ever moves to a lower level (at most 3 times in its life), where a base-2 radix heap
+/// moves it up to 32 times: in a ChainMail wave front, whose keys differ in about 20 low bits,
+/// that is the difference between ~2 and ~10 redistributions per element. A 256-bit map per
+/// level finds the lowest non-empty bucket with a few bit scans.
+///
+/// Keys pushed below the last popped key (possible only through float rounding or an invalid
+/// start state) are raised to it, so they are popped next. Each bucket is a stack of fixed-size
+/// chunks drawn from one shared pool, so the memory held follows the peak number of queued
+/// items (the wave front), not the sum of every bucket's own peak.
 class RadixQueue {
 public:
     RadixQueue() { head_.fill(nullptr); }
@@ -39,11 +46,14 @@ public:
         if (this == &other) return *this;
         pool_ = std::move(other.pool_);
         head_ = other.head_;
+        used_ = other.used_;
         free_ = other.free_;
         last_ = other.last_;
         size_ = other.size_;
+        current_ = other.current_;
         other.pool_.clear();
         other.head_.fill(nullptr);
+        for (auto& level : other.used_) level.fill(0);
         other.free_ = nullptr;
         other.last_ = 0;
         other.size_ = 0;
@@ -64,12 +74,23 @@ public:
     /// Removes and returns (key << 32) | payload with the smallest key. Equal keys come out in
     /// a fixed (LIFO) order, so the queue is deterministic.
     uint64_t pop() {
-        if (!head_[0]) refill();
-        Chunk* c = head_[0];
+        int b = head_[current_] ? current_ : lowestBucket(0);
+        if (b < 0) b = refill();
+        current_ = b;
+        Chunk* c = head_[b];
         const uint64_t item = c->items[--c->count];
-        if (c->count == 0) release(0);
+        if (c->count == 0) release(b);
+        last_ = static_cast<uint32_t>(item >> 32);
         --size_;
         return item;
+    }
+
+    /// Payload of an item that will be popped soon (about `ahead` pops from now, from the same
+    /// bucket), or UINT32_MAX when there is none at hand: lets the caller prefetch its data.
+    uint32_t upcoming(uint32_t ahead) const {
+        const Chunk* c = head_[current_];
+        if (!c || c->count <= ahead) return UINT32_MAX;
+        return static_cast<uint32_t>(c->items[c->count - 1 - ahead]);
     }
 
     void clear() {
@@ -78,13 +99,15 @@ public:
         }
         last_ = 0;
         size_ = 0;
+        current_ = 0;
     }
 
     size_t bytesUsed() const { return pool_.size() * sizeof(Chunk); }
 
 private:
-    static constexpr int kBuckets = 33;
-    static constexpr uint32_t kChunkItems = 255;
+    static constexpr int kLevels = 4;
+    static constexpr int kBuckets = kLevels * 256;
+    static constexpr uint32_t kChunkItems = 62;  // a chunk is 512 bytes
     struct Chunk {
         Chunk* next;
         uint32_t count;
@@ -92,7 +115,19 @@ private:
     };
 
     int bucketOf(uint32_t key) const {
-        return key == last_ ? 0 : 32 - std::countl_zero(key ^ last_);
+        const uint32_t diff = key ^ last_;
+        const int level = diff ? (31 - std::countl_zero(diff)) >> 3 : 0;
+        return level * 256 + static_cast<int>((key >> (8 * level)) & 0xFF);
+    }
+
+    /// Lowest non-empty bucket of a level, or -1.
+    int lowestBucket(int level) const {
+        for (int w = 0; w < 4; ++w) {
+            if (const uint64_t bits = used_[level][w]) {
+                return level * 256 + w * 64 + std::countr_zero(bits);
+            }
+        }
+        return -1;
     }
 
     void append(int b, uint64_t item) {
@@ -107,6 +142,7 @@ private:
             }
             fresh->next = c;
             fresh->count = 0;
+            if (!c) used_[b >> 8][(b >> 6) & 3] |= uint64_t{1} << (b & 63);
             head_[b] = c = fresh;
         }
         c->items[c->count++] = item;
@@ -118,40 +154,64 @@ private:
         head_[b] = c->next;
         c->next = free_;
         free_ = c;
+        if (!head_[b]) used_[b >> 8][(b >> 6) & 3] &= ~(uint64_t{1} << (b & 63));
     }
 
-    /// Bucket 0 is empty: the smallest key of the first non-empty bucket becomes the new last
-    /// key and that bucket's items spread into lower buckets (each item only ever moves down,
-    /// at most 32 times in its life: the radix heap's amortised bound).
-    void refill() {
-        int i = 1;
-        while (!head_[i]) ++i;
-        uint64_t least = UINT64_MAX;
-        for (const Chunk* c = head_[i]; c; c = c->next) {
-            for (uint32_t k = 0; k < c->count; ++k) least = std::min(least, c->items[k]);
+    /// Level 0 is empty: the smallest key of the lowest non-empty bucket becomes the new last
+    /// key, and that bucket's items (which share every byte above and at its level with it)
+    /// spread into lower levels. Returns the level-0 bucket that now holds the smallest key.
+    int refill() {
+        int b = -1;
+        for (int level = 1; b < 0; ++level) b = lowestBucket(level);
+        uint32_t least = UINT32_MAX, most = 0;
+        for (const Chunk* c = head_[b]; c; c = c->next) {
+            for (uint32_t k = 0; k < c->count; ++k) {
+                const uint32_t key = static_cast<uint32_t>(c->items[k] >> 32);
+                least = std::min(least, key);
+                most = std::max(most, key);
+            }
         }
-        last_ = static_cast<uint32_t>(least >> 32);
-        // Oldest chunk first, so items keep their push order (as one vector per bucket would):
-        // the pop order then sweeps memory in long runs.
-        chain_.clear();
-        for (Chunk* c = head_[i]; c; c = c->next) chain_.push_back(c);
-        head_[i] = nullptr;
-        for (auto it = chain_.rbegin(); it != chain_.rend(); ++it) {
-            Chunk* c = *it;
+        last_ = least;
+        if (least == most) {
+            // One key (a wave front crossing homogeneous material): the whole chain becomes
+            // that key's level-0 bucket as it is, in the order redistribution would give.
+            const int to = bucketOf(least);
+            head_[to] = head_[b];
+            head_[b] = nullptr;
+            used_[b >> 8][(b >> 6) & 3] &= ~(uint64_t{1} << (b & 63));
+            used_[0][(to >> 6) & 3] |= uint64_t{1} << (to & 63);
+            return to;
+        }
+        // Detach the chain and reverse it, so the oldest chunk goes first and items keep their
+        // push order: the pop order then sweeps memory in long runs.
+        Chunk* chain = nullptr;
+        for (Chunk* c = head_[b]; c;) {
+            Chunk* next = c->next;
+            c->next = chain;
+            chain = c;
+            c = next;
+        }
+        head_[b] = nullptr;
+        used_[b >> 8][(b >> 6) & 3] &= ~(uint64_t{1} << (b & 63));
+        while (chain) {
+            Chunk* c = chain;
+            chain = c->next;
             for (uint32_t k = 0; k < c->count; ++k) {
                 append(bucketOf(static_cast<uint32_t>(c->items[k] >> 32)), c->items[k]);
             }
             c->next = free_;
             free_ = c;
         }
+        return lowestBucket(0);
     }
 
     std::vector<std::unique_ptr<Chunk>> pool_;  // owns every chunk
     std::array<Chunk*, kBuckets> head_{};
+    std::array<std::array<uint64_t, 4>, kLevels> used_{};  // non-empty buckets, per level
     Chunk* free_ = nullptr;
-    std::vector<Chunk*> chain_;
     uint32_t last_ = 0;
     size_t size_ = 0;
+    int current_ = 0;  // the level-0 bucket popped last (the lowest while it is non-empty)
 };
 
 /// Binary-heap queue with the same interface (the paper's approach), for comparison.
@@ -160,6 +220,7 @@ public:
     bool empty() const { return heap_.empty(); }
     size_t size() const { return heap_.size(); }
     uint32_t floorKey() const { return 0; }
+    uint32_t upcoming(uint32_t) const { return UINT32_MAX; }  // not known without popping
     void push(uint32_t key, uint32_t payload) { heap_.push((uint64_t{key} << 32) | payload); }
     uint64_t pop() {
         const uint64_t item = heap_.top();
