@@ -17,7 +17,7 @@ namespace vitreo::core {
 namespace {
 
 // Per-element solve state: bits 0-4 move count (saturating), bit 5 moved up, bit 6 moved
-// down, bit 7 sponsor (held at its target).
+// down, bit 7 held (a sponsor at its target, or a pinned element).
 constexpr uint8_t kCountMask = 0x1F;
 constexpr uint8_t kUp = 0x20;
 constexpr uint8_t kDown = 0x40;
@@ -57,9 +57,16 @@ struct AxisArrays {
     const int32_t* __restrict nbr;
     const uint16_t* __restrict mat;
     const HalfLimits* __restrict lim;
-    const uint8_t* __restrict flags;
     float tol;
 };
+
+/// Pinned elements are held like sponsors (kSponsorBit), so the neighbour visit tests one byte.
+void holdPinned(const AxisProblem& p, AxisScratch& scratch) {
+    for (const uint32_t e : p.pinned) {
+        scratch.state[e] |= kSponsorBit;
+        scratch.dirty[e >> kPageShift] = 1;
+    }
+}
 
 /// Examines the neighbours of element e, just moved to xe, and queues every one whose link to
 /// e is violated, with the target that satisfies that link. Returns the number of pushes.
@@ -77,7 +84,7 @@ template <int Axis, class Queue>
     for (int d = 0; d < kDirections; ++d) {
         const int32_t n = row[d];
         if (n < 0) continue;
-        if ((a.flags[n] & kPinned) | (a.state[n] & kSponsorBit)) continue;
+        if (a.state[n] & kSponsorBit) continue;
         const HalfLimits ln = a.lim[a.mat[n]];
         // Allowed interval of n given e, which sits in direction d ^ 1 from n.
         float lo, hi;
@@ -128,9 +135,9 @@ AxisStats solveOrdered(const AxisProblem& p, AxisScratch& scratch, Queue& queue)
                        p.neighbours,
                        p.material,
                        p.limits,
-                       p.flags,
                        p.tolerance};
     queue.clear();
+    holdPinned(p, scratch);
     uint64_t pushes = 0, moves = 0, conflicts = 0;
     size_t peak = 0;
     uint8_t most = 0;
@@ -347,6 +354,7 @@ SolveStats ChainMailSolver::solve(Lattice& lattice, std::span<const Sponsor> spo
         p.material = lattice.materialIndices();
         p.limits = limits[c].data();
         p.flags = lattice.flags();
+        p.pinned = lattice.pinnedElements();
         p.positions = lattice.positions(c);
         p.sponsors = ids;
         p.targets = targets[c];

@@ -217,10 +217,14 @@ Vec3f Lattice::displacement(size_t e) const {
 
 void Lattice::setPinned(size_t e, bool pinned) {
     if (e >= size()) throw ValueError("setPinned: element " + std::to_string(e) + " out of range");
+    const bool was = flags_[e] & kPinned;
+    if (pinned == was) return;
     if (pinned) {
         flags_[e] |= kPinned;
+        pinned_.insert(std::lower_bound(pinned_.begin(), pinned_.end(), uint32_t(e)), uint32_t(e));
     } else {
         flags_[e] &= static_cast<uint8_t>(~kPinned);
+        pinned_.erase(std::lower_bound(pinned_.begin(), pinned_.end(), uint32_t(e)));
     }
 }
 
@@ -270,7 +274,8 @@ double Lattice::voxelSize() const {
 
 size_t Lattice::bytesUsed() const {
     size_t bytes = capacityBytes(nbr_) + capacityBytes(density_) + capacityBytes(material_) +
-                   capacityBytes(flags_) + capacityBytes(blocks_) + capacityBytes(blockWordBase_);
+                   capacityBytes(flags_) + capacityBytes(blocks_) + capacityBytes(blockWordBase_) +
+                   capacityBytes(pinned_);
     for (const auto& p : pos_) bytes += capacityBytes(p);
     // unordered_map: one node (key, value, next pointer, cached hash) per entry plus buckets.
     bytes += blockIndex_.size() * (sizeof(uint64_t) * 2 + sizeof(void*) * 2) +

@@ -103,6 +103,9 @@ public:
 
     /// Pinned elements never move in a solve or a relaxation.
     void setPinned(size_t e, bool pinned);
+    /// The pinned elements, ascending (the solver marks them once per solve instead of
+    /// testing a flag per visited neighbour).
+    std::span<const uint32_t> pinnedElements() const { return pinned_; }
     /// Moves element e (no constraint checks): for tests and scene set-up.
     void setPosition(size_t e, const Vec3f& p);
     /// All elements back to their rest coordinates.
@@ -138,6 +141,7 @@ private:
     std::vector<float> density_;
     std::vector<uint16_t> material_;
     std::vector<uint8_t> flags_;
+    std::vector<uint32_t> pinned_;  // sorted; the elements with kPinned
     size_t removedCount_ = 0;
 
     std::vector<VoxelBlock> blocks_;
