@@ -26,6 +26,20 @@ constexpr uint8_t kSponsorBit = 0x80;
 constexpr uint32_t kPageShift = AxisScratch::kPageShift;
 constexpr uint32_t kPrefetchAhead = 6;
 
+// Queue payload: the element index (< Lattice::kMaxElements = 2^29) and, in the top 3 bits,
+// the direction of the neighbour (its sponsor) whose link set the element's target. Moving
+// to that link's bound cannot violate it from the other side: when e moves up to the lower
+// bound x_s + lo given sponsor s, the lower bound e then imposes on s is x_s + lo - hi <= x_s
+// (shear: x_s - 2 sh), so the sponsor is not examined again. The item popped for an element
+// is always the one that set its current target: a target is replaced only by a strictly
+// larger violation, whose key is strictly smaller (or, raised to the floor, pushed later and
+// so popped first among equal keys), and the older item is skipped when it comes out. That
+// holds until the element's first move: items left from before it could come out after a
+// later re-queue set a new target, so later moves examine all six neighbours.
+constexpr int kFromShift = 29;
+constexpr uint32_t kIndexMask = (uint32_t{1} << kFromShift) - 1;
+constexpr int kNoSponsor = 7;
+
 struct Interval {
     float lo, hi;
 };
@@ -74,46 +88,54 @@ void holdPinned(const AxisProblem& p, AxisScratch& scratch) {
 /// Lazy decrease-key: a neighbour already queued keeps its target unless e violates it more
 /// (then the target is replaced and a second item queued; the first is skipped when popped
 /// because its element has moved by then or carries the newer target).
-template <int Axis, class Queue>
-[[gnu::always_inline]] inline uint32_t queueNeighbours(const AxisArrays a, uint32_t e, float xe,
-                                                       Queue& queue) {
+template <int Axis, bool Up, class Queue>
+[[gnu::always_inline]] inline uint32_t queueNeighboursDir(const AxisArrays a, uint32_t e, float xe,
+                                                          int from, Queue& queue) {
     const HalfLimits le = a.lim[a.mat[e]];
     const int32_t* row = a.nbr + size_t{e} * kDirections;
     uint32_t pushes = 0;
 #pragma GCC unroll 6
     for (int d = 0; d < kDirections; ++d) {
+        // The sponsor e moved to satisfy cannot be violated by that move (see kFromShift).
+        if (d == from) continue;
         const int32_t n = row[d];
         if (n < 0) continue;
         if (a.state[n] & kSponsorBit) continue;
         const HalfLimits ln = a.lim[a.mat[n]];
-        // Allowed interval of n given e, which sits in direction d ^ 1 from n.
-        float lo, hi;
+        // The bound of n's allowed interval given e (which sits in direction d ^ 1 from n)
+        // that e's move pushed: the lower one when e moved up, the upper one when it moved
+        // down (a move cannot violate the other side more than before).
+        float bound;
         if ((d >> 1) == Axis) {
-            const float sa = le.lo + ln.lo, sb = le.hi + ln.hi;
-            if (d & 1) {  // n is e's -axis neighbour: sa <= xe - xn <= sb
-                lo = xe - sb;
-                hi = xe - sa;
+            // d odd: n is e's -axis neighbour, lo <= xe - xn <= hi; d even: lo <= xn - xe <= hi.
+            if constexpr (Up) {
+                bound = (d & 1) ? xe - (le.hi + ln.hi) : xe + (le.lo + ln.lo);
             } else {
-                lo = xe + sa;
-                hi = xe + sb;
+                bound = (d & 1) ? xe - (le.lo + ln.lo) : xe + (le.hi + ln.hi);
             }
         } else {
             const float sh = le.shear + ln.shear;
-            lo = xe - sh;
-            hi = xe + sh;
+            bound = Up ? xe - sh : xe + sh;
         }
         const float xn = a.x[n];
-        const float up = lo - xn, down = xn - hi;
-        const float v = std::max(up, down);
+        const float v = Up ? bound - xn : xn - bound;
         if (v <= a.tol) continue;
         // NaN (nothing queued) compares false: the candidate is taken.
         if (std::fabs(a.target[n] - xn) >= v) continue;
-        a.target[n] = up > down ? lo : hi;
+        a.target[n] = bound;
         a.dirty[uint32_t(n) >> kPageShift] = 1;
-        queue.push(keyOf(v), static_cast<uint32_t>(n));
+        queue.push(keyOf(v), static_cast<uint32_t>(n) | (uint32_t(d ^ 1) << kFromShift));
         ++pushes;
     }
     return pushes;
+}
+
+/// `from`: the direction of e's sponsor, skipped; kNoSponsor checks all six neighbours.
+template <int Axis, class Queue>
+[[gnu::always_inline]] inline uint32_t queueNeighbours(const AxisArrays a, uint32_t e, float xe,
+                                                       bool up, int from, Queue& queue) {
+    return up ? queueNeighboursDir<Axis, true>(a, e, xe, from, queue)
+              : queueNeighboursDir<Axis, false>(a, e, xe, from, queue);
 }
 
 /// Largest-violation-first solve of one axis (Dijkstra's order on the link constraints).
@@ -142,20 +164,26 @@ AxisStats solveOrdered(const AxisProblem& p, AxisScratch& scratch, Queue& queue)
     size_t peak = 0;
     uint8_t most = 0;
 
+    // A sponsor can move either way; both of its bounds are checked.
     for (size_t i = 0; i < p.sponsors.size(); ++i) {
         const uint32_t s = p.sponsors[i];
         a.x[s] = p.targets[i];
         a.state[s] |= kSponsorBit;
         a.dirty[s >> kPageShift] = 1;
     }
-    for (const uint32_t s : p.sponsors) pushes += queueNeighbours<Axis>(a, s, a.x[s], queue);
+    for (const uint32_t s : p.sponsors) {
+        pushes += queueNeighbours<Axis>(a, s, a.x[s], true, kNoSponsor, queue);
+        pushes += queueNeighbours<Axis>(a, s, a.x[s], false, kNoSponsor, queue);
+    }
 
     const float nan = std::numeric_limits<float>::quiet_NaN();
     while (!queue.empty()) {
         peak = std::max(peak, queue.size());
-        const uint32_t e = static_cast<uint32_t>(queue.pop());
+        const uint32_t item = static_cast<uint32_t>(queue.pop());
+        const uint32_t e = item & kIndexMask;
         // The pop order is known a few items ahead: fetch their rows while this one works.
-        if (const uint32_t f = queue.upcoming(kPrefetchAhead); f != UINT32_MAX) {
+        if (uint32_t f = queue.upcoming(kPrefetchAhead); f != UINT32_MAX) {
+            f &= kIndexMask;
             __builtin_prefetch(a.nbr + size_t{f} * kDirections);
             __builtin_prefetch(a.x + f);
             __builtin_prefetch(a.target + f);
@@ -179,7 +207,10 @@ AxisStats solveOrdered(const AxisProblem& p, AxisScratch& scratch, Queue& queue)
         a.state[e] = st;
         most = std::max<uint8_t>(most, st & kCountMask);
         ++moves;
-        pushes += queueNeighbours<Axis>(a, e, t, queue);
+        // The item's sponsor direction is that of the current target only before e's first
+        // move (afterwards an older item can come out after a newer target was set).
+        const int from = (st & kCountMask) == 1 ? int(item >> kFromShift) : kNoSponsor;
+        pushes += queueNeighbours<Axis>(a, e, t, dir == kUp, from, queue);
     }
     AxisStats stats;
     stats.moves = moves;
