@@ -138,6 +138,36 @@ TEST(ChainMail, RadixQueueAndBinaryHeapAgree) {
     EXPECT_EQ(checkLinks(heap).violated, 0u);
 }
 
+// The vitrectomy loop solves again and again from the state the last solve left, where many
+// links sit at their limits (zero slack). Grabs in changing directions from such states must
+// stay exact, and both queues must agree.
+TEST(ChainMail, RepeatedGrabsFromDeformedStatesStayExact) {
+    const MaterialTable table = test::softAndStiff();
+    Lattice radix = inclusions(table);
+    Lattice heap = inclusions(table);
+    const uint32_t grabbed[3] = {static_cast<uint32_t>(radix.find({3, 12, 12})),
+                                 static_cast<uint32_t>(radix.find({20, 5, 18})),
+                                 static_cast<uint32_t>(radix.find({12, 21, 4}))};
+    const float moves[6][3] = {{-6, 4, 2},   {5, -3, 6}, {2, 7, -5},
+                               {-4, -6, -3}, {7, 2, 1},  {-3, 5, -7}};
+    uint64_t total = 0;
+    for (int step = 0; step < 6; ++step) {
+        const uint32_t e = grabbed[step % 3];
+        const Vec3f at = radix.position(e);
+        const Sponsor grab{
+            e, {at[0] + moves[step][0], at[1] + moves[step][1], at[2] + moves[step][2]}};
+        const SolveStats sr = solve(radix, std::span(&grab, 1), {.order = Order::Enhanced});
+        const SolveStats sh = solve(heap, std::span(&grab, 1), {.order = Order::EnhancedHeap});
+        total += sr.totalMoves();
+        EXPECT_EQ(checkLinks(radix).violated, 0u) << step;
+        EXPECT_EQ(checkLinks(heap).violated, 0u) << step;
+        EXPECT_LT(maxDifference(snapshot(radix), snapshot(heap)), 1e-5f) << step;
+        EXPECT_EQ(sr.moves, sh.moves) << step;
+        for (int c = 0; c < 3; ++c) EXPECT_EQ(sr.conflicts[c], 0u) << step;
+    }
+    EXPECT_GT(total, 20000u);
+}
+
 TEST(ChainMail, RigidInclusionMovesAsABlock) {
     MaterialTable table;
     table.add(Material::isotropic(0.7f, 1.4f, 0.3f));
