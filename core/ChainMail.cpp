@@ -184,7 +184,9 @@ AxisStats solveOrdered(const AxisProblem& p, AxisScratch& scratch, Queue& queue)
         // The pop order is known a few items ahead: fetch their rows while this one works.
         if (uint32_t f = queue.upcoming(kPrefetchAhead); f != UINT32_MAX) {
             f &= kIndexMask;
+            // A 24-byte row can straddle two cache lines.
             __builtin_prefetch(a.nbr + size_t{f} * kDirections);
+            __builtin_prefetch(a.nbr + size_t{f} * kDirections + kDirections - 1);
             __builtin_prefetch(a.x + f);
             __builtin_prefetch(a.target + f);
             __builtin_prefetch(a.mat + f);
@@ -295,26 +297,32 @@ size_t AxisScratch::bytesUsed() const {
            radix.bytesUsed() + heap.bytesUsed() + fifo.capacity() * sizeof(uint32_t);
 }
 
-void AxisScratch::prepare(size_t count) {
+void AxisScratch::prepare(size_t count, bool targets) {
     const size_t pages = (count + kPageSize - 1) >> kPageShift;
+    const float nan = std::numeric_limits<float>::quiet_NaN();
     if (state.size() != count) {
         state.assign(count, 0);
-        target.assign(count, std::numeric_limits<float>::quiet_NaN());
         dirty.assign(pages, 0);
-        return;
+        target.clear();
+    } else {
+        for (size_t page = 0; page < pages; ++page) {
+            if (!dirty[page]) continue;
+            const size_t begin = page << kPageShift, end = std::min(count, begin + kPageSize);
+            std::fill(state.begin() + begin, state.begin() + end, uint8_t{0});
+            if (!target.empty()) std::fill(target.begin() + begin, target.begin() + end, nan);
+            dirty[page] = 0;
+        }
     }
-    for (size_t page = 0; page < pages; ++page) {
-        if (!dirty[page]) continue;
-        const size_t begin = page << kPageShift, end = std::min(count, begin + kPageSize);
-        std::fill(state.begin() + begin, state.begin() + end, uint8_t{0});
-        std::fill(target.begin() + begin, target.begin() + end,
-                  std::numeric_limits<float>::quiet_NaN());
-        dirty[page] = 0;
+    // Classic ChainMail keeps no targets: free them rather than count them.
+    if (!targets) {
+        target = {};
+    } else if (target.size() != count) {
+        target.assign(count, nan);
     }
 }
 
 AxisStats solveAxis(Order order, const AxisProblem& problem, AxisScratch& scratch) {
-    scratch.prepare(problem.count);
+    scratch.prepare(problem.count, order != Order::Classic);
     switch (order) {
         case Order::Enhanced:
             return solveOrderedAxis(problem, scratch, scratch.radix);

@@ -103,8 +103,9 @@ struct AxisScratch {
     detail::HeapQueue heap;
     std::vector<uint32_t> fifo;
     size_t bytesUsed() const;
-    /// Sizes the buffers for `count` elements and clears what the last solve left.
-    void prepare(size_t count);
+    /// Sizes the buffers for `count` elements (with tentative targets or without) and clears
+    /// what the last solve left.
+    void prepare(size_t count, bool targets);
 };
 
 /// Solves one axis in place. `scratch.state` holds afterwards, per element, the number of
