@@ -74,12 +74,14 @@ struct AxisArrays {
     float tol;
 };
 
-/// Pinned elements are held like sponsors (kSponsorBit), so the neighbour visit tests one byte.
-void holdPinned(const AxisProblem& p, AxisScratch& scratch) {
-    for (const uint32_t e : p.pinned) {
-        scratch.state[e] |= kSponsorBit;
-        scratch.dirty[e >> kPageShift] = 1;
-    }
+/// Held elements (sponsors and pinned ones) carry the state bit kSponsorBit and, in the
+/// ordered solves, the tentative target +inf: every candidate then fails the lazy
+/// decrease-key test |target - x| >= v, so the neighbour visit needs no separate test (nor the
+/// state byte).
+void hold(AxisScratch& scratch, uint32_t e) {
+    scratch.state[e] |= kSponsorBit;
+    if (!scratch.target.empty()) scratch.target[e] = std::numeric_limits<float>::infinity();
+    scratch.dirty[e >> kPageShift] = 1;
 }
 
 /// Examines the neighbours of element e, just moved to xe, and queues every one whose link to
@@ -100,7 +102,6 @@ template <int Axis, bool Up, class Queue>
         if (d == from) continue;
         const int32_t n = row[d];
         if (n < 0) continue;
-        if (a.state[n] & kSponsorBit) continue;
         const HalfLimits ln = a.lim[a.mat[n]];
         // The bound of n's allowed interval given e (which sits in direction d ^ 1 from n)
         // that e's move pushed: the lower one when e moved up, the upper one when it moved
@@ -120,7 +121,7 @@ template <int Axis, bool Up, class Queue>
         const float xn = a.x[n];
         const float v = Up ? bound - xn : xn - bound;
         if (v <= a.tol) continue;
-        // NaN (nothing queued) compares false: the candidate is taken.
+        // NaN (nothing queued) compares false: the candidate is taken; +inf (held) rejects it.
         if (std::fabs(a.target[n] - xn) >= v) continue;
         a.target[n] = bound;
         a.dirty[uint32_t(n) >> kPageShift] = 1;
@@ -159,7 +160,7 @@ AxisStats solveOrdered(const AxisProblem& p, AxisScratch& scratch, Queue& queue)
                        p.limits,
                        p.tolerance};
     queue.clear();
-    holdPinned(p, scratch);
+    for (const uint32_t e : p.pinned) hold(scratch, e);
     uint64_t pushes = 0, moves = 0, conflicts = 0;
     size_t peak = 0;
     uint8_t most = 0;
@@ -168,8 +169,7 @@ AxisStats solveOrdered(const AxisProblem& p, AxisScratch& scratch, Queue& queue)
     for (size_t i = 0; i < p.sponsors.size(); ++i) {
         const uint32_t s = p.sponsors[i];
         a.x[s] = p.targets[i];
-        a.state[s] |= kSponsorBit;
-        a.dirty[s >> kPageShift] = 1;
+        hold(scratch, s);
     }
     for (const uint32_t s : p.sponsors) {
         pushes += queueNeighbours<Axis>(a, s, a.x[s], true, kNoSponsor, queue);
