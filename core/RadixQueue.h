@@ -107,7 +107,7 @@ public:
 private:
     static constexpr int kLevels = 4;
     static constexpr int kBuckets = kLevels * 256;
-    static constexpr uint32_t kChunkItems = 62;  // a chunk is 512 bytes
+    static constexpr uint32_t kChunkItems = 126;  // a chunk is 1 KiB
     struct Chunk {
         Chunk* next;
         uint32_t count;

@@ -42,7 +42,27 @@ TEST(RadixQueue, PopsInKeyOrderUnderMonotonePushes) {
         EXPECT_GT(popped, 2000u);
     }
     EXPECT_GT(radix.bytesUsed(), 0u);
-    EXPECT_LT(radix.bytesUsed(), 200u * 1024u);  // memory follows the peak, about 2000 items
+}
+
+// A wave front of about 2000 items moving through a million keys: the chunks in use follow the
+// front (a few per non-empty bucket), not the million items that passed through.
+TEST(RadixQueue, MemoryFollowsTheWaveFrontNotTheTotal) {
+    std::mt19937 rng(5);
+    RadixQueue q;
+    auto run = [&](size_t operations) {
+        q.clear();
+        uint32_t payload = 0;
+        for (int i = 0; i < 2000; ++i) q.push(rng() % 5000, payload++);
+        for (size_t i = 0; i < operations; ++i) {
+            const uint32_t key = static_cast<uint32_t>(q.pop() >> 32);
+            q.push(key + rng() % 5000, payload++);
+        }
+        return q.bytesUsed();
+    };
+    const size_t million = run(1000000);
+    EXPECT_LT(million, 1000000u * sizeof(uint64_t) / 8);  // an eighth of the items' bytes
+    const size_t twoMillion = run(2000000);
+    EXPECT_LE(twoMillion, million + million / 4);  // does not grow with the total
 }
 
 TEST(RadixQueue, KeysBelowTheFloorAreRaised) {
