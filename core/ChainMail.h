@@ -7,8 +7,13 @@
 // targets; every other element is moved minimally, and only when a link to an already moved
 // element (its sponsor) is violated, to the nearest bound of that link. Processing the largest
 // violation first is Dijkstra's order, so each element moves at most once per axis and the
-// result satisfies every link (Enhanced). Gibson's first-moved-first-processed order (Classic)
-// is exact for homogeneous material only and leaves violated links (holes and tears) otherwise.
+// result satisfies every link (Enhanced). As in the paper, an element reacts only to the
+// violation a move causes: a neighbour is examined on the side the move pushed (its lower
+// bound when the mover went up), so a solve from a state with every link inside its limits
+// ends with every link inside its limits (unless sponsors pull one element both ways: such
+// conflicts are counted); violations already present elsewhere are left. Gibson's
+// first-moved-first-processed order (Classic) is exact for homogeneous material only and
+// leaves violated links (holes and tears) otherwise.
 // The three axes are independent problems and are solved separately (optionally in parallel);
 // the deformation is their superposition.
 #pragma once
