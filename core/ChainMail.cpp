@@ -334,6 +334,13 @@ AxisStats solveAxis(Order order, const AxisProblem& problem, AxisScratch& scratc
     return {};
 }
 
+AxisStats solveAxisTraced(const AxisProblem& problem, AxisScratch& scratch,
+                          std::vector<uint64_t>& trace) {
+    scratch.prepare(problem.count, true);
+    detail::TracingQueue<detail::RadixQueue> queue(scratch.radix, trace);
+    return solveOrderedAxis(problem, scratch, queue);
+}
+
 size_t ChainMailSolver::scratchBytes() const {
     size_t bytes = 0;
     for (const auto& s : scratch_) bytes += s.bytesUsed();

@@ -117,6 +117,11 @@ struct AxisScratch {
 /// moves in its low 5 bits (until the next prepare()).
 AxisStats solveAxis(Order order, const AxisProblem& problem, AxisScratch& scratch);
 
+/// solveAxis(Order::Enhanced, ...) that also appends every queue operation to `trace` (see
+/// detail::TracingQueue): for benchmarks that time the queues alone on a real solve's sequence.
+AxisStats solveAxisTraced(const AxisProblem& problem, AxisScratch& scratch,
+                          std::vector<uint64_t>& trace);
+
 // ---- The solver that owns scratch buffers between solves.
 
 class ChainMailSolver {

@@ -246,4 +246,30 @@ private:
     Heap heap_;
 };
 
+/// A queue that records every operation on the way to another one (a push as
+/// key << 32 | payload, a pop as UINT64_MAX): the operation sequence of a real solve, to time
+/// the queues alone by replaying it.
+template <class Queue>
+class TracingQueue {
+public:
+    TracingQueue(Queue& queue, std::vector<uint64_t>& trace) : queue_(queue), trace_(trace) {}
+    bool empty() const { return queue_.empty(); }
+    size_t size() const { return queue_.size(); }
+    uint32_t floorKey() const { return queue_.floorKey(); }
+    uint32_t upcoming(uint32_t ahead) const { return queue_.upcoming(ahead); }
+    void push(uint32_t key, uint32_t payload) {
+        trace_.push_back((uint64_t{key} << 32) | payload);
+        queue_.push(key, payload);
+    }
+    uint64_t pop() {
+        trace_.push_back(UINT64_MAX);
+        return queue_.pop();
+    }
+    void clear() { queue_.clear(); }
+
+private:
+    Queue& queue_;
+    std::vector<uint64_t>& trace_;
+};
+
 }  // namespace vitreo::core::detail

@@ -2,6 +2,7 @@
 // a 128^3 block of soft gel with a dozen stiff inclusions, one face grabbed and moved 30 voxels
 // along x, then y, then z. Counters: moves_per_s (element-axis moves per second),
 // bytes_per_element (lattice plus solver scratch), touched (elements moved per solve).
+// queue_radix / queue_heap time the two queues alone on the first solve's operations.
 #include <benchmark/benchmark.h>
 #include <openvdb/openvdb.h>
 
@@ -148,6 +149,70 @@ void enhanced_3axis_parallel(benchmark::State& s) {
     runThreeAxes(s, true);
 }
 
+/// The queues alone: the operation sequence (pushes and pops) of the `enhanced` workload's
+/// first solve (the face moved 30 voxels along x), recorded once and replayed into an empty
+/// queue. Keys and pop order are the solve's own; no lattice memory is touched.
+const std::vector<uint64_t>& firstSolveQueueTrace() {
+    static const std::vector<uint64_t> trace = [] {
+        Lattice lattice = sceneLattice();
+        const std::vector<uint32_t> face = grabbedFace(lattice);
+        const std::vector<Sponsor> sponsors = moved(lattice, face, {kGrab, 0, 0});
+        std::vector<uint32_t> ids;
+        std::vector<float> targets;
+        for (const Sponsor& s : sponsors) {
+            ids.push_back(s.element);
+            targets.push_back(s.target[0]);
+        }
+        const std::vector<HalfLimits> limits = halfLimitsForAxis(lattice.materials(), 0);
+        AxisProblem p;
+        p.axis = 0;
+        p.count = lattice.size();
+        p.neighbours = lattice.neighbours();
+        p.material = lattice.materialIndices();
+        p.limits = limits.data();
+        p.flags = lattice.flags();
+        p.pinned = lattice.pinnedElements();
+        p.positions = lattice.positions(0);
+        p.sponsors = ids;
+        p.targets = targets;
+        AxisScratch scratch;
+        std::vector<uint64_t> ops;
+        solveAxisTraced(p, scratch, ops);
+        return ops;
+    }();
+    return trace;
+}
+
+template <class Queue>
+void replayQueue(benchmark::State& state) {
+    const std::vector<uint64_t>& trace = firstSolveQueueTrace();
+    Queue queue;
+    uint64_t pops = 0, checksum = 0;
+    for (auto _ : state) {
+        queue.clear();
+        for (const uint64_t op : trace) {
+            if (op == UINT64_MAX) {
+                checksum += queue.pop();
+                ++pops;
+            } else {
+                queue.push(static_cast<uint32_t>(op >> 32), static_cast<uint32_t>(op));
+            }
+        }
+    }
+    benchmark::DoNotOptimize(checksum);
+    state.counters["pops_per_s"] = benchmark::Counter(double(pops), benchmark::Counter::kIsRate);
+    state.counters["seconds_per_pop"] =
+        benchmark::Counter(double(pops), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+    state.counters["operations"] = double(trace.size());
+}
+
+void queue_radix(benchmark::State& s) {
+    replayQueue<detail::RadixQueue>(s);
+}
+void queue_heap(benchmark::State& s) {
+    replayQueue<detail::HeapQueue>(s);
+}
+
 /// Issue 8's 2D case: a 1000 x 1000 gray image (a rigid diagonal "hair" in soft surroundings),
 /// one element dragged (3, 1) pixels per frame for 30 frames; time per frame.
 void image_1000_frame(benchmark::State& state) {
@@ -188,6 +253,8 @@ void image_1000_frame(benchmark::State& state) {
 BENCHMARK(enhanced)->Unit(benchmark::kMillisecond);
 BENCHMARK(enhanced_heap)->Unit(benchmark::kMillisecond);
 BENCHMARK(classic)->Unit(benchmark::kMillisecond);
+BENCHMARK(queue_radix)->Unit(benchmark::kMillisecond);
+BENCHMARK(queue_heap)->Unit(benchmark::kMillisecond);
 // Several threads: wall time.
 BENCHMARK(enhanced_3axis_serial)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(enhanced_3axis_parallel)->Unit(benchmark::kMillisecond)->UseRealTime();
