@@ -126,6 +126,8 @@ template <int Axis, bool Up, class Queue>
         a.target[n] = bound;
         a.dirty[uint32_t(n) >> kPageShift] = 1;
         queue.push(keyOf(v), static_cast<uint32_t>(n) | (uint32_t(d ^ 1) << kFromShift));
+        // Its row is read when it comes out, a wave front later: start the fetch now.
+        __builtin_prefetch(a.nbr + size_t(n) * kDirections, 0, 1);
         ++pushes;
     }
     return pushes;
