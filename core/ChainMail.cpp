@@ -150,7 +150,7 @@ template <int Axis, class Queue>
 /// computed at push time is still the one the sponsor demands at pop time; when a start state
 /// was invalid and a sponsor does move again, it re-queues its neighbours with their new,
 /// larger violations, which replace the old targets. Keeping the target avoids reloading the
-/// sponsor at pop time, and the queue payload is the bare element index.
+/// sponsor at pop time; the queue payload is the element index and its sponsor's direction.
 template <int Axis, class Queue>
 AxisStats solveOrdered(const AxisProblem& p, AxisScratch& scratch, Queue& queue) {
     const AxisArrays a{scratch.state.data(),
