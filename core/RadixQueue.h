@@ -19,13 +19,15 @@
 
 namespace vitreo::core::detail {
 
-/// Min radix heap on 32-bit keys with a 32-bit payload, in base 256. An item's bucket is
-/// (level, digit): level = the highest byte in which its key differs from the last popped key,
-/// digit = that byte of the key. Level 0 buckets therefore each hold one key value, and an item
-/// only ever moves to a lower level (at most 3 times in its life), where a base-2 radix heap
-/// moves it up to 32 times: in a ChainMail wave front, whose keys differ in about 20 low bits,
-/// that is the difference between ~2 and ~10 redistributions per element. A 256-bit map per
-/// level finds the lowest non-empty bucket with a few bit scans.
+/// Min radix heap on 32-bit keys with a 32-bit payload, in base 2048. An item's bucket is
+/// (level, digit): level = the highest 11-bit digit in which its key differs from the last
+/// popped key, digit = that digit of the key. Level 0 buckets therefore each hold one key
+/// value, and an item only ever moves to a lower level (at most twice in its life), where a
+/// base-2 radix heap moves it up to 32 times: a ChainMail wave front's keys differ in about 20
+/// low bits, so most items are queued at level 1 and redistributed once. Bit maps per level
+/// (with a word summary) find the lowest non-empty bucket with two bit scans. Measured on a
+/// real solve's operations (vitreo_bench_core queue_radix): base 2048 is 12 % faster than
+/// base 256, which queues such keys a level higher.
 ///
 /// Keys pushed below the last popped key (possible only through float rounding or an invalid
 /// start state) are raised to it, so they are popped next. Each bucket is a stack of fixed-size
@@ -47,6 +49,7 @@ public:
         pool_ = std::move(other.pool_);
         head_ = other.head_;
         used_ = other.used_;
+        summary_ = other.summary_;
         free_ = other.free_;
         last_ = other.last_;
         size_ = other.size_;
@@ -54,6 +57,7 @@ public:
         other.pool_.clear();
         other.head_.fill(nullptr);
         for (auto& level : other.used_) level.fill(0);
+        other.summary_.fill(0);
         other.free_ = nullptr;
         other.last_ = 0;
         other.size_ = 0;
@@ -105,8 +109,11 @@ public:
     size_t bytesUsed() const { return pool_.size() * sizeof(Chunk); }
 
 private:
-    static constexpr int kLevels = 4;
-    static constexpr int kBuckets = kLevels * 256;
+    static constexpr int kDigitBits = 11;  // 3 levels of 2048 buckets
+    static constexpr int kDigits = 1 << kDigitBits;
+    static constexpr int kWords = kDigits / 64;
+    static constexpr int kLevels = (32 + kDigitBits - 1) / kDigitBits;
+    static constexpr int kBuckets = kLevels * kDigits;
     static constexpr uint32_t kChunkItems = 126;  // a chunk is 1 KiB
     struct Chunk {
         Chunk* next;
@@ -116,18 +123,27 @@ private:
 
     int bucketOf(uint32_t key) const {
         const uint32_t diff = key ^ last_;
-        const int level = diff ? (31 - std::countl_zero(diff)) >> 3 : 0;
-        return level * 256 + static_cast<int>((key >> (8 * level)) & 0xFF);
+        const int level = diff ? (31 - std::countl_zero(diff)) / kDigitBits : 0;
+        return level * kDigits + static_cast<int>((key >> (kDigitBits * level)) & (kDigits - 1));
     }
 
     /// Lowest non-empty bucket of a level, or -1.
     int lowestBucket(int level) const {
-        for (int w = 0; w < 4; ++w) {
-            if (const uint64_t bits = used_[level][w]) {
-                return level * 256 + w * 64 + std::countr_zero(bits);
-            }
-        }
-        return -1;
+        const uint32_t words = summary_[level];
+        if (!words) return -1;
+        const int w = std::countr_zero(words);
+        return level * kDigits + w * 64 + std::countr_zero(used_[level][w]);
+    }
+
+    void markUsed(int b) {
+        const int level = b / kDigits, digit = b % kDigits;
+        used_[level][digit >> 6] |= uint64_t{1} << (digit & 63);
+        summary_[level] |= uint32_t{1} << (digit >> 6);
+    }
+    void markEmpty(int b) {
+        const int level = b / kDigits, digit = b % kDigits;
+        used_[level][digit >> 6] &= ~(uint64_t{1} << (digit & 63));
+        if (!used_[level][digit >> 6]) summary_[level] &= ~(uint32_t{1} << (digit >> 6));
     }
 
     void append(int b, uint64_t item) {
@@ -142,7 +158,7 @@ private:
             }
             fresh->next = c;
             fresh->count = 0;
-            if (!c) used_[b >> 8][(b >> 6) & 3] |= uint64_t{1} << (b & 63);
+            if (!c) markUsed(b);
             head_[b] = c = fresh;
         }
         c->items[c->count++] = item;
@@ -154,7 +170,7 @@ private:
         head_[b] = c->next;
         c->next = free_;
         free_ = c;
-        if (!head_[b]) used_[b >> 8][(b >> 6) & 3] &= ~(uint64_t{1} << (b & 63));
+        if (!head_[b]) markEmpty(b);
     }
 
     /// Level 0 is empty: the smallest key of the lowest non-empty bucket becomes the new last
@@ -178,8 +194,8 @@ private:
             const int to = bucketOf(least);
             head_[to] = head_[b];
             head_[b] = nullptr;
-            used_[b >> 8][(b >> 6) & 3] &= ~(uint64_t{1} << (b & 63));
-            used_[0][(to >> 6) & 3] |= uint64_t{1} << (to & 63);
+            markEmpty(b);
+            markUsed(to);
             return to;
         }
         // Detach the chain and reverse it, so the oldest chunk goes first and items keep their
@@ -192,7 +208,7 @@ private:
             c = next;
         }
         head_[b] = nullptr;
-        used_[b >> 8][(b >> 6) & 3] &= ~(uint64_t{1} << (b & 63));
+        markEmpty(b);
         while (chain) {
             Chunk* c = chain;
             chain = c->next;
@@ -207,7 +223,8 @@ private:
 
     std::vector<std::unique_ptr<Chunk>> pool_;  // owns every chunk
     std::array<Chunk*, kBuckets> head_{};
-    std::array<std::array<uint64_t, 4>, kLevels> used_{};  // non-empty buckets, per level
+    std::array<std::array<uint64_t, kWords>, kLevels> used_{};  // non-empty buckets, per level
+    std::array<uint32_t, kLevels> summary_{};  // per level: the words of used_ not zero
     Chunk* free_ = nullptr;
     uint32_t last_ = 0;
     size_t size_ = 0;

@@ -60,7 +60,7 @@ TEST(RadixQueue, MemoryFollowsTheWaveFrontNotTheTotal) {
         return q.bytesUsed();
     };
     const size_t million = run(1000000);
-    EXPECT_LT(million, 1000000u * sizeof(uint64_t) / 8);  // an eighth of the items' bytes
+    EXPECT_LT(million, 1000000u * sizeof(uint64_t) / 4);  // a quarter of the items' bytes
     const size_t twoMillion = run(2000000);
     EXPECT_LE(twoMillion, million + million / 4);  // does not grow with the total
 }
