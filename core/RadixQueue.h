@@ -89,8 +89,8 @@ public:
         return item;
     }
 
-    /// Payload of an item that will be popped soon (about `ahead` pops from now, from the same
-    /// bucket), or UINT32_MAX when there is none at hand: lets the caller prefetch its data.
+    /// Payload of the item the pop after the next `ahead` pops returns (upcoming(0): the next
+    /// pop), when it is in the same bucket, else UINT32_MAX: lets the caller prefetch its data.
     uint32_t upcoming(uint32_t ahead) const {
         const Chunk* c = head_[current_];
         if (!c || c->count <= ahead) return UINT32_MAX;

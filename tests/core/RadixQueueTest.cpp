@@ -65,6 +65,27 @@ TEST(RadixQueue, MemoryFollowsTheWaveFrontNotTheTotal) {
     EXPECT_LE(twoMillion, million + million / 4);  // does not grow with the total
 }
 
+// upcoming(k) names the item that the pop after the next k pops returns (upcoming(0): the next
+// one), which the solver prefetches, or says it does not know.
+TEST(RadixQueue, UpcomingNamesALaterPop) {
+    RadixQueue q;
+    for (uint32_t i = 0; i < 600; ++i) q.push(1000 + i % 3, i);  // three keys, 200 each
+    std::vector<uint32_t> predicted, popped;
+    size_t known = 0;
+    while (!q.empty()) {
+        const uint32_t next = q.upcoming(4);
+        predicted.push_back(next);
+        known += next != UINT32_MAX;
+        popped.push_back(static_cast<uint32_t>(q.pop()));
+    }
+    for (size_t i = 0; i + 4 < popped.size(); ++i) {
+        if (predicted[i] != UINT32_MAX) {
+            EXPECT_EQ(predicted[i], popped[i + 4]) << i;
+        }
+    }
+    EXPECT_GT(known, 500u);  // known almost always inside a bucket
+}
+
 TEST(RadixQueue, KeysBelowTheFloorAreRaised) {
     RadixQueue q;
     q.push(10, 1);
