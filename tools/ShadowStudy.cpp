@@ -213,6 +213,26 @@ Eigen::Vector2d centreOf(int col, int row) {
     return {col + 0.5, row + 0.5};
 }
 
+// Labels the 8-connected components of `mask` into `labels` and returns the label of the
+// component with a pixel nearest `point`, among those of at least 10 pixels (smaller ones are
+// speckle), or 0 when there is none.
+int nearestComponent(const cv::Mat& mask, const Eigen::Vector2d& point, cv::Mat& labels) {
+    const int count = cv::connectedComponents(mask, labels, 8, CV_32S);
+    std::vector<int> area(std::size_t(count), 0);
+    for (int r = 0; r < labels.rows; ++r)
+        for (int c = 0; c < labels.cols; ++c) ++area[std::size_t(labels.at<int>(r, c))];
+    int nearest = 0;
+    double distance = std::numeric_limits<double>::infinity();
+    for (int r = 0; r < labels.rows; ++r)
+        for (int c = 0; c < labels.cols; ++c) {
+            const int l = labels.at<int>(r, c);
+            if (l == 0 || area[std::size_t(l)] < 10) continue;
+            const double d = (centreOf(c, r) - point).norm();
+            if (d < distance) distance = d, nearest = l;
+        }
+    return nearest;
+}
+
 // The pixels of one connected component, and their principal axis.
 struct Blob {
     std::vector<Eigen::Vector2d> pixels;
@@ -772,23 +792,9 @@ ShadowMeasurement measureShadow(const StudyImages& images, const PixelProjector&
             for (int k = 0; k < 3; ++k) d = std::max(d, std::abs(int(p[k]) - int(q[k])));
             if (d > settings.silhouetteThreshold) sil.at<uint8_t>(r, c) = 255;
         }
-    cv::Mat labels;
-    const int nSil = cv::connectedComponents(sil, labels, 8, CV_32S);
     // The vitrector's component: the one nearest the pixel we were given.
-    int silLabel = 0;
-    double silDist = std::numeric_limits<double>::infinity();
-    {
-        std::vector<int> area(std::size_t(nSil), 0);
-        for (int r = 0; r < h; ++r)
-            for (int c = 0; c < w; ++c) ++area[std::size_t(labels.at<int>(r, c))];
-        for (int r = 0; r < h; ++r)
-            for (int c = 0; c < w; ++c) {
-                const int l = labels.at<int>(r, c);
-                if (l == 0 || area[std::size_t(l)] < 10) continue;
-                const double d = (centreOf(c, r) - nearPx).norm();
-                if (d < silDist) silDist = d, silLabel = l;
-            }
-    }
+    cv::Mat labels;
+    const int silLabel = nearestComponent(sil, nearPx, labels);
     if (silLabel == 0) {
         m.failure = "no instrument silhouette";
         return m;
@@ -816,19 +822,7 @@ ShadowMeasurement measureShadow(const StudyImages& images, const PixelProjector&
                 shadow.at<uint8_t>(r, c) = 255;
         }
     cv::Mat shadowLabels;
-    const int nShadow = cv::connectedComponents(shadow, shadowLabels, 8, CV_32S);
-    std::vector<int> shadowArea(std::size_t(nShadow), 0);
-    for (int r = 0; r < h; ++r)
-        for (int c = 0; c < w; ++c) ++shadowArea[std::size_t(shadowLabels.at<int>(r, c))];
-    int shLabel = 0;
-    double shDist = std::numeric_limits<double>::infinity();
-    for (int r = 0; r < h; ++r)
-        for (int c = 0; c < w; ++c) {
-            const int l = shadowLabels.at<int>(r, c);
-            if (l == 0 || shadowArea[std::size_t(l)] < 10) continue;
-            const double d = (centreOf(c, r) - tipEnd).norm();
-            if (d < shDist) shDist = d, shLabel = l;
-        }
+    const int shLabel = nearestComponent(shadow, tipEnd, shadowLabels);
     if (shLabel == 0) {
         m.failure = "no shadow";
         return m;
