@@ -245,19 +245,18 @@ AxisStats solveClassic(const AxisProblem& p, AxisScratch& scratch) {
     const int32_t* nbr = p.neighbours;
     const uint16_t* mat = p.material;
     const HalfLimits* lim = p.limits;
-    const uint8_t* flags = p.flags;
     const float tol = p.tolerance;
     const int axis = p.axis;
     std::vector<uint32_t>& fifo = scratch.fifo;
     fifo.clear();
 
     // Gibson 1997: sponsors first, then every moved element in the order it moved; an element
-    // moved once is never examined again.
+    // moved once (or held: its state is not zero) is never examined again.
+    for (const uint32_t e : p.pinned) hold(scratch, e);
     for (size_t i = 0; i < p.sponsors.size(); ++i) {
         const uint32_t s = p.sponsors[i];
         x[s] = p.targets[i];
-        state[s] |= kSponsorBit;
-        dirty[s >> kPageShift] = 1;
+        hold(scratch, s);
         fifo.push_back(s);
     }
     for (size_t head = 0; head < fifo.size(); ++head) {
@@ -267,7 +266,7 @@ AxisStats solveClassic(const AxisProblem& p, AxisScratch& scratch) {
         const int32_t* row = nbr + size_t{e} * kDirections;
         for (int d = 0; d < kDirections; ++d) {
             const int32_t n = row[d];
-            if (n < 0 || state[n] != 0 || (flags[n] & kPinned)) continue;
+            if (n < 0 || state[n] != 0) continue;
             const HalfLimits ln = lim[mat[n]];
             const Interval iv =
                 allowed(axis, d ^ 1, xe, le.lo + ln.lo, le.hi + ln.hi, le.shear + ln.shear);
@@ -401,7 +400,6 @@ SolveStats ChainMailSolver::solve(Lattice& lattice, std::span<const Sponsor> spo
         p.neighbours = lattice.neighbours();
         p.material = lattice.materialIndices();
         p.limits = limits[c].data();
-        p.flags = lattice.flags();
         p.pinned = lattice.pinnedElements();
         p.positions = lattice.positions(c);
         p.sponsors = ids;

@@ -79,8 +79,7 @@ struct AxisProblem {
     const int32_t* neighbours = nullptr;  ///< 6 per element, Lattice::kNone where no link
     const uint16_t* material = nullptr;
     const HalfLimits* limits = nullptr;  ///< indexed by material
-    const uint8_t* flags = nullptr;      ///< kPinned elements never move
-    std::span<const uint32_t> pinned;    ///< the elements flagged kPinned (solved as held)
+    std::span<const uint32_t> pinned;    ///< elements that never move (Lattice::pinnedElements)
     float* positions = nullptr;          ///< this axis, modified in place
     std::span<const uint32_t> sponsors;
     std::span<const float> targets;  ///< this axis, one per sponsor

@@ -236,7 +236,6 @@ class HeapQueue {
 public:
     bool empty() const { return heap_.empty(); }
     size_t size() const { return heap_.size(); }
-    uint32_t floorKey() const { return 0; }
     uint32_t upcoming(uint32_t) const { return UINT32_MAX; }  // not known without popping
     void push(uint32_t key, uint32_t payload) { heap_.push((uint64_t{key} << 32) | payload); }
     uint64_t pop() {
@@ -272,7 +271,6 @@ public:
     TracingQueue(Queue& queue, std::vector<uint64_t>& trace) : queue_(queue), trace_(trace) {}
     bool empty() const { return queue_.empty(); }
     size_t size() const { return queue_.size(); }
-    uint32_t floorKey() const { return queue_.floorKey(); }
     uint32_t upcoming(uint32_t ahead) const { return queue_.upcoming(ahead); }
     void push(uint32_t key, uint32_t payload) {
         trace_.push_back((uint64_t{key} << 32) | payload);

@@ -214,18 +214,20 @@ TEST(ChainMail, DeterministicBitForBitAcrossThreadCounts) {
 }
 
 TEST(ChainMail, PinnedElementsHoldAndBlockTheWave) {
-    const MaterialTable table = single(Material::isotropic(0.8f, 1.2f, 0.2f));
-    Lattice l = makeLattice(10, 1, 1, table, [](int, int, int) { return uint16_t{0}; });
-    const uint32_t pin = static_cast<uint32_t>(l.find({6, 0, 0}));
-    l.setPinned(pin, true);
-    const Sponsor grab{static_cast<uint32_t>(l.find({9, 0, 0})), {13.0f, 0.0f, 0.0f}};
-    solve(l, std::span(&grab, 1));
-    EXPECT_FLOAT_EQ(l.position(pin)[0], 6.0f);
-    for (int i = 0; i < 6; ++i) EXPECT_FLOAT_EQ(l.position(l.find({i, 0, 0}))[0], float(i));
-    EXPECT_NEAR(l.position(l.find({8, 0, 0}))[0], 13.0f - 1.2f, 1e-6f);
-    EXPECT_NEAR(l.position(l.find({7, 0, 0}))[0], 13.0f - 2.4f, 1e-6f);
-    // The pin cannot follow: the 6-7 link stays overstretched, and is reported.
-    EXPECT_EQ(checkLinks(l).violated, 1u);
+    for (Order order : {Order::Enhanced, Order::EnhancedHeap, Order::Classic}) {
+        const MaterialTable table = single(Material::isotropic(0.8f, 1.2f, 0.2f));
+        Lattice l = makeLattice(10, 1, 1, table, [](int, int, int) { return uint16_t{0}; });
+        const uint32_t pin = static_cast<uint32_t>(l.find({6, 0, 0}));
+        l.setPinned(pin, true);
+        const Sponsor grab{static_cast<uint32_t>(l.find({9, 0, 0})), {13.0f, 0.0f, 0.0f}};
+        solve(l, std::span(&grab, 1), {.order = order});
+        EXPECT_FLOAT_EQ(l.position(pin)[0], 6.0f);
+        for (int i = 0; i < 6; ++i) EXPECT_FLOAT_EQ(l.position(l.find({i, 0, 0}))[0], float(i));
+        EXPECT_NEAR(l.position(l.find({8, 0, 0}))[0], 13.0f - 1.2f, 1e-6f);
+        EXPECT_NEAR(l.position(l.find({7, 0, 0}))[0], 13.0f - 2.4f, 1e-6f);
+        // The pin cannot follow: the 6-7 link stays overstretched, and is reported.
+        EXPECT_EQ(checkLinks(l).violated, 1u);
+    }
 }
 
 TEST(ChainMail, TwoDimensionalLatticeStaysInItsPlane) {

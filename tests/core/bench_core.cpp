@@ -170,7 +170,6 @@ const std::vector<uint64_t>& firstSolveQueueTrace() {
         p.neighbours = lattice.neighbours();
         p.material = lattice.materialIndices();
         p.limits = limits.data();
-        p.flags = lattice.flags();
         p.pinned = lattice.pinnedElements();
         p.positions = lattice.positions(0);
         p.sponsors = ids;
