@@ -293,6 +293,31 @@ AxisStats solveClassic(const AxisProblem& p, AxisScratch& scratch) {
 
 }  // namespace
 
+float solveGrid(const Lattice& lattice, std::span<const Sponsor> sponsors) {
+    // The largest coordinate a solve can produce: the lattice's extent, doubled for the
+    // deformation, or a sponsor's target.
+    float reach = 1;
+    for (const VoxelBlock& b : lattice.blocks()) {
+        for (int c = 0; c < 3; ++c) {
+            reach = std::max(reach, 2.0f * std::max(std::abs(float(b.origin[c])),
+                                                    std::abs(float(b.origin[c] + 8))));
+        }
+    }
+    for (const Sponsor& s : sponsors) {
+        for (int c = 0; c < 3; ++c) reach = std::max(reach, std::abs(s.target[c]));
+    }
+    // A float in [2^e, 2^(e+1)) has 2^(e - 23) for its last bit: the grid is 4 of those.
+    return std::ldexp(1.0f, std::ilogb(reach) - kGridBits);
+}
+
+HalfLimits onGrid(const HalfLimits& l, float step) {
+    HalfLimits g{std::ceil(l.lo / step) * step, std::floor(l.hi / step) * step,
+                 std::floor(l.shear / step) * step};
+    // A (nearly) rigid link whose limits fall between two grid points: the nearer one for both.
+    if (g.lo > g.hi) g.lo = g.hi = std::nearbyint(0.5f * (l.lo + l.hi) / step) * step;
+    return g;
+}
+
 size_t AxisScratch::bytesUsed() const {
     return state.capacity() + target.capacity() * sizeof(float) + dirty.capacity() +
            radix.bytesUsed() + heap.bytesUsed() + fifo.capacity() * sizeof(uint32_t);
@@ -383,17 +408,21 @@ SolveStats ChainMailSolver::solve(Lattice& lattice, std::span<const Sponsor> spo
         }
     }
 
+    const float step = solveGrid(lattice, sponsors);
     std::vector<uint32_t> ids(sponsors.size());
     std::array<std::vector<float>, 3> targets;
     for (size_t i = 0; i < sponsors.size(); ++i) ids[i] = sponsors[i].element;
     for (int c = 0; c < 3; ++c) {
         targets[c].resize(sponsors.size());
-        for (size_t i = 0; i < sponsors.size(); ++i) targets[c][i] = sponsors[i].target[c];
+        for (size_t i = 0; i < sponsors.size(); ++i) {
+            targets[c][i] = std::nearbyint(sponsors[i].target[c] / step) * step;
+        }
     }
     std::array<std::vector<HalfLimits>, 3> limits;
     std::array<AxisStats, 3> axisStats;
     auto runAxis = [&](int c) {
         limits[c] = halfLimitsForAxis(lattice.materials(), c);
+        for (HalfLimits& l : limits[c]) l = onGrid(l, step);
         AxisProblem p;
         p.axis = c;
         p.count = lattice.size();

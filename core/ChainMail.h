@@ -16,6 +16,16 @@
 // leaves violated links (holes and tears) otherwise.
 // The three axes are independent problems and are solved separately (optionally in parallel);
 // the deformation is their superposition.
+//
+// Exact arithmetic. A solve snaps the sponsors' targets to a grid of a power of two (see
+// solveGrid) and the half limits inward onto it (lo up, hi and shear down: never looser).
+// Every position a solve writes is then a sponsor's target plus a sum of link limits: a grid
+// point, computed without rounding. Two chains of links that reach an element with the same
+// value give the same float, so float rounding cannot reorder Dijkstra's pops (the grid is 4
+// float steps at the largest coordinate, and violations differ by whole grid steps); each element
+// moves at most once (from a state with every link inside its limits), the radix and heap
+// queues give the same floats, and the result does not depend on the order the offers come
+// in: the split solve on two threads (ChainMailSolver) gives the same bytes as one thread.
 #pragma once
 
 #include <array>
@@ -65,6 +75,16 @@ struct LinkCheck {
     uint64_t violated = 0;  ///< pairs violated by more than the tolerance
     float maxExcess = 0;    ///< largest violation in voxels
 };
+
+/// Bits of float precision a solve's grid leaves below the largest coordinate it can reach.
+inline constexpr int kGridBits = 21;
+/// The grid a solve of these sponsors snaps to: 2^(e - 21) voxels, where 2^e <= r < 2^(e+1)
+/// for r the larger of twice the lattice's extent from the origin and every target's
+/// coordinates: 4 float steps at r (2^-13 voxel for a 128^3 lattice at the origin). Sums of
+/// grid values below 2^(e+3) are exact.
+float solveGrid(const Lattice& lattice, std::span<const Sponsor> sponsors);
+/// Half limits moved inward onto the grid (see solveGrid).
+HalfLimits onGrid(const HalfLimits& limits, float step);
 
 /// Checks all links of the lattice on all three axes.
 LinkCheck checkLinks(const Lattice& lattice, float tolerance = 1e-4f);

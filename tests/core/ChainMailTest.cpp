@@ -140,7 +140,8 @@ TEST(ChainMail, RadixQueueAndBinaryHeapAgree) {
 
 // The vitrectomy loop solves again and again from the state the last solve left, where many
 // links sit at their limits (zero slack). Grabs in changing directions from such states must
-// stay exact, and both queues must agree.
+// stay exact, and both queues must agree to the bit: on the solve's grid (see solveGrid) float
+// rounding cannot reorder the pops, so each element moves once whichever queue orders ties.
 TEST(ChainMail, RepeatedGrabsFromDeformedStatesStayExact) {
     const MaterialTable table = test::softAndStiff();
     Lattice radix = inclusions(table);
@@ -161,8 +162,10 @@ TEST(ChainMail, RepeatedGrabsFromDeformedStatesStayExact) {
         total += sr.totalMoves();
         EXPECT_EQ(checkLinks(radix).violated, 0u) << step;
         EXPECT_EQ(checkLinks(heap).violated, 0u) << step;
-        EXPECT_LT(maxDifference(snapshot(radix), snapshot(heap)), 1e-5f) << step;
+        EXPECT_EQ(maxDifference(snapshot(radix), snapshot(heap)), 0.0f) << step;
         EXPECT_EQ(sr.moves, sh.moves) << step;
+        for (int c = 0; c < 3; ++c) EXPECT_LE(sr.maxMovesPerElement[c], 1u) << step;
+        for (int c = 0; c < 3; ++c) EXPECT_LE(sh.maxMovesPerElement[c], 1u) << step;
         for (int c = 0; c < 3; ++c) EXPECT_EQ(sr.conflicts[c], 0u) << step;
     }
     EXPECT_GT(total, 20000u);
@@ -223,8 +226,10 @@ TEST(ChainMail, PinnedElementsHoldAndBlockTheWave) {
         solve(l, std::span(&grab, 1), {.order = order});
         EXPECT_FLOAT_EQ(l.position(pin)[0], 6.0f);
         for (int i = 0; i < 6; ++i) EXPECT_FLOAT_EQ(l.position(l.find({i, 0, 0}))[0], float(i));
-        EXPECT_NEAR(l.position(l.find({8, 0, 0}))[0], 13.0f - 1.2f, 1e-6f);
-        EXPECT_NEAR(l.position(l.find({7, 0, 0}))[0], 13.0f - 2.4f, 1e-6f);
+        // Each link's limits lie on the solve's grid, at most one step (per half) inside.
+        const float step = solveGrid(l, std::span(&grab, 1));
+        EXPECT_NEAR(l.position(l.find({8, 0, 0}))[0], 13.0f - 1.2f, 2 * step);
+        EXPECT_NEAR(l.position(l.find({7, 0, 0}))[0], 13.0f - 2.4f, 4 * step);
         // The pin cannot follow: the 6-7 link stays overstretched, and is reported.
         EXPECT_EQ(checkLinks(l).violated, 1u);
     }

@@ -119,7 +119,9 @@ void deformToLimit(int axis, float offset, float expectStretch) {
     ASSERT_EQ(checkLinks(l).violated, 0u);
     // The solve spread the deformation uniformly: the limit is reached on every link.
     const int32_t a = l.find({3, 4, 4}), b = l.find({4, 4, 4});
-    EXPECT_NEAR(l.position(b)[axis] - l.position(a)[axis], expectStretch, 1e-5f);
+    // Up to the solve's grid: each half limit lies at most one step inside (see solveGrid).
+    EXPECT_NEAR(l.position(b)[axis] - l.position(a)[axis], expectStretch,
+                2 * solveGrid(l, face) + 1e-6f);
 
     const double restMass = gridMass(*density);
     const auto raw = exportDensity(l, {.conserveMass = false});
