@@ -1,13 +1,19 @@
 #include "core/ChainMail.h"
 
+#include <tbb/global_control.h>
 #include <tbb/parallel_invoke.h>
+#include <tbb/task_arena.h>
 
 #include <algorithm>
+#include <atomic>
 #include <bit>
 #include <cmath>
 #include <cstring>
+#include <exception>
 #include <limits>
 #include <sstream>
+#include <system_error>
+#include <thread>
 #include <unordered_map>
 
 #include "core/Error.h"
@@ -72,7 +78,17 @@ struct AxisArrays {
     const uint16_t* __restrict mat;
     const HalfLimits* __restrict lim;
     float tol;
+    const uint8_t* __restrict owner = nullptr;  ///< split solve: the half each element is in
 };
+
+/// Pages can hold elements of both halves of a split solve: marked through an atomic byte
+/// store (a plain store on common hardware).
+inline void markDirty(uint8_t* dirty, uint32_t e) {
+    std::atomic_ref<uint8_t> page(dirty[e >> kPageShift]);
+    // Neighbouring pages' bytes share a cache line across the halves: write only the first
+    // time, or the line would bounce between the cores on every push.
+    if (!page.load(std::memory_order_relaxed)) page.store(1, std::memory_order_relaxed);
+}
 
 /// Held elements (sponsors and pinned ones) carry the state bit kSponsorBit and, in the
 /// ordered solves, the tentative target +inf: every candidate then fails the lazy
@@ -84,15 +100,55 @@ void hold(AxisScratch& scratch, uint32_t e) {
     scratch.dirty[e >> kPageShift] = 1;
 }
 
-/// Examines the neighbours of element e, just moved to xe, and queues every one whose link to
-/// e is violated, with the target that satisfies that link. Returns the number of pushes.
+/// The single-threaded solve: no halves, no messages.
+struct WholeAxis {
+    static constexpr bool kSplit = false;
+    static constexpr uint8_t me = 0;
+    void send(uint32_t, float, bool) {}
+};
+
+/// Offers element n the target `bound` (a move up when `Up`) from its sponsor, packed with n
+/// in `item`. Queues n, with the key of the violation (at least `floor`), when the offer
+/// beats n's current one. Returns 1 when queued.
 ///
-/// Lazy decrease-key: a neighbour already queued keeps its target unless e violates it more
-/// (then the target is replaced and a second item queued; the first is skipped when popped
-/// because its element has moved by then or carries the newer target).
-template <int Axis, bool Up, class Queue>
+/// Lazy decrease-key: a neighbour already queued keeps its target unless the offer violates it
+/// more (then the target is replaced and a second item queued; the first is skipped when popped
+/// because its element has moved by then or carries the newer target). NaN (nothing queued)
+/// takes any offer; +inf (held) refuses every one.
+///
+/// What wins makes the result independent of the order offers come in: an element that has
+/// not moved takes an offer that violates its link beyond the tolerance, and one that has
+/// moved any offer beyond its position. Each element ends at the furthest offer it received:
+/// the least fixed point of "every moved element at the furthest bound its moved neighbours
+/// set", a monotone map while all moves go one way, computed exactly on the solve's grid
+/// (where two different offers never tie). Dijkstra's order only makes it cheap: with it no
+/// offer comes after its element moved (from a start state inside the limits), so each element
+/// moves once; any other order, as in the split solve, moves some twice to the same result.
+template <bool Up, class Half, class Queue>
+[[gnu::always_inline]] inline uint32_t offer(const AxisArrays a, uint32_t n, float bound,
+                                             uint32_t floor, uint32_t item, Queue& queue, Half&) {
+    const float xn = a.x[n];
+    const float v = Up ? bound - xn : xn - bound;
+    if (v <= a.tol && !(v > 0 && (a.state[n] & kCountMask))) return 0;
+    if (std::fabs(a.target[n] - xn) >= v) return 0;
+    a.target[n] = bound;
+    if constexpr (Half::kSplit) {
+        markDirty(a.dirty, n);
+    } else {
+        a.dirty[n >> kPageShift] = 1;
+    }
+    queue.push(std::max(keyOf(v), floor), item);
+    // Its row is read when it comes out, a wave front later: start the fetch now.
+    __builtin_prefetch(a.nbr + size_t(n) * kDirections, 0, 1);
+    return 1;
+}
+
+/// Examines the neighbours of element e, just moved to xe, and offers every one the target
+/// that satisfies its link to e (see offer). Returns the number of pushes. In a split solve,
+/// neighbours in the other half are sent their offers instead.
+template <int Axis, bool Up, class Half, class Queue>
 [[gnu::always_inline]] inline uint32_t queueNeighboursDir(const AxisArrays a, uint32_t e, float xe,
-                                                          int from, Queue& queue) {
+                                                          int from, Queue& queue, Half& half) {
     const HalfLimits le = a.lim[a.mat[e]];
     const int32_t* row = a.nbr + size_t{e} * kDirections;
     uint32_t pushes = 0;
@@ -118,27 +174,41 @@ template <int Axis, bool Up, class Queue>
             const float sh = le.shear + ln.shear;
             bound = Up ? xe - sh : xe + sh;
         }
-        const float xn = a.x[n];
-        const float v = Up ? bound - xn : xn - bound;
-        if (v <= a.tol) continue;
-        // NaN (nothing queued) compares false: the candidate is taken; +inf (held) rejects it.
-        if (std::fabs(a.target[n] - xn) >= v) continue;
-        a.target[n] = bound;
-        a.dirty[uint32_t(n) >> kPageShift] = 1;
-        queue.push(keyOf(v), static_cast<uint32_t>(n) | (uint32_t(d ^ 1) << kFromShift));
-        // Its row is read when it comes out, a wave front later: start the fetch now.
-        __builtin_prefetch(a.nbr + size_t(n) * kDirections, 0, 1);
-        ++pushes;
+        const uint32_t item = static_cast<uint32_t>(n) | (uint32_t(d ^ 1) << kFromShift);
+        if constexpr (Half::kSplit) {
+            if (a.owner[n] != half.me) {
+                half.send(item, bound, Up);
+                continue;
+            }
+        }
+        pushes += offer<Up>(a, static_cast<uint32_t>(n), bound, 0, item, queue, half);
     }
     return pushes;
 }
 
 /// `from`: the direction of e's sponsor, skipped; kNoSponsor checks all six neighbours.
-template <int Axis, class Queue>
+template <int Axis, class Half, class Queue>
 [[gnu::always_inline]] inline uint32_t queueNeighbours(const AxisArrays a, uint32_t e, float xe,
-                                                       bool up, int from, Queue& queue) {
-    return up ? queueNeighboursDir<Axis, true>(a, e, xe, from, queue)
-              : queueNeighboursDir<Axis, false>(a, e, xe, from, queue);
+                                                       bool up, int from, Queue& queue,
+                                                       Half& half) {
+    return up ? queueNeighboursDir<Axis, true>(a, e, xe, from, queue, half)
+              : queueNeighboursDir<Axis, false>(a, e, xe, from, queue, half);
+}
+
+/// Prefetches the data of the element that comes out `kPrefetchAhead` pops later: the pop
+/// order is known a few items ahead, so their rows are fetched while this one works.
+template <class Queue>
+[[gnu::always_inline]] inline void prefetchUpcoming(const AxisArrays a, const Queue& queue) {
+    if (uint32_t f = queue.upcoming(kPrefetchAhead); f != UINT32_MAX) {
+        f &= kIndexMask;
+        // A 24-byte row can straddle two cache lines.
+        __builtin_prefetch(a.nbr + size_t{f} * kDirections);
+        __builtin_prefetch(a.nbr + size_t{f} * kDirections + kDirections - 1);
+        __builtin_prefetch(a.x + f);
+        __builtin_prefetch(a.target + f);
+        __builtin_prefetch(a.mat + f);
+        __builtin_prefetch(a.state + f);
+    }
 }
 
 /// Largest-violation-first solve of one axis (Dijkstra's order on the link constraints).
@@ -161,6 +231,7 @@ AxisStats solveOrdered(const AxisProblem& p, AxisScratch& scratch, Queue& queue)
                        p.material,
                        p.limits,
                        p.tolerance};
+    WholeAxis whole;
     queue.clear();
     for (const uint32_t e : p.pinned) hold(scratch, e);
     uint64_t pushes = 0, moves = 0, conflicts = 0;
@@ -174,8 +245,8 @@ AxisStats solveOrdered(const AxisProblem& p, AxisScratch& scratch, Queue& queue)
         hold(scratch, s);
     }
     for (const uint32_t s : p.sponsors) {
-        pushes += queueNeighbours<Axis>(a, s, a.x[s], true, kNoSponsor, queue);
-        pushes += queueNeighbours<Axis>(a, s, a.x[s], false, kNoSponsor, queue);
+        pushes += queueNeighbours<Axis>(a, s, a.x[s], true, kNoSponsor, queue, whole);
+        pushes += queueNeighbours<Axis>(a, s, a.x[s], false, kNoSponsor, queue, whole);
     }
 
     const float nan = std::numeric_limits<float>::quiet_NaN();
@@ -183,17 +254,7 @@ AxisStats solveOrdered(const AxisProblem& p, AxisScratch& scratch, Queue& queue)
         peak = std::max(peak, queue.size());
         const uint32_t item = static_cast<uint32_t>(queue.pop());
         const uint32_t e = item & kIndexMask;
-        // The pop order is known a few items ahead: fetch their rows while this one works.
-        if (uint32_t f = queue.upcoming(kPrefetchAhead); f != UINT32_MAX) {
-            f &= kIndexMask;
-            // A 24-byte row can straddle two cache lines.
-            __builtin_prefetch(a.nbr + size_t{f} * kDirections);
-            __builtin_prefetch(a.nbr + size_t{f} * kDirections + kDirections - 1);
-            __builtin_prefetch(a.x + f);
-            __builtin_prefetch(a.target + f);
-            __builtin_prefetch(a.mat + f);
-            __builtin_prefetch(a.state + f);
-        }
+        prefetchUpcoming(a, queue);
         const float t = a.target[e];
         if (std::isnan(t)) continue;  // superseded item of an element already moved
         a.target[e] = nan;
@@ -214,7 +275,7 @@ AxisStats solveOrdered(const AxisProblem& p, AxisScratch& scratch, Queue& queue)
         // The item's sponsor direction is that of the current target only before e's first
         // move (afterwards an older item can come out after a newer target was set).
         const int from = (st & kCountMask) == 1 ? int(item >> kFromShift) : kNoSponsor;
-        pushes += queueNeighbours<Axis>(a, e, t, dir == kUp, from, queue);
+        pushes += queueNeighbours<Axis>(a, e, t, dir == kUp, from, queue, whole);
     }
     AxisStats stats;
     stats.moves = moves;
@@ -223,6 +284,258 @@ AxisStats solveOrdered(const AxisProblem& p, AxisScratch& scratch, Queue& queue)
     stats.peakQueue = peak;
     stats.maxMovesPerElement = most;
     return stats;
+}
+
+// ---- One axis on two threads.
+//
+// The lattice is cut by a plane into two halves, each solved by its own thread with its own
+// queue; an offer to an element of the other half travels as a message through a ring. The
+// halves do not wait for each other: since a solve whose moves all go one way ends at the
+// same fixed point whatever order it meets the offers in (see offer), the result is the
+// single-threaded one bit for bit. Order only costs work: an offer that arrives after its
+// element moved moves it again (counted in maxMovesPerElement). A solve with moves both ways
+// (sponsors pulling apart, or a start state with violated links next to a sponsor) is not
+// monotone, and is left to one thread.
+
+struct SplitMessage {
+    uint32_t item;  ///< element and sponsor direction, as queued
+    float bound;
+};
+
+struct SplitShared {
+    static constexpr uint64_t kRing = uint64_t{1} << 14;  // messages in flight per direction
+    struct alignas(64) Side {
+        std::atomic<uint64_t> sent{0};       ///< messages sent to the other half
+        std::atomic<uint64_t> published{0};  ///< (idle << 63) | messages drained from the other
+    };
+    std::array<Side, 2> side;
+    std::array<std::unique_ptr<SplitMessage[]>, 2> outbox;  // rings, written by their side
+    std::atomic<bool> failed{false};  ///< a half threw: the other stops waiting for it
+};
+
+inline void cpuRelax(uint32_t& spins) {
+    if (++spins < 256) {
+#if defined(__x86_64__) || defined(__i386__)
+        __builtin_ia32_pause();
+#endif
+    } else {
+        std::this_thread::yield();  // the machine is shared: let the other half run
+    }
+}
+
+/// One half of a split solve: moves only `Up` (or only down). Aligned so that the two halves'
+/// counters, written on every push, never share a cache line.
+template <int Axis, bool Up>
+class alignas(64) SplitHalf {
+public:
+    static constexpr bool kSplit = true;
+    static constexpr uint64_t kIdle = uint64_t{1} << 63;
+    SplitHalf(SplitShared& shared, int me, const AxisArrays& a, detail::RadixQueue& queue)
+        : me(uint8_t(me)),
+          shared_(shared),
+          mine_(shared.side[me]),
+          other_(shared.side[1 - me]),
+          outbox_(shared.outbox[me].get()),
+          inbox_(shared.outbox[1 - me].get()),
+          a_(a),
+          queue_(queue) {}
+
+    const uint8_t me;
+
+    void send(uint32_t item, float bound, bool) {
+        uint32_t spins = 0;
+        while (sent_ - drainedByOther() >= SplitShared::kRing) {
+            // Full: let the other half drain it, and drain ours meanwhile so it can go on.
+            flush();
+            pushes_ += drain();
+            publish(false);
+            if (shared_.failed.load(std::memory_order_relaxed)) return;
+            cpuRelax(spins);
+        }
+        outbox_[sent_ & (SplitShared::kRing - 1)] = {item, bound};
+        ++sent_;
+    }
+
+    /// Runs the half from the queue its sponsors filled until both halves are idle with every
+    /// message drained.
+    AxisStats run() {
+        AxisStats stats;
+        const float nan = std::numeric_limits<float>::quiet_NaN();
+        uint32_t spins = 0;
+        uint8_t most = 0;
+        for (;;) {
+            pushes_ += drain();
+            if (queue_.empty()) {
+                flush();
+                publish(true);
+                // Both idle, and each has drained all the other sent: nothing can wake either.
+                const uint64_t theirs = other_.published.load(std::memory_order_acquire);
+                if ((theirs & kIdle) && (theirs & ~kIdle) == sent_ &&
+                    other_.sent.load(std::memory_order_acquire) == drained_) {
+                    break;
+                }
+                if (shared_.failed.load(std::memory_order_relaxed)) break;
+                cpuRelax(spins);
+                continue;
+            }
+            publish(false);
+            spins = 0;
+            // A run of pops between looks at the inbox: a message costs a cache line moving
+            // from core to core, so offers are sent and read in batches.
+            for (int i = 0; i < 64 && !queue_.empty(); ++i) {
+                stats.peakQueue = std::max<uint64_t>(stats.peakQueue, queue_.size());
+                const uint32_t item = static_cast<uint32_t>(queue_.pop());
+                const uint32_t e = item & kIndexMask;
+                prefetchUpcoming(a_, queue_);
+                const float t = a_.target[e];
+                if (std::isnan(t)) continue;  // superseded item of an element already moved
+                a_.target[e] = nan;
+                uint8_t st = a_.state[e];
+                a_.x[e] = t;
+                st |= Up ? kUp : kDown;
+                if ((st & kCountMask) != kCountMask) ++st;
+                a_.state[e] = st;
+                most = std::max<uint8_t>(most, st & kCountMask);
+                ++stats.moves;
+                const int from = (st & kCountMask) == 1 ? int(item >> kFromShift) : kNoSponsor;
+                pushes_ += queueNeighboursDir<Axis, Up>(a_, e, t, from, queue_, *this);
+            }
+            flush();
+        }
+        stats.pushes = pushes_;
+        stats.maxMovesPerElement = most;
+        return stats;
+    }
+
+private:
+    uint64_t drainedByOther() const {
+        return other_.published.load(std::memory_order_acquire) & ~kIdle;
+    }
+    void flush() {
+        if (sent_ != flushed_) {
+            mine_.sent.store(sent_, std::memory_order_release);
+            flushed_ = sent_;
+        }
+    }
+    void publish(bool idle) {
+        const uint64_t word = (idle ? kIdle : 0) | drained_;
+        if (word != published_) {
+            mine_.published.store(word, std::memory_order_release);
+            published_ = word;
+        }
+    }
+    /// Queues the offers the other half sent. Returns the number of pushes.
+    uint32_t drain() {
+        const uint64_t available = other_.sent.load(std::memory_order_acquire);
+        uint32_t pushes = 0;
+        for (; drained_ < available; ++drained_) {
+            const SplitMessage m = inbox_[drained_ & (SplitShared::kRing - 1)];
+            pushes += offer<Up>(a_, m.item & kIndexMask, m.bound, 0, m.item, queue_, *this);
+        }
+        return pushes;
+    }
+
+    SplitShared& shared_;
+    SplitShared::Side& mine_;
+    SplitShared::Side& other_;
+    SplitMessage* outbox_;
+    const SplitMessage* inbox_;
+    const AxisArrays a_;
+    detail::RadixQueue& queue_;
+    uint64_t sent_ = 0, flushed_ = 0, drained_ = 0, pushes_ = 0;
+    uint64_t published_ = UINT64_MAX;
+};
+
+/// Sends each offer of the sponsors' visit to the queue of the half its element is in (the
+/// visit runs on one thread, before the halves start).
+struct RoutedQueue {
+    const uint8_t* owner;
+    std::array<detail::RadixQueue*, 2> queues;
+    void push(uint32_t key, uint32_t payload) {
+        queues[owner[payload & kIndexMask]]->push(key, payload);
+    }
+};
+
+/// Solves one axis with two threads, `owner` naming each element's half, when every sponsor
+/// moves the same way `Up` and the sponsors' visits find nothing to push the other way.
+/// Returns false, with only the sponsors moved, when they do, or when no thread can be
+/// started: then one thread must solve it.
+template <int Axis, bool Up>
+bool solveSplitAxis(const AxisProblem& p, const uint8_t* owner, AxisScratch& scratch,
+                    AxisStats& stats) {
+    scratch.prepare(p.count, true);
+    AxisArrays a{scratch.state.data(),
+                 p.positions,
+                 scratch.target.data(),
+                 scratch.dirty.data(),
+                 p.neighbours,
+                 p.material,
+                 p.limits,
+                 p.tolerance,
+                 owner};
+    // The sponsors' visits, as in solveOrdered, on this thread.
+    for (const uint32_t e : p.pinned) hold(scratch, e);
+    for (size_t i = 0; i < p.sponsors.size(); ++i) {
+        const uint32_t s = p.sponsors[i];
+        a.x[s] = p.targets[i];
+        hold(scratch, s);
+    }
+    scratch.radix.clear();
+    scratch.radix2.clear();
+    RoutedQueue routed{owner, {&scratch.radix, &scratch.radix2}};
+    WholeAxis whole;
+    uint64_t against = 0, pushes = 0;
+    for (const uint32_t s : p.sponsors) {
+        pushes += queueNeighboursDir<Axis, Up>(a, s, a.x[s], kNoSponsor, routed, whole);
+        against += queueNeighboursDir<Axis, !Up>(a, s, a.x[s], kNoSponsor, routed, whole);
+    }
+    auto giveUp = [&] {
+        scratch.radix.clear();
+        scratch.radix2.clear();
+        return false;
+    };
+    if (against != 0) return giveUp();
+
+    SplitShared shared;
+    for (auto& box : shared.outbox) box = std::make_unique<SplitMessage[]>(SplitShared::kRing);
+    SplitHalf<Axis, Up> first(shared, 0, a, scratch.radix);
+    SplitHalf<Axis, Up> second(shared, 1, a, scratch.radix2);
+    AxisStats statsFirst, statsSecond;
+    std::exception_ptr errorFirst, errorSecond;
+    auto run = [&shared](SplitHalf<Axis, Up>& half, AxisStats& out, std::exception_ptr& error) {
+        try {
+            out = half.run();
+        } catch (...) {
+            error = std::current_exception();
+            shared.failed.store(true);
+        }
+    };
+    std::thread helper;
+    try {
+        helper = std::thread(run, std::ref(second), std::ref(statsSecond), std::ref(errorSecond));
+    } catch (const std::system_error&) {
+        return giveUp();
+    }
+    run(first, statsFirst, errorFirst);
+    helper.join();
+    if (errorFirst) std::rethrow_exception(errorFirst);
+    if (errorSecond) std::rethrow_exception(errorSecond);
+    stats.moves = statsFirst.moves + statsSecond.moves;
+    stats.pushes = pushes + statsFirst.pushes + statsSecond.pushes;
+    stats.peakQueue = statsFirst.peakQueue + statsSecond.peakQueue;
+    stats.maxMovesPerElement =
+        std::max(statsFirst.maxMovesPerElement, statsSecond.maxMovesPerElement);
+    return true;
+}
+
+/// solveSplitAxis for a run-time axis and direction.
+bool solveSplit(int axis, bool up, const AxisProblem& p, const uint8_t* owner, AxisScratch& scratch,
+                AxisStats& stats) {
+    using Fn = bool (*)(const AxisProblem&, const uint8_t*, AxisScratch&, AxisStats&);
+    static constexpr Fn kSolve[3][2] = {{solveSplitAxis<0, false>, solveSplitAxis<0, true>},
+                                        {solveSplitAxis<1, false>, solveSplitAxis<1, true>},
+                                        {solveSplitAxis<2, false>, solveSplitAxis<2, true>}};
+    return kSolve[axis][up ? 1 : 0](p, owner, scratch, stats);
 }
 
 template <class Queue>
@@ -320,7 +633,8 @@ HalfLimits onGrid(const HalfLimits& l, float step) {
 
 size_t AxisScratch::bytesUsed() const {
     return state.capacity() + target.capacity() * sizeof(float) + dirty.capacity() +
-           radix.bytesUsed() + heap.bytesUsed() + fifo.capacity() * sizeof(uint32_t);
+           radix.bytesUsed() + radix2.bytesUsed() + heap.bytesUsed() +
+           fifo.capacity() * sizeof(uint32_t);
 }
 
 void AxisScratch::prepare(size_t count, bool targets) {
@@ -370,7 +684,79 @@ AxisStats solveAxisTraced(const AxisProblem& problem, AxisScratch& scratch,
 size_t ChainMailSolver::scratchBytes() const {
     size_t bytes = 0;
     for (const auto& s : scratch_) bytes += s.bytesUsed();
+    // The halves of a split solve: who owns what, and the two message rings while it runs.
+    bytes += owner_.capacity();
+    if (splitSolves_ > 0) bytes += 2 * SplitShared::kRing * sizeof(SplitMessage);
     return bytes;
+}
+
+int ChainMailSolver::splitAxis(const Lattice& lattice, std::span<const uint32_t> ids,
+                               const std::array<std::vector<float>, 3>& targets) {
+    if (options_.order != Order::Enhanced || lattice.size() < options_.splitMinElements ||
+        ids.empty()) {
+        return -1;
+    }
+    const size_t threads = std::min<size_t>(
+        tbb::this_task_arena::max_concurrency(),
+        tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));
+    if (threads < 2 || threads > 3) return -1;  // from four threads on, each axis has its own
+    // The axis with the largest total sponsor displacement has the most to do.
+    std::array<double, 3> moved{};
+    for (int c = 0; c < 3; ++c) {
+        const float* x = lattice.positions(c);
+        for (size_t i = 0; i < ids.size(); ++i) moved[c] += std::fabs(targets[c][i] - x[ids[i]]);
+    }
+    const int axis = int(std::max_element(moved.begin(), moved.end()) - moved.begin());
+    if (moved[axis] == 0) return -1;
+    // Only a solve whose moves all go one way is independent of order (see offer).
+    bool up = false, down = false;
+    const float* x = lattice.positions(axis);
+    for (size_t i = 0; i < ids.size(); ++i) {
+        up |= targets[axis][i] > x[ids[i]];
+        down |= targets[axis][i] < x[ids[i]];
+    }
+    if (up == down) return -1;
+    splitUp_ = up;
+
+    // The cut: a plane through the sponsors' median, across the direction in which they
+    // spread most (a grabbed face splits into two half faces whose waves run side by side);
+    // for a compact sponsor set, across the lattice's longest extent. Whole 8^3 blocks go to
+    // one half or the other.
+    std::array<std::vector<float>, 3> coords;
+    int across = 0;
+    float spread = -1;
+    for (int c = 0; c < 3; ++c) {
+        const float* x = lattice.positions(c);
+        coords[c].resize(ids.size());
+        for (size_t i = 0; i < ids.size(); ++i) coords[c][i] = x[ids[i]];
+        const auto [lo, hi] = std::minmax_element(coords[c].begin(), coords[c].end());
+        if (*hi - *lo > spread) spread = *hi - *lo, across = c;
+    }
+    if (spread < 8) {
+        std::array<int, 3> lo{INT32_MAX, INT32_MAX, INT32_MAX}, hi{INT32_MIN, INT32_MIN, INT32_MIN};
+        for (const VoxelBlock& b : lattice.blocks()) {
+            for (int c = 0; c < 3; ++c)
+                lo[c] = std::min(lo[c], b.origin[c]), hi[c] = std::max(hi[c], b.origin[c]);
+        }
+        for (int c = 0; c < 3; ++c) {
+            if (hi[c] - lo[c] > hi[across] - lo[across]) across = c;
+        }
+    }
+    std::vector<float>& along = coords[across];
+    std::nth_element(along.begin(), along.begin() + along.size() / 2, along.end());
+    const int cut = int(std::lround(along[along.size() / 2] / 8.0f)) * 8;
+
+    const std::array<int64_t, 3> key{int64_t(lattice.size()), across, cut};
+    if (key != ownerKey_ || owner_.size() != lattice.size()) {
+        owner_.assign(lattice.size(), 0);
+        const std::vector<VoxelBlock>& blocks = lattice.blocks();
+        for (size_t b = 0; b < blocks.size(); ++b) {
+            if (blocks[b].origin[across] < cut) continue;
+            lattice.forEachInBlock(b, [&](size_t e, const Coord3&) { owner_[e] = 1; });
+        }
+        ownerKey_ = key;
+    }
+    return axis;
 }
 
 SolveStats ChainMailSolver::solve(Lattice& lattice, std::span<const Sponsor> sponsors) {
@@ -420,7 +806,7 @@ SolveStats ChainMailSolver::solve(Lattice& lattice, std::span<const Sponsor> spo
     }
     std::array<std::vector<HalfLimits>, 3> limits;
     std::array<AxisStats, 3> axisStats;
-    auto runAxis = [&](int c) {
+    auto problem = [&](int c) {
         limits[c] = halfLimitsForAxis(lattice.materials(), c);
         for (HalfLimits& l : limits[c]) l = onGrid(l, step);
         AxisProblem p;
@@ -434,9 +820,28 @@ SolveStats ChainMailSolver::solve(Lattice& lattice, std::span<const Sponsor> spo
         p.sponsors = ids;
         p.targets = targets[c];
         p.tolerance = options_.tolerance;
-        axisStats[c] = solveAxis(options_.order, p, scratch_[c]);
+        return p;
     };
-    if (options_.parallelAxes) {
+    auto runAxis = [&](int c) {
+        axisStats[c] = solveAxis(options_.order, problem(c), scratch_[c]);
+    };
+
+    const int split = options_.parallelAxes ? splitAxis(lattice, ids, targets) : -1;
+    if (split >= 0) {
+        // Two threads: the axis with the most to do split between them, then the other two
+        // side by side (three equal axes on two cores would otherwise leave one idle a third
+        // of the time).
+        const AxisProblem p = problem(split);
+        const bool done =
+            solveSplit(split, splitUp_, p, owner_.data(), scratch_[split], axisStats[split]);
+        ++splitSolves_;
+        if (!done) {
+            ++splitRetries_;
+            runAxis(split);
+        }
+        const int a = split == 0 ? 1 : 0, b = split == 2 ? 1 : 2;
+        tbb::parallel_invoke([&] { runAxis(a); }, [&] { runAxis(b); });
+    } else if (options_.parallelAxes) {
         tbb::parallel_invoke([&] { runAxis(0); }, [&] { runAxis(1); }, [&] { runAxis(2); });
     } else {
         for (int c = 0; c < 3; ++c) runAxis(c);

@@ -55,14 +55,21 @@ struct Sponsor {
 
 struct SolveOptions {
     Order order = Order::Enhanced;
-    bool parallelAxes = true;  ///< solve x, y, z concurrently (bit-identical to serial)
-    float tolerance = 1e-5f;   ///< violations up to this many voxels are accepted
+    /// Solve x, y, z concurrently, bit-identical to one thread. With two or three threads the
+    /// axis with the most to do is first split between two threads (when all its sponsors
+    /// move the same way: see ChainMail.cpp), then the other two run side by side.
+    bool parallelAxes = true;
+    /// Lattices with fewer elements are not split (a thread's start costs more than the work).
+    size_t splitMinElements = size_t{1} << 16;
+    float tolerance = 1e-5f;  ///< violations up to this many voxels are accepted
 };
 
 struct SolveStats {
-    std::array<uint64_t, 3> moves{};               ///< element moves per axis
-    std::array<uint32_t, 3> maxMovesPerElement{};  ///< 1 for an exact Dijkstra solve
-    std::array<uint64_t, 3> pushes{};              ///< queue insertions per axis
+    std::array<uint64_t, 3> moves{};  ///< element moves per axis
+    /// 1 for a single-threaded solve from a valid state; a split solve moves an element again
+    /// when an offer from the other half comes after it moved (same result).
+    std::array<uint32_t, 3> maxMovesPerElement{};
+    std::array<uint64_t, 3> pushes{};     ///< queue insertions per axis
     std::array<uint64_t, 3> conflicts{};  ///< moves refused because they reversed an earlier one
     std::array<uint64_t, 3> peakQueue{};  ///< largest queue length per axis
     uint64_t elementsTouched = 0;         ///< elements moved on any axis (sponsors excluded)
@@ -124,6 +131,7 @@ struct AxisScratch {
     std::vector<float> target;   ///< per element: tentative target while queued (NaN: none)
     std::vector<uint8_t> dirty;  ///< per page: touched by the last solve
     detail::RadixQueue radix;
+    alignas(64) detail::RadixQueue radix2;  ///< the second half's, in a split solve
     detail::HeapQueue heap;
     std::vector<uint32_t> fifo;
     size_t bytesUsed() const;
@@ -156,10 +164,22 @@ public:
     void setOptions(const SolveOptions& options) { options_ = options; }
     /// Bytes of the scratch buffers (after a solve: per-element counters plus queue peaks).
     size_t scratchBytes() const;
+    /// Split solves so far, and those left to one thread after all because the sponsors'
+    /// visits found links to push the other way (bit-identical results either way).
+    uint64_t splitSolves() const { return splitSolves_; }
+    uint64_t splitRetries() const { return splitRetries_; }
 
 private:
+    /// The axis to split between two threads (and owner_ set for it), or -1.
+    int splitAxis(const Lattice& lattice, std::span<const uint32_t> ids,
+                  const std::array<std::vector<float>, 3>& targets);
+
     SolveOptions options_;
     std::array<AxisScratch, 3> scratch_;
+    std::vector<uint8_t> owner_;  ///< per element: its half in a split solve
+    std::array<int64_t, 3> ownerKey_{-1, -1, -1};
+    uint64_t splitSolves_ = 0, splitRetries_ = 0;
+    bool splitUp_ = true;
 };
 
 /// One-shot convenience over ChainMailSolver.

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
+#include <tbb/task_arena.h>
 
 #include <cmath>
 #include <cstring>
@@ -213,6 +214,81 @@ TEST(ChainMail, DeterministicBitForBitAcrossThreadCounts) {
         EXPECT_EQ(
             std::memcmp(results[r].data(), results[0].data(), results[0].size() * sizeof(float)), 0)
             << "run " << r;
+    }
+}
+
+// The face x = 0 of the inclusions block, each element moved by `by`.
+std::vector<Sponsor> movedFace(const Lattice& l, const Vec3f& by) {
+    std::vector<Sponsor> face;
+    for (int j = 0; j < 24; ++j) {
+        for (int k = 0; k < 24; ++k) {
+            const auto e = static_cast<uint32_t>(l.find({0, j, k}));
+            const Vec3f p = l.position(e);
+            face.push_back({e, {p[0] + by[0], p[1] + by[1], p[2] + by[2]}});
+        }
+    }
+    return face;
+}
+
+// With two threads the solver splits the axis with the most to do between them (the halves
+// run in any interleaving and exchange offers as messages). Its result must be the one thread's
+// to the bit, from fresh and from deformed states, while each half's wave crosses stiff
+// inclusions and the cut.
+TEST(ChainMail, SplitSolveMatchesOneThreadBitForBit) {
+    const MaterialTable table = test::softAndStiff();
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 2);
+    Lattice split = inclusions(table);
+    Lattice single = inclusions(table);
+    ChainMailSolver splitSolver({.order = Order::Enhanced, .splitMinElements = 0});
+    ChainMailSolver singleSolver({.order = Order::Enhanced, .parallelAxes = false});
+    // Each grab moves every sponsor the same way on each axis, the heaviest first along x.
+    const Vec3f grabs[4] = {{9, 2, -1}, {-3, 7, 1}, {2, -1, -8}, {6, 3, 2}};
+    for (int step = 0; step < 4; ++step) {
+        const SolveStats ss = splitSolver.solve(split, movedFace(split, grabs[step]));
+        const SolveStats s1 = singleSolver.solve(single, movedFace(single, grabs[step]));
+        const std::vector<float> a = snapshot(split), b = snapshot(single);
+        ASSERT_EQ(a.size(), b.size());
+        EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(float)), 0) << step;
+        EXPECT_EQ(checkLinks(split).violated, 0u) << step;
+        EXPECT_GT(ss.totalMoves(), 10000u) << step;
+        EXPECT_GE(ss.totalMoves(), s1.totalMoves()) << step;  // moves twice, never fewer
+    }
+    // The split ran (where two threads exist), on every solve.
+    if (tbb::this_task_arena::max_concurrency() >= 2) {
+        EXPECT_EQ(splitSolver.splitSolves(), 4u);
+        EXPECT_EQ(splitSolver.splitRetries(), 0u);
+    }
+}
+
+// Sponsors pulling one axis both ways are not monotone: one thread solves that axis. A start
+// state with a link already overstretched next to a sponsor is found by the sponsors' visit
+// and also left to one thread. Both match the single-threaded solve.
+TEST(ChainMail, SplitSolveLeavesNonMonotoneAxesToOneThread) {
+    const MaterialTable table = test::softAndStiff();
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 2);
+    for (int variant = 0; variant < 2; ++variant) {
+        Lattice split = inclusions(table);
+        std::vector<Sponsor> face = movedFace(split, {5, 0, 0});
+        if (variant == 0) {
+            for (size_t i = 0; i < face.size(); i += 2) face[i].target[0] -= 7;  // half pull back
+        } else {
+            // The +x neighbour of a sponsor sits 7 voxels out: even after the sponsor moved up,
+            // its link is overstretched, and the sponsor's visit pulls
+            // it back down while every sponsor moves up.
+            const auto n = static_cast<uint32_t>(split.find({1, 12, 12}));
+            const Vec3f p = split.position(n);
+            split.setPosition(n, {p[0] + 7, p[1], p[2]});
+        }
+        Lattice single = split;
+        ChainMailSolver splitSolver({.order = Order::Enhanced, .splitMinElements = 0});
+        splitSolver.solve(split, face);
+        solve(single, face, {.order = Order::Enhanced, .parallelAxes = false});
+        const std::vector<float> a = snapshot(split), b = snapshot(single);
+        EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(float)), 0) << variant;
+        if (tbb::this_task_arena::max_concurrency() >= 2) {
+            EXPECT_EQ(splitSolver.splitSolves(), variant == 0 ? 0u : 1u) << variant;
+            EXPECT_EQ(splitSolver.splitRetries(), variant == 0 ? 0u : 1u) << variant;
+        }
     }
 }
 

@@ -119,12 +119,15 @@ void classic(benchmark::State& s) {
 }
 
 /// All three axes at once: the face moved (30, 30, 30); the axes solved one after another
-/// (serial) or concurrently (parallel). Same work, same result bit for bit.
+/// (serial) or concurrently (parallel: on two cores, one axis split between both threads, then
+/// the other two side by side). Same result bit for bit; split_solves counts the split axes,
+/// max_moves_per_element the elements a split half moved again.
 void runThreeAxes(benchmark::State& state, bool parallel) {
     Lattice lattice = sceneLattice();
     const std::vector<uint32_t> face = grabbedFace(lattice);
     ChainMailSolver solver({.order = Order::Enhanced, .parallelAxes = parallel});
     uint64_t moves = 0, touched = 0, solves = 0;
+    uint32_t maxMoves = 0;
     for (auto _ : state) {
         state.PauseTiming();
         lattice.resetPositions();
@@ -134,12 +137,17 @@ void runThreeAxes(benchmark::State& state, bool parallel) {
         moves += s.totalMoves();
         touched += s.elementsTouched;
         ++solves;
+        for (int c = 0; c < 3; ++c) maxMoves = std::max(maxMoves, s.maxMovesPerElement[c]);
     }
+    state.counters["max_moves_per_element"] = maxMoves;
     state.counters["moves_per_s"] = benchmark::Counter(double(moves), benchmark::Counter::kIsRate);
     state.counters["bytes_per_element"] =
         double(lattice.bytesUsed() + solver.scratchBytes()) / double(lattice.size());
     state.counters["touched_per_solve"] = double(touched) / double(solves);
     state.counters["moves_per_solve"] = double(moves) / double(solves);
+    // Split axes left to one thread after all (the sponsors' visit found moves both ways).
+    state.counters["split_retries"] = double(solver.splitRetries());
+    state.counters["split_solves"] = double(solver.splitSolves());
 }
 
 void enhanced_3axis_serial(benchmark::State& s) {
