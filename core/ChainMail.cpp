@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstring>
 #include <exception>
+#include <functional>
 #include <limits>
 #include <sstream>
 #include <system_error>
@@ -456,13 +457,16 @@ struct RoutedQueue {
     }
 };
 
+/// Work for each of the two threads once the split axis is solved (the other axes).
+using AfterSplit = std::function<void()>;
+
 /// Solves one axis with two threads, `owner` naming each element's half, when every sponsor
-/// moves the same way `Up` and the sponsors' visits find nothing to push the other way.
-/// Returns false, with only the sponsors moved, when they do, or when no thread can be
-/// started: then one thread must solve it.
+/// moves the same way `Up` and the sponsors' visits find nothing to push the other way; then
+/// this thread runs `thenFirst`, the other `thenSecond`. Returns false, with only the sponsors
+/// moved and neither run, when the visits do, or when no thread can be started.
 template <int Axis, bool Up>
 bool solveSplitAxis(const AxisProblem& p, const uint8_t* owner, AxisScratch& scratch,
-                    AxisStats& stats) {
+                    AxisStats& stats, const AfterSplit& thenFirst, const AfterSplit& thenSecond) {
     scratch.prepare(p.count, true);
     AxisArrays a{scratch.state.data(),
                  p.positions,
@@ -502,9 +506,14 @@ bool solveSplitAxis(const AxisProblem& p, const uint8_t* owner, AxisScratch& scr
     SplitHalf<Axis, Up> second(shared, 1, a, scratch.radix2);
     AxisStats statsFirst, statsSecond;
     std::exception_ptr errorFirst, errorSecond;
-    auto run = [&shared](SplitHalf<Axis, Up>& half, AxisStats& out, std::exception_ptr& error) {
+    // Two plain threads, not TBB tasks: the halves must run at the same time (a task may wait
+    // for a worker), and both threads go on to the other axes, so no worker is left spinning
+    // for work while the next split runs.
+    auto run = [&shared](SplitHalf<Axis, Up>& half, AxisStats& out, const AfterSplit& then,
+                         std::exception_ptr& error) {
         try {
             out = half.run();
+            if (!shared.failed.load()) then();
         } catch (...) {
             error = std::current_exception();
             shared.failed.store(true);
@@ -512,11 +521,12 @@ bool solveSplitAxis(const AxisProblem& p, const uint8_t* owner, AxisScratch& scr
     };
     std::thread helper;
     try {
-        helper = std::thread(run, std::ref(second), std::ref(statsSecond), std::ref(errorSecond));
+        helper = std::thread(run, std::ref(second), std::ref(statsSecond), std::cref(thenSecond),
+                             std::ref(errorSecond));
     } catch (const std::system_error&) {
         return giveUp();
     }
-    run(first, statsFirst, errorFirst);
+    run(first, statsFirst, thenFirst, errorFirst);
     helper.join();
     if (errorFirst) std::rethrow_exception(errorFirst);
     if (errorSecond) std::rethrow_exception(errorSecond);
@@ -530,12 +540,13 @@ bool solveSplitAxis(const AxisProblem& p, const uint8_t* owner, AxisScratch& scr
 
 /// solveSplitAxis for a run-time axis and direction.
 bool solveSplit(int axis, bool up, const AxisProblem& p, const uint8_t* owner, AxisScratch& scratch,
-                AxisStats& stats) {
-    using Fn = bool (*)(const AxisProblem&, const uint8_t*, AxisScratch&, AxisStats&);
+                AxisStats& stats, const AfterSplit& thenFirst, const AfterSplit& thenSecond) {
+    using Fn = bool (*)(const AxisProblem&, const uint8_t*, AxisScratch&, AxisStats&,
+                        const AfterSplit&, const AfterSplit&);
     static constexpr Fn kSolve[3][2] = {{solveSplitAxis<0, false>, solveSplitAxis<0, true>},
                                         {solveSplitAxis<1, false>, solveSplitAxis<1, true>},
                                         {solveSplitAxis<2, false>, solveSplitAxis<2, true>}};
-    return kSolve[axis][up ? 1 : 0](p, owner, scratch, stats);
+    return kSolve[axis][up ? 1 : 0](p, owner, scratch, stats, thenFirst, thenSecond);
 }
 
 template <class Queue>
@@ -832,15 +843,20 @@ SolveStats ChainMailSolver::solve(Lattice& lattice, std::span<const Sponsor> spo
         // side by side (three equal axes on two cores would otherwise leave one idle a third
         // of the time).
         const AxisProblem p = problem(split);
-        const bool done =
-            solveSplit(split, splitUp_, p, owner_.data(), scratch_[split], axisStats[split]);
+        const int a = split == 0 ? 1 : 0, b = split == 2 ? 1 : 2;
+        // Both threads' problems are made here: problem() writes limits[], shared by all.
+        const AxisProblem pa = problem(a), pb = problem(b);
+        const AfterSplit first = [&] { axisStats[a] = solveAxis(options_.order, pa, scratch_[a]); };
+        const AfterSplit second = [&] {
+            axisStats[b] = solveAxis(options_.order, pb, scratch_[b]);
+        };
         ++splitSolves_;
-        if (!done) {
+        if (!solveSplit(split, splitUp_, p, owner_.data(), scratch_[split], axisStats[split], first,
+                        second)) {
             ++splitRetries_;
             runAxis(split);
+            tbb::parallel_invoke(first, second);
         }
-        const int a = split == 0 ? 1 : 0, b = split == 2 ? 1 : 2;
-        tbb::parallel_invoke([&] { runAxis(a); }, [&] { runAxis(b); });
     } else if (options_.parallelAxes) {
         tbb::parallel_invoke([&] { runAxis(0); }, [&] { runAxis(1); }, [&] { runAxis(2); });
     } else {
