@@ -308,7 +308,13 @@ struct SplitShared {
     struct alignas(64) Side {
         std::atomic<uint64_t> sent{0};       ///< messages sent to the other half
         std::atomic<uint64_t> published{0};  ///< (idle << 63) | messages drained from the other
+        std::atomic<uint32_t> clock{0};      ///< the last key popped (a hint, see kLead)
     };
+    /// How far (in keys) a half may run ahead of the other. Offers come late only to a half
+    /// that is ahead; each such offer moves an element again and its wave behind it, so a half
+    /// that gets far ahead (the other one descheduled on a busy machine) mostly makes work. 2^16
+    /// keys are 1/128 of a violation (a float's 23 bits of mantissa), about one layer of a wave.
+    static constexpr uint32_t kLead = uint32_t{1} << 16;
     std::array<Side, 2> side;
     std::array<std::unique_ptr<SplitMessage[]>, 2> outbox;  // rings, written by their side
     std::atomic<bool> failed{false};  ///< a half threw: the other stops waiting for it
@@ -380,6 +386,14 @@ public:
                 continue;
             }
             publish(false);
+            const uint32_t clock = queue_.floorKey();
+            if (clock != clock_) mine_.clock.store(clock_ = clock, std::memory_order_relaxed);
+            if (clock > SplitShared::kLead &&
+                clock - SplitShared::kLead > other_.clock.load(std::memory_order_relaxed) &&
+                !(other_.published.load(std::memory_order_relaxed) & kIdle)) {
+                cpuRelax(spins);
+                continue;
+            }
             spins = 0;
             // A run of pops between looks at the inbox: a message costs a cache line moving
             // from core to core, so offers are sent and read in batches.
@@ -445,6 +459,7 @@ private:
     detail::RadixQueue& queue_;
     uint64_t sent_ = 0, flushed_ = 0, drained_ = 0, pushes_ = 0;
     uint64_t published_ = UINT64_MAX;
+    uint32_t clock_ = 0;
 };
 
 /// Sends each offer of the sponsors' visit to the queue of the half its element is in (the
