@@ -291,11 +291,12 @@ AxisStats solveOrdered(const AxisProblem& p, AxisScratch& scratch, Queue& queue)
 //
 // The lattice is cut by a plane into two halves, each solved by its own thread with its own
 // queue; an offer to an element of the other half travels as a message through a ring. The
-// halves do not wait for each other: since a solve whose moves all go one way ends at the
-// same fixed point whatever order it meets the offers in (see offer), the result is the
+// halves never synchronise on keys: since a solve whose moves all go one way ends at the same
+// fixed point whatever order it meets the offers in (see offer), the result is the
 // single-threaded one bit for bit. Order only costs work: an offer that arrives after its
-// element moved moves it again (counted in maxMovesPerElement). A solve with moves both ways
-// (sponsors pulling apart, or a start state with violated links next to a sponsor) is not
+// element moved moves it again (counted in maxMovesPerElement), so a half that runs far ahead
+// of the other waits for it (kLead), a hint that needs no handshake. A solve with moves both
+// ways (sponsors pulling apart, or a start state with violated links next to a sponsor) is not
 // monotone, and is left to one thread.
 
 struct SplitMessage {
