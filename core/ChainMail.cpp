@@ -212,6 +212,33 @@ template <class Queue>
     }
 }
 
+/// Pops the next item: its element and target, or false for a superseded item (its element
+/// moved since, and carries no target).
+template <class Queue>
+[[gnu::always_inline]] inline bool popTarget(const AxisArrays a, Queue& queue, uint32_t& item,
+                                             float& t) {
+    item = static_cast<uint32_t>(queue.pop());
+    prefetchUpcoming(a, queue);
+    const uint32_t e = item & kIndexMask;
+    t = a.target[e];
+    if (std::isnan(t)) return false;
+    a.target[e] = std::numeric_limits<float>::quiet_NaN();
+    return true;
+}
+
+/// Moves element e, with state st, to t in direction `dir` and counts the move. Returns the
+/// direction of the neighbour to skip in its visit: its sponsor's, which the item names only
+/// before e's first move (afterwards an older item can come out after a newer target was set).
+[[gnu::always_inline]] inline int moveTo(const AxisArrays a, uint32_t e, uint32_t item, float t,
+                                         uint8_t st, uint8_t dir, uint8_t& most) {
+    a.x[e] = t;
+    st |= dir;
+    if ((st & kCountMask) != kCountMask) ++st;
+    a.state[e] = st;
+    most = std::max<uint8_t>(most, st & kCountMask);
+    return (st & kCountMask) == 1 ? int(item >> kFromShift) : kNoSponsor;
+}
+
 /// Largest-violation-first solve of one axis (Dijkstra's order on the link constraints).
 ///
 /// Every queued element carries a tentative target: the position that satisfies its link to
@@ -250,16 +277,13 @@ AxisStats solveOrdered(const AxisProblem& p, AxisScratch& scratch, Queue& queue)
         pushes += queueNeighbours<Axis>(a, s, a.x[s], false, kNoSponsor, queue, whole);
     }
 
-    const float nan = std::numeric_limits<float>::quiet_NaN();
     while (!queue.empty()) {
         peak = std::max(peak, queue.size());
-        const uint32_t item = static_cast<uint32_t>(queue.pop());
+        uint32_t item;
+        float t;
+        if (!popTarget(a, queue, item, t)) continue;
         const uint32_t e = item & kIndexMask;
-        prefetchUpcoming(a, queue);
-        const float t = a.target[e];
-        if (std::isnan(t)) continue;  // superseded item of an element already moved
-        a.target[e] = nan;
-        uint8_t st = a.state[e];
+        const uint8_t st = a.state[e];
         const uint8_t dir = t > a.x[e] ? kUp : kDown;
         if (st & (dir ^ (kUp | kDown))) {
             // Never pull back an element another sponsor moved the other way (the sponsors'
@@ -267,15 +291,8 @@ AxisStats solveOrdered(const AxisProblem& p, AxisScratch& scratch, Queue& queue)
             ++conflicts;
             continue;
         }
-        a.x[e] = t;
-        st |= dir;
-        if ((st & kCountMask) != kCountMask) ++st;
-        a.state[e] = st;
-        most = std::max<uint8_t>(most, st & kCountMask);
+        const int from = moveTo(a, e, item, t, st, dir, most);
         ++moves;
-        // The item's sponsor direction is that of the current target only before e's first
-        // move (afterwards an older item can come out after a newer target was set).
-        const int from = (st & kCountMask) == 1 ? int(item >> kFromShift) : kNoSponsor;
         pushes += queueNeighbours<Axis>(a, e, t, dir == kUp, from, queue, whole);
     }
     AxisStats stats;
@@ -368,7 +385,6 @@ public:
     /// message drained.
     AxisStats run() {
         AxisStats stats;
-        const float nan = std::numeric_limits<float>::quiet_NaN();
         uint32_t spins = 0;
         uint8_t most = 0;
         for (;;) {
@@ -400,20 +416,13 @@ public:
             // from core to core, so offers are sent and read in batches.
             for (int i = 0; i < 64 && !queue_.empty(); ++i) {
                 stats.peakQueue = std::max<uint64_t>(stats.peakQueue, queue_.size());
-                const uint32_t item = static_cast<uint32_t>(queue_.pop());
+                uint32_t item;
+                float t;
+                if (!popTarget(a_, queue_, item, t)) continue;
+                // Every move goes `Up`: no offer the other way exists to conflict with.
                 const uint32_t e = item & kIndexMask;
-                prefetchUpcoming(a_, queue_);
-                const float t = a_.target[e];
-                if (std::isnan(t)) continue;  // superseded item of an element already moved
-                a_.target[e] = nan;
-                uint8_t st = a_.state[e];
-                a_.x[e] = t;
-                st |= Up ? kUp : kDown;
-                if ((st & kCountMask) != kCountMask) ++st;
-                a_.state[e] = st;
-                most = std::max<uint8_t>(most, st & kCountMask);
+                const int from = moveTo(a_, e, item, t, a_.state[e], Up ? kUp : kDown, most);
                 ++stats.moves;
-                const int from = (st & kCountMask) == 1 ? int(item >> kFromShift) : kNoSponsor;
                 pushes_ += queueNeighboursDir<Axis, Up>(a_, e, t, from, queue_, *this);
             }
             flush();
