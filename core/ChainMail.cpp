@@ -13,7 +13,6 @@
 #include <functional>
 #include <limits>
 #include <sstream>
-#include <system_error>
 #include <thread>
 #include <unordered_map>
 
@@ -407,7 +406,8 @@ public:
             if (clock != clock_) mine_.clock.store(clock_ = clock, std::memory_order_relaxed);
             if (clock > SplitShared::kLead &&
                 clock - SplitShared::kLead > other_.clock.load(std::memory_order_relaxed) &&
-                !(other_.published.load(std::memory_order_relaxed) & kIdle)) {
+                !(other_.published.load(std::memory_order_relaxed) & kIdle) &&
+                !shared_.failed.load(std::memory_order_relaxed)) {
                 cpuRelax(spins);
                 continue;
             }
@@ -548,7 +548,7 @@ bool solveSplitAxis(const AxisProblem& p, const uint8_t* owner, AxisScratch& scr
     try {
         helper = std::thread(run, std::ref(second), std::ref(statsSecond), std::cref(thenSecond),
                              std::ref(errorSecond));
-    } catch (const std::system_error&) {
+    } catch (const std::exception&) {  // no thread (system_error) or no memory for one
         return giveUp();
     }
     run(first, statsFirst, thenFirst, errorFirst);

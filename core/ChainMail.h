@@ -165,7 +165,8 @@ public:
     /// Bytes of the scratch buffers (after a solve: per-element counters plus queue peaks).
     size_t scratchBytes() const;
     /// Split solves so far, and those left to one thread after all because the sponsors'
-    /// visits found links to push the other way (bit-identical results either way).
+    /// visits found links to push the other way or no thread could be started (bit-identical
+    /// results either way).
     uint64_t splitSolves() const { return splitSolves_; }
     uint64_t splitRetries() const { return splitRetries_; }
 
