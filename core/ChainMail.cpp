@@ -238,6 +238,29 @@ template <class Queue>
     return (st & kCountMask) == 1 ? int(item >> kFromShift) : kNoSponsor;
 }
 
+/// The arrays of an ordered solve of `p` (owner: the halves of a split solve, or none).
+AxisArrays orderedArrays(const AxisProblem& p, AxisScratch& scratch,
+                         const uint8_t* owner = nullptr) {
+    return {scratch.state.data(),
+            p.positions,
+            scratch.target.data(),
+            scratch.dirty.data(),
+            p.neighbours,
+            p.material,
+            p.limits,
+            p.tolerance,
+            owner};
+}
+
+/// Holds the pinned elements, and moves the sponsors to their targets and holds them.
+void placeSponsors(const AxisProblem& p, AxisScratch& scratch) {
+    for (const uint32_t e : p.pinned) hold(scratch, e);
+    for (size_t i = 0; i < p.sponsors.size(); ++i) {
+        p.positions[p.sponsors[i]] = p.targets[i];
+        hold(scratch, p.sponsors[i]);
+    }
+}
+
 /// Largest-violation-first solve of one axis (Dijkstra's order on the link constraints).
 ///
 /// Every queued element carries a tentative target: the position that satisfies its link to
@@ -250,27 +273,15 @@ template <class Queue>
 /// sponsor at pop time; the queue payload is the element index and its sponsor's direction.
 template <int Axis, class Queue>
 AxisStats solveOrdered(const AxisProblem& p, AxisScratch& scratch, Queue& queue) {
-    const AxisArrays a{scratch.state.data(),
-                       p.positions,
-                       scratch.target.data(),
-                       scratch.dirty.data(),
-                       p.neighbours,
-                       p.material,
-                       p.limits,
-                       p.tolerance};
+    const AxisArrays a = orderedArrays(p, scratch);
     WholeAxis whole;
     queue.clear();
-    for (const uint32_t e : p.pinned) hold(scratch, e);
+    placeSponsors(p, scratch);
     uint64_t pushes = 0, moves = 0, conflicts = 0;
     size_t peak = 0;
     uint8_t most = 0;
 
     // A sponsor can move either way; both of its bounds are checked.
-    for (size_t i = 0; i < p.sponsors.size(); ++i) {
-        const uint32_t s = p.sponsors[i];
-        a.x[s] = p.targets[i];
-        hold(scratch, s);
-    }
     for (const uint32_t s : p.sponsors) {
         pushes += queueNeighbours<Axis>(a, s, a.x[s], true, kNoSponsor, queue, whole);
         pushes += queueNeighbours<Axis>(a, s, a.x[s], false, kNoSponsor, queue, whole);
@@ -493,22 +504,9 @@ template <int Axis, bool Up>
 bool solveSplitAxis(const AxisProblem& p, const uint8_t* owner, AxisScratch& scratch,
                     AxisStats& stats, const AfterSplit& thenFirst, const AfterSplit& thenSecond) {
     scratch.prepare(p.count, true);
-    AxisArrays a{scratch.state.data(),
-                 p.positions,
-                 scratch.target.data(),
-                 scratch.dirty.data(),
-                 p.neighbours,
-                 p.material,
-                 p.limits,
-                 p.tolerance,
-                 owner};
+    const AxisArrays a = orderedArrays(p, scratch, owner);
     // The sponsors' visits, as in solveOrdered, on this thread.
-    for (const uint32_t e : p.pinned) hold(scratch, e);
-    for (size_t i = 0; i < p.sponsors.size(); ++i) {
-        const uint32_t s = p.sponsors[i];
-        a.x[s] = p.targets[i];
-        hold(scratch, s);
-    }
+    placeSponsors(p, scratch);
     scratch.radix.clear();
     scratch.radix2.clear();
     RoutedQueue routed{owner, {&scratch.radix, &scratch.radix2}};
