@@ -108,7 +108,7 @@ struct WholeAxis {
 };
 
 /// Offers element n the target `bound` (a move up when `Up`) from its sponsor, packed with n
-/// in `item`. Queues n, with the key of the violation (at least `floor`), when the offer
+/// in `item`. Queues n, with the key of the violation, when the offer
 /// beats n's current one. Returns 1 when queued.
 ///
 /// Lazy decrease-key: a neighbour already queued keeps its target unless the offer violates it
@@ -126,7 +126,7 @@ struct WholeAxis {
 /// moves once; any other order, as in the split solve, moves some twice to the same result.
 template <bool Up, class Half, class Queue>
 [[gnu::always_inline]] inline uint32_t offer(const AxisArrays a, uint32_t n, float bound,
-                                             uint32_t floor, uint32_t item, Queue& queue, Half&) {
+                                             uint32_t item, Queue& queue, Half&) {
     const float xn = a.x[n];
     const float v = Up ? bound - xn : xn - bound;
     if (v <= a.tol && !(v > 0 && (a.state[n] & kCountMask))) return 0;
@@ -137,7 +137,7 @@ template <bool Up, class Half, class Queue>
     } else {
         a.dirty[n >> kPageShift] = 1;
     }
-    queue.push(std::max(keyOf(v), floor), item);
+    queue.push(keyOf(v), item);
     // Its row is read when it comes out, a wave front later: start the fetch now.
     __builtin_prefetch(a.nbr + size_t(n) * kDirections, 0, 1);
     return 1;
@@ -181,7 +181,7 @@ template <int Axis, bool Up, class Half, class Queue>
                 continue;
             }
         }
-        pushes += offer<Up>(a, static_cast<uint32_t>(n), bound, 0, item, queue, half);
+        pushes += offer<Up>(a, static_cast<uint32_t>(n), bound, item, queue, half);
     }
     return pushes;
 }
@@ -466,7 +466,7 @@ private:
         uint32_t pushes = 0;
         for (; drained_ < available; ++drained_) {
             const SplitMessage m = inbox_[drained_ & (SplitShared::kRing - 1)];
-            pushes += offer<Up>(a_, m.item & kIndexMask, m.bound, 0, m.item, queue_, *this);
+            pushes += offer<Up>(a_, m.item & kIndexMask, m.bound, m.item, queue_, *this);
         }
         return pushes;
     }
