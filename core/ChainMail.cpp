@@ -103,13 +103,11 @@ void hold(AxisScratch& scratch, uint32_t e) {
 /// The single-threaded solve: no halves, no messages.
 struct WholeAxis {
     static constexpr bool kSplit = false;
-    static constexpr uint8_t me = 0;
-    void send(uint32_t, float, bool) {}
 };
 
 /// Offers element n the target `bound` (a move up when `Up`) from its sponsor, packed with n
-/// in `item`. Queues n, with the key of the violation, when the offer
-/// beats n's current one. Returns 1 when queued.
+/// in `item`. Queues n, with the key of the violation, when the offer beats n's current one.
+/// Returns 1 when queued.
 ///
 /// Lazy decrease-key: a neighbour already queued keeps its target unless the offer violates it
 /// more (then the target is replaced and a second item queued; the first is skipped when popped
@@ -177,7 +175,7 @@ template <int Axis, bool Up, class Half, class Queue>
         const uint32_t item = static_cast<uint32_t>(n) | (uint32_t(d ^ 1) << kFromShift);
         if constexpr (Half::kSplit) {
             if (a.owner[n] != half.me) {
-                half.send(item, bound, Up);
+                half.send(item, bound);
                 continue;
             }
         }
@@ -377,7 +375,7 @@ public:
 
     const uint8_t me;
 
-    void send(uint32_t item, float bound, bool) {
+    void send(uint32_t item, float bound) {
         uint32_t spins = 0;
         while (sent_ - drainedByOther() >= SplitShared::kRing) {
             // Full: let the other half drain it, and drain ours meanwhile so it can go on.
