@@ -13,8 +13,8 @@
 #include <functional>
 #include <limits>
 #include <sstream>
+#include <string>
 #include <thread>
-#include <unordered_map>
 
 #include "core/Error.h"
 
@@ -96,7 +96,10 @@ inline void markDirty(uint8_t* dirty, uint32_t e) {
 /// state byte).
 void hold(AxisScratch& scratch, uint32_t e) {
     scratch.state[e] |= kSponsorBit;
-    if (!scratch.target.empty()) scratch.target[e] = std::numeric_limits<float>::infinity();
+    if (!scratch.target.empty()) {
+        scratch.target[e] = std::numeric_limits<float>::infinity();
+        scratch.held.push_back(e);
+    }
     scratch.dirty[e >> kPageShift] = 1;
 }
 
@@ -303,6 +306,7 @@ AxisStats solveOrdered(const AxisProblem& p, AxisScratch& scratch, Queue& queue)
         ++moves;
         pushes += queueNeighbours<Axis>(a, e, t, dir == kUp, from, queue, whole);
     }
+    scratch.targetsClean = true;  // the queue ran empty: every popped target is NaN again
     AxisStats stats;
     stats.moves = moves;
     stats.pushes = pushes;
@@ -551,6 +555,7 @@ bool solveSplitAxis(const AxisProblem& p, const uint8_t* owner, AxisScratch& scr
     helper.join();
     if (errorFirst) std::rethrow_exception(errorFirst);
     if (errorSecond) std::rethrow_exception(errorSecond);
+    scratch.targetsClean = true;  // both halves ran their queues empty
     stats.moves = statsFirst.moves + statsSecond.moves;
     stats.pushes = pushes + statsFirst.pushes + statsSecond.pushes;
     stats.peakQueue = statsFirst.peakQueue + statsSecond.peakQueue;
@@ -665,8 +670,8 @@ HalfLimits onGrid(const HalfLimits& l, float step) {
 
 size_t AxisScratch::bytesUsed() const {
     return state.capacity() + target.capacity() * sizeof(float) + dirty.capacity() +
-           radix.bytesUsed() + radix2.bytesUsed() + heap.bytesUsed() +
-           fifo.capacity() * sizeof(uint32_t);
+           held.capacity() * sizeof(uint32_t) + radix.bytesUsed() + radix2.bytesUsed() +
+           heap.bytesUsed() + fifo.capacity() * sizeof(uint32_t);
 }
 
 void AxisScratch::prepare(size_t count, bool targets) {
@@ -677,14 +682,21 @@ void AxisScratch::prepare(size_t count, bool targets) {
         dirty.assign(pages, 0);
         target.clear();
     } else {
+        // A solve that stopped early (an exception, a split given up) left targets anywhere.
+        const bool clearTargets = !target.empty() && !targetsClean;
+        if (!clearTargets) {
+            for (const uint32_t e : held) target[e] = nan;
+        }
         for (size_t page = 0; page < pages; ++page) {
             if (!dirty[page]) continue;
             const size_t begin = page << kPageShift, end = std::min(count, begin + kPageSize);
             std::fill(state.begin() + begin, state.begin() + end, uint8_t{0});
-            if (!target.empty()) std::fill(target.begin() + begin, target.begin() + end, nan);
+            if (clearTargets) std::fill(target.begin() + begin, target.begin() + end, nan);
             dirty[page] = 0;
         }
     }
+    held.clear();
+    targetsClean = false;
     // Classic ChainMail keeps no targets: free them rather than count them.
     if (!targets) {
         target = {};
@@ -717,7 +729,7 @@ size_t ChainMailSolver::scratchBytes() const {
     size_t bytes = 0;
     for (const auto& s : scratch_) bytes += s.bytesUsed();
     // The halves of a split solve: who owns what, and the two message rings while it runs.
-    bytes += owner_.capacity();
+    bytes += owner_.capacity() + seen_.capacity() * sizeof(uint64_t);
     if (splitSolves_ > 0) bytes += 2 * SplitShared::kRing * sizeof(SplitMessage);
     return bytes;
 }
@@ -796,35 +808,51 @@ SolveStats ChainMailSolver::solve(Lattice& lattice, std::span<const Sponsor> spo
     if (!(options_.tolerance >= 0.0f) || !std::isfinite(options_.tolerance)) {
         throw ValueError("solve: tolerance must be finite and >= 0");
     }
-    // Validate everything before touching the lattice.
-    std::unordered_map<uint32_t, size_t> seen;
-    seen.reserve(sponsors.size());
+    // Validate everything before touching the lattice. Duplicates are found with one bit per
+    // element, kept between solves and cleared again bit by bit (a hash set of a face's 16 K
+    // sponsors, and a string stream per sponsor, cost more than a whole solve's bookkeeping).
+    seen_.resize((lattice.size() + 63) / 64);
+    size_t marked = 0;
+    auto fail = [&](const std::string& message) {
+        for (size_t i = 0; i < marked; ++i) {
+            seen_[sponsors[i].element >> 6] &= ~(uint64_t{1} << (sponsors[i].element & 63));
+        }
+        throw ValueError(message);
+    };
     for (size_t i = 0; i < sponsors.size(); ++i) {
         const Sponsor& s = sponsors[i];
-        std::ostringstream msg;
         if (s.element >= lattice.size()) {
+            std::ostringstream msg;
             msg << "solve: sponsor " << i << " names element " << s.element << " of "
                 << lattice.size();
-            throw ValueError(msg.str());
+            fail(msg.str());
         }
         if (lattice.removed(s.element)) {
+            std::ostringstream msg;
             msg << "solve: sponsor " << i << " names removed element " << s.element;
-            throw ValueError(msg.str());
+            fail(msg.str());
         }
-        for (int c = 0; c < 3; ++c) {
-            if (!std::isfinite(s.target[c])) {
-                msg << "solve: sponsor " << i << " (element " << s.element
-                    << ") has a non-finite target (" << s.target[0] << ", " << s.target[1] << ", "
-                    << s.target[2] << ")";
-                throw ValueError(msg.str());
-            }
+        if (!(std::isfinite(s.target[0]) && std::isfinite(s.target[1]) &&
+              std::isfinite(s.target[2]))) {
+            std::ostringstream msg;
+            msg << "solve: sponsor " << i << " (element " << s.element
+                << ") has a non-finite target (" << s.target[0] << ", " << s.target[1] << ", "
+                << s.target[2] << ")";
+            fail(msg.str());
         }
-        if (!seen.emplace(s.element, i).second) {
-            msg << "solve: element " << s.element << " is sponsor " << seen[s.element] << " and "
-                << i;
-            throw ValueError(msg.str());
+        uint64_t& word = seen_[s.element >> 6];
+        const uint64_t bit = uint64_t{1} << (s.element & 63);
+        if (word & bit) {
+            size_t first = 0;
+            while (sponsors[first].element != s.element) ++first;
+            std::ostringstream msg;
+            msg << "solve: element " << s.element << " is sponsor " << first << " and " << i;
+            fail(msg.str());
         }
+        word |= bit;
+        ++marked;
     }
+    for (const Sponsor& s : sponsors) seen_[s.element >> 6] = 0;
 
     const float step = solveGrid(lattice, sponsors);
     std::vector<uint32_t> ids(sponsors.size());
@@ -894,18 +922,23 @@ SolveStats ChainMailSolver::solve(Lattice& lattice, std::span<const Sponsor> spo
     }
     // Elements moved on any axis, from the pages some axis touched (the move counts stay in
     // the scratch until the next solve's prepare()).
-    const uint8_t* s0 = scratch_[0].state.data();
-    const uint8_t* s1 = scratch_[1].state.data();
-    const uint8_t* s2 = scratch_[2].state.data();
+    // A page no axis touched holds zeros: only the axes that touched a page are read.
     const size_t count = lattice.size();
     for (size_t page = 0; page < scratch_[0].dirty.size(); ++page) {
-        if (!(scratch_[0].dirty[page] | scratch_[1].dirty[page] | scratch_[2].dirty[page])) {
-            continue;
+        std::array<const uint8_t*, 3> touched;
+        int axes = 0;
+        for (const AxisScratch& s : scratch_) {
+            if (s.dirty[page]) touched[axes++] = s.state.data();
         }
-        const size_t end = std::min(count, (page + 1) << kPageShift);
-        for (size_t e = page << kPageShift; e < end; ++e) {
-            stats.elementsTouched += ((s0[e] | s1[e] | s2[e]) & kCountMask) != 0;
+        if (axes == 0) continue;
+        for (int i = axes; i < 3; ++i) touched[i] = touched[0];
+        const size_t begin = page << kPageShift;
+        const size_t end = std::min(count, begin + AxisScratch::kPageSize);
+        uint64_t moved = 0;
+        for (size_t e = begin; e < end; ++e) {
+            moved += ((touched[0][e] | touched[1][e] | touched[2][e]) & kCountMask) != 0;
         }
+        stats.elementsTouched += moved;
     }
     return stats;
 }

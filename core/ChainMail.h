@@ -130,6 +130,11 @@ struct AxisScratch {
     std::vector<uint8_t> state;  ///< per element: move count, direction, sponsor bit
     std::vector<float> target;   ///< per element: tentative target while queued (NaN: none)
     std::vector<uint8_t> dirty;  ///< per page: touched by the last solve
+    /// Elements held (+inf target) in the last solve, and whether it ran to its end: then every
+    /// other target is NaN again (each queued element's is reset when it comes out), and the
+    /// next prepare() resets only these instead of every touched page's.
+    std::vector<uint32_t> held;
+    bool targetsClean = false;
     detail::RadixQueue radix;
     alignas(64) detail::RadixQueue radix2;  ///< the second half's, in a split solve
     detail::HeapQueue heap;
@@ -178,6 +183,7 @@ private:
     SolveOptions options_;
     std::array<AxisScratch, 3> scratch_;
     std::vector<uint8_t> owner_;  ///< per element: its half in a split solve
+    std::vector<uint64_t> seen_;  ///< one bit per element, all clear between solves
     std::array<int64_t, 3> ownerKey_{-1, -1, -1};
     uint64_t splitSolves_ = 0, splitRetries_ = 0;
     bool splitUp_ = true;

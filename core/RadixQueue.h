@@ -69,7 +69,11 @@ public:
     /// Smallest key push() accepts unchanged (the last popped key).
     uint32_t floorKey() const { return last_; }
 
-    void push(uint32_t key, uint32_t payload) {
+    // push() and pop() are a few instructions on their common paths (a chunk with room, the
+    // current bucket not empty) and are inlined into the solver's loop; chunk changes and
+    // refills are out of line. Measured: the calls' register saves were a third of the
+    // queue's time (vitreo_bench_core enhanced, perf).
+    [[gnu::always_inline]] void push(uint32_t key, uint32_t payload) {
         key = std::max(key, last_);
         append(bucketOf(key), (uint64_t{key} << 32) | payload);
         ++size_;
@@ -77,13 +81,11 @@ public:
 
     /// Removes and returns (key << 32) | payload with the smallest key. Equal keys come out in
     /// a fixed (LIFO) order, so the queue is deterministic.
-    uint64_t pop() {
-        int b = head_[current_] ? current_ : lowestBucket(0);
-        if (b < 0) b = refill();
-        current_ = b;
-        Chunk* c = head_[b];
+    [[gnu::always_inline]] uint64_t pop() {
+        Chunk* c = head_[current_];
+        if (!c || c->count == 1) [[unlikely]]
+            return popSlow();
         const uint64_t item = c->items[--c->count];
-        if (c->count == 0) release(b);
         last_ = static_cast<uint32_t>(item >> 32);
         --size_;
         return item;
@@ -121,10 +123,24 @@ private:
         uint64_t items[kChunkItems];
     };
 
-    int bucketOf(uint32_t key) const {
+    static_assert(kLevels == 3, "bucketOf compares against the level boundaries");
+    [[gnu::always_inline]] int bucketOf(uint32_t key) const {
         const uint32_t diff = key ^ last_;
-        const int level = diff ? (31 - std::countl_zero(diff)) / kDigitBits : 0;
+        const int level = diff >> (2 * kDigitBits) ? 2 : (diff >> kDigitBits ? 1 : 0);
         return level * kDigits + static_cast<int>((key >> (kDigitBits * level)) & (kDigits - 1));
+    }
+
+    /// pop() when the current bucket is empty or about to be.
+    [[gnu::noinline]] uint64_t popSlow() {
+        int b = head_[current_] ? current_ : lowestBucket(0);
+        if (b < 0) b = refill();
+        current_ = b;
+        Chunk* c = head_[b];
+        const uint64_t item = c->items[--c->count];
+        if (c->count == 0) release(b);
+        last_ = static_cast<uint32_t>(item >> 32);
+        --size_;
+        return item;
     }
 
     /// Lowest non-empty bucket of a level, or -1.
@@ -146,22 +162,27 @@ private:
         if (!used_[level][digit >> 6]) summary_[level] &= ~(uint32_t{1} << (digit >> 6));
     }
 
-    void append(int b, uint64_t item) {
+    [[gnu::always_inline]] void append(int b, uint64_t item) {
         Chunk* c = head_[b];
-        if (!c || c->count == kChunkItems) {
-            Chunk* fresh = free_;
-            if (fresh) {
-                free_ = fresh->next;
-            } else {
-                pool_.push_back(std::make_unique<Chunk>());
-                fresh = pool_.back().get();
-            }
-            fresh->next = c;
-            fresh->count = 0;
-            if (!c) markUsed(b);
-            head_[b] = c = fresh;
-        }
+        if (!c || c->count == kChunkItems) [[unlikely]]
+            c = grow(b);
         c->items[c->count++] = item;
+    }
+
+    /// Puts a fresh chunk on top of bucket b (full or empty) and returns it.
+    [[gnu::noinline]] Chunk* grow(int b) {
+        Chunk* fresh = free_;
+        if (fresh) {
+            free_ = fresh->next;
+        } else {
+            pool_.push_back(std::make_unique<Chunk>());
+            fresh = pool_.back().get();
+        }
+        fresh->next = head_[b];
+        fresh->count = 0;
+        if (!fresh->next) markUsed(b);
+        head_[b] = fresh;
+        return fresh;
     }
 
     /// Returns bucket b's top chunk to the free list.
