@@ -235,8 +235,11 @@ template <class Queue>
     st |= dir;
     if ((st & kCountMask) != kCountMask) ++st;
     a.state[e] = st;
+    // A first move is the rule; `most` counts only the others (the caller takes 1 for any).
+    if ((st & kCountMask) == 1) [[likely]]
+        return int(item >> kFromShift);
     most = std::max<uint8_t>(most, st & kCountMask);
-    return (st & kCountMask) == 1 ? int(item >> kFromShift) : kNoSponsor;
+    return kNoSponsor;
 }
 
 /// The arrays of an ordered solve of `p` (owner: the halves of a split solve, or none).
@@ -278,25 +281,29 @@ AxisStats solveOrdered(const AxisProblem& p, AxisScratch& scratch, Queue& queue)
     WholeAxis whole;
     queue.clear();
     placeSponsors(p, scratch);
-    uint64_t pushes = 0, moves = 0, conflicts = 0;
-    size_t peak = 0;
+    // Counters kept out of the loop's registers: every pushed item is popped (the queue runs
+    // empty), so pushes = moves + superseded items + conflicts; the queue keeps its own peak;
+    // only second moves update `most`.
+    uint64_t moves = 0, superseded = 0, conflicts = 0;
     uint8_t most = 0;
 
     // A sponsor can move either way; both of its bounds are checked.
     for (const uint32_t s : p.sponsors) {
-        pushes += queueNeighbours<Axis>(a, s, a.x[s], true, kNoSponsor, queue, whole);
-        pushes += queueNeighbours<Axis>(a, s, a.x[s], false, kNoSponsor, queue, whole);
+        queueNeighbours<Axis>(a, s, a.x[s], true, kNoSponsor, queue, whole);
+        queueNeighbours<Axis>(a, s, a.x[s], false, kNoSponsor, queue, whole);
     }
 
     while (!queue.empty()) {
-        peak = std::max(peak, queue.size());
         uint32_t item;
         float t;
-        if (!popTarget(a, queue, item, t)) continue;
+        if (!popTarget(a, queue, item, t)) [[unlikely]] {
+            ++superseded;
+            continue;
+        }
         const uint32_t e = item & kIndexMask;
         const uint8_t st = a.state[e];
         const uint8_t dir = t > a.x[e] ? kUp : kDown;
-        if (st & (dir ^ (kUp | kDown))) {
+        if (st & (dir ^ (kUp | kDown))) [[unlikely]] {
             // Never pull back an element another sponsor moved the other way (the sponsors'
             // targets conflict; the violated link is left for checkLinks to report).
             ++conflicts;
@@ -304,15 +311,15 @@ AxisStats solveOrdered(const AxisProblem& p, AxisScratch& scratch, Queue& queue)
         }
         const int from = moveTo(a, e, item, t, st, dir, most);
         ++moves;
-        pushes += queueNeighbours<Axis>(a, e, t, dir == kUp, from, queue, whole);
+        queueNeighbours<Axis>(a, e, t, dir == kUp, from, queue, whole);
     }
     scratch.targetsClean = true;  // the queue ran empty: every popped target is NaN again
     AxisStats stats;
     stats.moves = moves;
-    stats.pushes = pushes;
+    stats.pushes = moves + superseded + conflicts;
     stats.conflicts = conflicts;
-    stats.peakQueue = peak;
-    stats.maxMovesPerElement = most;
+    stats.peakQueue = queue.peak();
+    stats.maxMovesPerElement = std::max<uint8_t>(most, moves > 0 ? 1 : 0);
     return stats;
 }
 
@@ -428,7 +435,6 @@ public:
             // A run of pops between looks at the inbox: a message costs a cache line moving
             // from core to core, so offers are sent and read in batches.
             for (int i = 0; i < 64 && !queue_.empty(); ++i) {
-                stats.peakQueue = std::max<uint64_t>(stats.peakQueue, queue_.size());
                 uint32_t item;
                 float t;
                 if (!popTarget(a_, queue_, item, t)) continue;
@@ -441,7 +447,8 @@ public:
             flush();
         }
         stats.pushes = pushes_;
-        stats.maxMovesPerElement = most;
+        stats.peakQueue = queue_.peak();
+        stats.maxMovesPerElement = std::max<uint8_t>(most, stats.moves > 0 ? 1 : 0);
         return stats;
     }
 

@@ -53,6 +53,7 @@ public:
         free_ = other.free_;
         last_ = other.last_;
         size_ = other.size_;
+        peak_ = other.peak_;
         current_ = other.current_;
         other.pool_.clear();
         other.head_.fill(nullptr);
@@ -61,11 +62,14 @@ public:
         other.free_ = nullptr;
         other.last_ = 0;
         other.size_ = 0;
+        other.peak_ = 0;
         return *this;
     }
 
     bool empty() const { return size_ == 0; }
     size_t size() const { return size_; }
+    /// Largest size() since the last clear().
+    size_t peak() const { return peak_; }
     /// Smallest key push() accepts unchanged (the last popped key).
     uint32_t floorKey() const { return last_; }
 
@@ -76,7 +80,7 @@ public:
     [[gnu::always_inline]] void push(uint32_t key, uint32_t payload) {
         key = std::max(key, last_);
         append(bucketOf(key), (uint64_t{key} << 32) | payload);
-        ++size_;
+        if (++size_ > peak_) peak_ = size_;
     }
 
     /// Removes and returns (key << 32) | payload with the smallest key. Equal keys come out in
@@ -105,6 +109,7 @@ public:
         }
         last_ = 0;
         size_ = 0;
+        peak_ = 0;
         current_ = 0;
     }
 
@@ -248,7 +253,7 @@ private:
     std::array<uint32_t, kLevels> summary_{};  // per level: the words of used_ not zero
     Chunk* free_ = nullptr;
     uint32_t last_ = 0;
-    size_t size_ = 0;
+    size_t size_ = 0, peak_ = 0;
     int current_ = 0;  // the level-0 bucket popped last (the lowest while it is non-empty)
 };
 
@@ -258,7 +263,11 @@ public:
     bool empty() const { return heap_.empty(); }
     size_t size() const { return heap_.size(); }
     uint32_t upcoming(uint32_t) const { return UINT32_MAX; }  // not known without popping
-    void push(uint32_t key, uint32_t payload) { heap_.push((uint64_t{key} << 32) | payload); }
+    size_t peak() const { return peak_; }
+    void push(uint32_t key, uint32_t payload) {
+        heap_.push((uint64_t{key} << 32) | payload);
+        peak_ = std::max(peak_, heap_.size());
+    }
     uint64_t pop() {
         const uint64_t item = heap_.top();
         heap_.pop();
@@ -268,6 +277,7 @@ public:
         std::vector<uint64_t> storage = std::move(container());
         storage.clear();
         heap_ = decltype(heap_)(std::greater<uint64_t>(), std::move(storage));
+        peak_ = 0;
     }
     size_t bytesUsed() const { return container().capacity() * sizeof(uint64_t); }
 
@@ -281,6 +291,7 @@ private:
     std::vector<uint64_t>& container() { return heap_.storage(); }
     const std::vector<uint64_t>& container() const { return heap_.storage(); }
     Heap heap_;
+    size_t peak_ = 0;
 };
 
 /// A queue that records every operation on the way to another one (a push as
@@ -292,6 +303,7 @@ public:
     TracingQueue(Queue& queue, std::vector<uint64_t>& trace) : queue_(queue), trace_(trace) {}
     bool empty() const { return queue_.empty(); }
     size_t size() const { return queue_.size(); }
+    size_t peak() const { return queue_.peak(); }
     uint32_t upcoming(uint32_t ahead) const { return queue_.upcoming(ahead); }
     void push(uint32_t key, uint32_t payload) {
         trace_.push_back((uint64_t{key} << 32) | payload);
