@@ -235,11 +235,20 @@ private:
         }
         head_[b] = nullptr;
         markEmpty(b);
+        // From level 1 (nearly every refill) every item goes to level 0, where its bucket is
+        // its key's low digit: no level to compute.
+        const bool toLevel0 = b < 2 * kDigits;
         while (chain) {
             Chunk* c = chain;
             chain = c->next;
-            for (uint32_t k = 0; k < c->count; ++k) {
-                append(bucketOf(static_cast<uint32_t>(c->items[k] >> 32)), c->items[k]);
+            if (toLevel0) {
+                for (uint32_t k = 0; k < c->count; ++k) {
+                    append(static_cast<int>((c->items[k] >> 32) & (kDigits - 1)), c->items[k]);
+                }
+            } else {
+                for (uint32_t k = 0; k < c->count; ++k) {
+                    append(bucketOf(static_cast<uint32_t>(c->items[k] >> 32)), c->items[k]);
+                }
             }
             c->next = free_;
             free_ = c;
