@@ -676,7 +676,7 @@ HalfLimits onGrid(const HalfLimits& l, float step) {
 }
 
 size_t AxisScratch::bytesUsed() const {
-    return state.capacity() + target.capacity() * sizeof(float) + dirty.capacity() +
+    return footprint(state) + footprint(target) + dirty.capacity() +
            held.capacity() * sizeof(uint32_t) + radix.bytesUsed() + radix2.bytesUsed() +
            heap.bytesUsed() + fifo.capacity() * sizeof(uint32_t);
 }
@@ -736,7 +736,7 @@ size_t ChainMailSolver::scratchBytes() const {
     size_t bytes = 0;
     for (const auto& s : scratch_) bytes += s.bytesUsed();
     // The halves of a split solve: who owns what, and the two message rings while it runs.
-    bytes += owner_.capacity() + seen_.capacity() * sizeof(uint64_t);
+    bytes += footprint(owner_) + seen_.capacity() * sizeof(uint64_t);
     if (splitSolves_ > 0) bytes += 2 * SplitShared::kRing * sizeof(SplitMessage);
     return bytes;
 }

@@ -127,8 +127,8 @@ struct AxisStats {
 struct AxisScratch {
     static constexpr uint32_t kPageShift = 9;
     static constexpr size_t kPageSize = size_t{1} << kPageShift;
-    std::vector<uint8_t> state;  ///< per element: move count, direction, sponsor bit
-    std::vector<float> target;   ///< per element: tentative target while queued (NaN: none)
+    LargeVector<uint8_t> state;  ///< per element: move count, direction, sponsor bit
+    LargeVector<float> target;   ///< per element: tentative target while queued (NaN: none)
     std::vector<uint8_t> dirty;  ///< per page: touched by the last solve
     /// Elements held (+inf target) in the last solve, and whether it ran to its end: then every
     /// other target is NaN again (each queued element's is reset when it comes out), and the
@@ -182,7 +182,7 @@ private:
 
     SolveOptions options_;
     std::array<AxisScratch, 3> scratch_;
-    std::vector<uint8_t> owner_;  ///< per element: its half in a split solve
+    LargeVector<uint8_t> owner_;  ///< per element: its half in a split solve
     std::vector<uint64_t> seen_;  ///< one bit per element, all clear between solves
     std::array<int64_t, 3> ownerKey_{-1, -1, -1};
     uint64_t splitSolves_ = 0, splitRetries_ = 0;

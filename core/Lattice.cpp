@@ -94,7 +94,7 @@ Lattice Lattice::fromBlocks(std::vector<VoxelBlock> blocks, std::vector<float> d
 
     lat.blocks_ = std::move(blocks);
     lat.density_ = std::move(density);
-    lat.material_ = std::move(material);
+    lat.material_.assign(material.begin(), material.end());
     lat.materials_ = std::move(materials);
     lat.worldFromIndex_ = worldFromIndex;
     lat.flags_.assign(count, 0);  // defines size()
@@ -273,10 +273,10 @@ double Lattice::voxelSize() const {
 }
 
 size_t Lattice::bytesUsed() const {
-    size_t bytes = capacityBytes(nbr_) + capacityBytes(density_) + capacityBytes(material_) +
-                   capacityBytes(flags_) + capacityBytes(blocks_) + capacityBytes(blockWordBase_) +
+    size_t bytes = footprint(nbr_) + capacityBytes(density_) + footprint(material_) +
+                   footprint(flags_) + capacityBytes(blocks_) + capacityBytes(blockWordBase_) +
                    capacityBytes(pinned_);
-    for (const auto& p : pos_) bytes += capacityBytes(p);
+    for (const auto& p : pos_) bytes += footprint(p);
     // unordered_map: one node (key, value, next pointer, cached hash) per entry plus buckets.
     bytes += blockIndex_.size() * (sizeof(uint64_t) * 2 + sizeof(void*) * 2) +
              blockIndex_.bucket_count() * sizeof(void*);

@@ -11,6 +11,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "core/LargePages.h"
 #include "core/Material.h"
 #include "core/Types.h"
 
@@ -136,11 +137,12 @@ private:
     static uint64_t blockKey(const Coord3& ijk);
     void buildNeighbours();
 
-    std::array<std::vector<float>, 3> pos_;
-    std::vector<int32_t> nbr_;  // 6 per element
+    // The arrays a solve reads element by element (see LargePages.h).
+    std::array<LargeVector<float>, 3> pos_;
+    LargeVector<int32_t> nbr_;  // 6 per element
     std::vector<float> density_;
-    std::vector<uint16_t> material_;
-    std::vector<uint8_t> flags_;
+    LargeVector<uint16_t> material_;
+    LargeVector<uint8_t> flags_;
     std::vector<uint32_t> pinned_;  // sorted; the elements with kPinned
     size_t removedCount_ = 0;
 
