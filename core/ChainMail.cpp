@@ -818,48 +818,50 @@ SolveStats ChainMailSolver::solve(Lattice& lattice, std::span<const Sponsor> spo
     // Validate everything before touching the lattice. Duplicates are found with one bit per
     // element, kept between solves and cleared again bit by bit (a hash set of a face's 16 K
     // sponsors, and a string stream per sponsor, cost more than a whole solve's bookkeeping).
-    seen_.resize((lattice.size() + 63) / 64);
-    size_t marked = 0;
-    auto fail = [&](const std::string& message) {
-        for (size_t i = 0; i < marked; ++i) {
-            seen_[sponsors[i].element >> 6] &= ~(uint64_t{1} << (sponsors[i].element & 63));
+    {
+        seen_.resize((lattice.size() + 63) / 64);
+        // However the loop ends (a throw included), the words it marked are zero again after it.
+        struct Unmark {
+            std::vector<uint64_t>& seen;
+            std::span<const Sponsor> marked;
+            ~Unmark() {
+                for (const Sponsor& s : marked) seen[s.element >> 6] = 0;
+            }
+        } unmark{seen_, sponsors.first(0)};
+        for (size_t i = 0; i < sponsors.size(); ++i) {
+            const Sponsor& s = sponsors[i];
+            if (s.element >= lattice.size()) {
+                std::ostringstream msg;
+                msg << "solve: sponsor " << i << " names element " << s.element << " of "
+                    << lattice.size();
+                throw ValueError(msg.str());
+            }
+            if (lattice.removed(s.element)) {
+                std::ostringstream msg;
+                msg << "solve: sponsor " << i << " names removed element " << s.element;
+                throw ValueError(msg.str());
+            }
+            if (!(std::isfinite(s.target[0]) && std::isfinite(s.target[1]) &&
+                  std::isfinite(s.target[2]))) {
+                std::ostringstream msg;
+                msg << "solve: sponsor " << i << " (element " << s.element
+                    << ") has a non-finite target (" << s.target[0] << ", " << s.target[1] << ", "
+                    << s.target[2] << ")";
+                throw ValueError(msg.str());
+            }
+            uint64_t& word = seen_[s.element >> 6];
+            const uint64_t bit = uint64_t{1} << (s.element & 63);
+            if (word & bit) {
+                size_t first = 0;
+                while (sponsors[first].element != s.element) ++first;
+                std::ostringstream msg;
+                msg << "solve: element " << s.element << " is sponsor " << first << " and " << i;
+                throw ValueError(msg.str());
+            }
+            word |= bit;
+            unmark.marked = sponsors.first(i + 1);
         }
-        throw ValueError(message);
-    };
-    for (size_t i = 0; i < sponsors.size(); ++i) {
-        const Sponsor& s = sponsors[i];
-        if (s.element >= lattice.size()) {
-            std::ostringstream msg;
-            msg << "solve: sponsor " << i << " names element " << s.element << " of "
-                << lattice.size();
-            fail(msg.str());
-        }
-        if (lattice.removed(s.element)) {
-            std::ostringstream msg;
-            msg << "solve: sponsor " << i << " names removed element " << s.element;
-            fail(msg.str());
-        }
-        if (!(std::isfinite(s.target[0]) && std::isfinite(s.target[1]) &&
-              std::isfinite(s.target[2]))) {
-            std::ostringstream msg;
-            msg << "solve: sponsor " << i << " (element " << s.element
-                << ") has a non-finite target (" << s.target[0] << ", " << s.target[1] << ", "
-                << s.target[2] << ")";
-            fail(msg.str());
-        }
-        uint64_t& word = seen_[s.element >> 6];
-        const uint64_t bit = uint64_t{1} << (s.element & 63);
-        if (word & bit) {
-            size_t first = 0;
-            while (sponsors[first].element != s.element) ++first;
-            std::ostringstream msg;
-            msg << "solve: element " << s.element << " is sponsor " << first << " and " << i;
-            fail(msg.str());
-        }
-        word |= bit;
-        ++marked;
-    }
-    for (const Sponsor& s : sponsors) seen_[s.element >> 6] = 0;
+    }  // the marks are cleared here
 
     const float step = solveGrid(lattice, sponsors);
     std::vector<uint32_t> ids(sponsors.size());

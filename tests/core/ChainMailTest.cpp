@@ -353,6 +353,22 @@ TEST(ChainMail, BadInputThrowsAndLeavesTheLatticeAlone) {
     Lattice empty;
     const Sponsor s{0, {0, 0, 0}};
     EXPECT_THROW(solve(empty, std::span(&s, 1)), ValueError);
+
+    // One solver, reused: a rejected list leaves no mark behind (the duplicate check keeps one
+    // bit per element between solves), so the same elements are accepted next time.
+    ChainMailSolver solver;
+    Lattice again = inclusions(table);
+    try {
+        solver.solve(again, std::vector<Sponsor>{{3, {1, 1, 1}}, {4, {1, 1, 1}}, {3, {2, 2, 2}}});
+        ADD_FAILURE() << "no exception for a duplicate sponsor";
+    } catch (const ValueError& e) {
+        EXPECT_STREQ(e.what(), "solve: element 3 is sponsor 0 and 2");
+    }
+    EXPECT_THROW(solver.solve(again, std::vector<Sponsor>{{3, {1, 1, 1}}, {4, {NAN, 0, 0}}}),
+                 ValueError);
+    EXPECT_EQ(snapshot(again), before);
+    const std::vector<Sponsor> fine{{3, again.position(3)}, {4, again.position(4)}};
+    EXPECT_NO_THROW(solver.solve(again, fine));
 }
 
 }  // namespace
