@@ -816,7 +816,7 @@ SolveStats ChainMailSolver::solve(Lattice& lattice, std::span<const Sponsor> spo
         throw ValueError("solve: tolerance must be finite and >= 0");
     }
     // Validate everything before touching the lattice. Duplicates are found with one bit per
-    // element, kept between solves and cleared again bit by bit (a hash set of a face's 16 K
+    // element, kept between solves and cleared again word by word (a hash set of a face's 16 K
     // sponsors, and a string stream per sponsor, cost more than a whole solve's bookkeeping).
     {
         seen_.resize((lattice.size() + 63) / 64);
