@@ -7,6 +7,8 @@
 #include <algorithm>
 #include <atomic>
 #include <bit>
+#include <cassert>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <exception>
@@ -78,8 +80,14 @@ struct AxisArrays {
     const uint16_t* __restrict mat;
     const HalfLimits* __restrict lim;
     float tol;
-    const uint8_t* __restrict owner = nullptr;  ///< split solve: the half each element is in
+    const uint8_t* __restrict owner = nullptr;  ///< split solve: see kHalfBit, kEdgeBit
 };
+
+// A split solve's owner byte per element: bit 0 its half, bit 1 set when a face neighbour is in
+// the other half. Only those edge elements (two layers of elements along the cut) route offers;
+// the others take the plain neighbour visit, without a look at each neighbour's half.
+constexpr uint8_t kHalfBit = 0x01;
+constexpr uint8_t kEdgeBit = 0x02;
 
 /// Pages can hold elements of both halves of a split solve: marked through an atomic byte
 /// store (a plain store on common hardware).
@@ -103,9 +111,17 @@ void hold(AxisScratch& scratch, uint32_t e) {
     scratch.dirty[e >> kPageShift] = 1;
 }
 
-/// The single-threaded solve: no halves, no messages.
+/// The single-threaded solve: no halves, no messages. kSplit: offers to the other half's
+/// elements are routed to it; kSharedPages: the page marks are shared with another thread.
 struct WholeAxis {
     static constexpr bool kSplit = false;
+    static constexpr bool kSharedPages = false;
+};
+
+/// A split half's visit of an element none of whose neighbours is in the other half.
+struct SplitInterior {
+    static constexpr bool kSplit = false;
+    static constexpr bool kSharedPages = true;
 };
 
 /// Offers element n the target `bound` (a move up when `Up`) from its sponsor, packed with n
@@ -133,7 +149,7 @@ template <bool Up, class Half, class Queue>
     if (v <= a.tol && !(v > 0 && (a.state[n] & kCountMask))) return 0;
     if (std::fabs(a.target[n] - xn) >= v) return 0;
     a.target[n] = bound;
-    if constexpr (Half::kSplit) {
+    if constexpr (Half::kSharedPages) {
         markDirty(a.dirty, n);
     } else {
         a.dirty[n >> kPageShift] = 1;
@@ -177,10 +193,13 @@ template <int Axis, bool Up, class Half, class Queue>
         }
         const uint32_t item = static_cast<uint32_t>(n) | (uint32_t(d ^ 1) << kFromShift);
         if constexpr (Half::kSplit) {
-            if (a.owner[n] != half.me) {
+            if ((a.owner[n] & kHalfBit) != half.me) {
                 half.send(item, bound);
                 continue;
             }
+        } else if constexpr (Half::kSharedPages) {
+            // A split half's element without the edge bit: every neighbour is in its half.
+            assert((a.owner[n] & kHalfBit) == (a.owner[e] & kHalfBit));
         }
         pushes += offer<Up>(a, static_cast<uint32_t>(n), bound, item, queue, half);
     }
@@ -373,6 +392,7 @@ template <int Axis, bool Up>
 class alignas(64) SplitHalf {
 public:
     static constexpr bool kSplit = true;
+    static constexpr bool kSharedPages = true;
     static constexpr uint64_t kIdle = uint64_t{1} << 63;
     SplitHalf(SplitShared& shared, int me, const AxisArrays& a, detail::RadixQueue& queue)
         : me(uint8_t(me)),
@@ -400,12 +420,29 @@ public:
         ++sent_;
     }
 
+    /// Seconds the last run() worked, its waits for the other half left out.
+    double busySeconds() const { return busy_; }
+
     /// Runs the half from the queue its sponsors filled until both halves are idle with every
     /// message drained.
     AxisStats run() {
         AxisStats stats;
         uint32_t spins = 0;
         uint8_t most = 0;
+        // Waits are timed (once per wait, not per spin) so the solver can move the cut toward
+        // the half that waited: the halves' costs per element differ with the material, and
+        // the cores' speeds with the load of a shared machine.
+        using Clock = std::chrono::steady_clock;
+        const Clock::time_point start = Clock::now();
+        Clock::time_point waitStart;
+        Clock::duration waited{};
+        bool waiting = false;
+        auto beginWait = [&] {
+            if (!waiting) waitStart = Clock::now(), waiting = true;
+        };
+        auto endWait = [&] {
+            if (waiting) waited += Clock::now() - waitStart, waiting = false;
+        };
         for (;;) {
             pushes_ += drain();
             if (queue_.empty()) {
@@ -418,6 +455,7 @@ public:
                     break;
                 }
                 if (shared_.failed.load(std::memory_order_relaxed)) break;
+                beginWait();
                 cpuRelax(spins);
                 continue;
             }
@@ -428,24 +466,40 @@ public:
                 clock - SplitShared::kLead > other_.clock.load(std::memory_order_relaxed) &&
                 !(other_.published.load(std::memory_order_relaxed) & kIdle) &&
                 !shared_.failed.load(std::memory_order_relaxed)) {
+                beginWait();
                 cpuRelax(spins);
                 continue;
             }
+            endWait();
             spins = 0;
             // A run of pops between looks at the inbox: a message costs a cache line moving
             // from core to core, so offers are sent and read in batches.
-            for (int i = 0; i < 64 && !queue_.empty(); ++i) {
+            // Locals, not members: the byte stores of the loop could alias any member, which
+            // the compiler would then reload on every move.
+            const AxisArrays a = a_;
+            detail::RadixQueue& queue = queue_;
+            uint64_t moves = 0, pushes = 0;
+            for (int i = 0; i < 64 && !queue.empty(); ++i) {
                 uint32_t item;
                 float t;
-                if (!popTarget(a_, queue_, item, t)) continue;
+                if (!popTarget(a, queue, item, t)) continue;
                 // Every move goes `Up`: no offer the other way exists to conflict with.
                 const uint32_t e = item & kIndexMask;
-                const int from = moveTo(a_, e, item, t, a_.state[e], Up ? kUp : kDown, most);
-                ++stats.moves;
-                pushes_ += queueNeighboursDir<Axis, Up>(a_, e, t, from, queue_, *this);
+                const int from = moveTo(a, e, item, t, a.state[e], Up ? kUp : kDown, most);
+                ++moves;
+                if (a.owner[e] & kEdgeBit) [[unlikely]] {
+                    pushes += queueNeighboursDir<Axis, Up>(a, e, t, from, queue, *this);
+                } else {
+                    SplitInterior interior;
+                    pushes += queueNeighboursDir<Axis, Up>(a, e, t, from, queue, interior);
+                }
             }
+            stats.moves += moves;
+            pushes_ += pushes;
             flush();
         }
+        endWait();
+        busy_ = std::chrono::duration<double>(Clock::now() - start - waited).count();
         stats.pushes = pushes_;
         stats.peakQueue = queue_.peak();
         stats.maxMovesPerElement = std::max<uint8_t>(most, stats.moves > 0 ? 1 : 0);
@@ -490,6 +544,7 @@ private:
     uint64_t sent_ = 0, flushed_ = 0, drained_ = 0, pushes_ = 0;
     uint64_t published_ = UINT64_MAX;
     uint32_t clock_ = 0;
+    double busy_ = 0;
 };
 
 /// Sends each offer of the sponsors' visit to the queue of the half its element is in (the
@@ -498,7 +553,7 @@ struct RoutedQueue {
     const uint8_t* owner;
     std::array<detail::RadixQueue*, 2> queues;
     void push(uint32_t key, uint32_t payload) {
-        queues[owner[payload & kIndexMask]]->push(key, payload);
+        queues[owner[payload & kIndexMask] & kHalfBit]->push(key, payload);
     }
 };
 
@@ -508,10 +563,12 @@ using AfterSplit = std::function<void()>;
 /// Solves one axis with two threads, `owner` naming each element's half, when every sponsor
 /// moves the same way `Up` and the sponsors' visits find nothing to push the other way; then
 /// this thread runs `thenFirst`, the other `thenSecond`. Returns false, with only the sponsors
-/// moved and neither run, when the visits do, or when no thread can be started.
+/// moved and neither run, when the visits do, or when no thread can be started. `busy`: the
+/// seconds each half worked.
 template <int Axis, bool Up>
 bool solveSplitAxis(const AxisProblem& p, const uint8_t* owner, AxisScratch& scratch,
-                    AxisStats& stats, const AfterSplit& thenFirst, const AfterSplit& thenSecond) {
+                    AxisStats& stats, std::array<double, 2>& busy, const AfterSplit& thenFirst,
+                    const AfterSplit& thenSecond) {
     scratch.prepare(p.count, true);
     const AxisArrays a = orderedArrays(p, scratch, owner);
     // The sponsors' visits, as in solveOrdered, on this thread.
@@ -568,18 +625,20 @@ bool solveSplitAxis(const AxisProblem& p, const uint8_t* owner, AxisScratch& scr
     stats.peakQueue = statsFirst.peakQueue + statsSecond.peakQueue;
     stats.maxMovesPerElement =
         std::max(statsFirst.maxMovesPerElement, statsSecond.maxMovesPerElement);
+    busy = {first.busySeconds(), second.busySeconds()};
     return true;
 }
 
 /// solveSplitAxis for a run-time axis and direction.
 bool solveSplit(int axis, bool up, const AxisProblem& p, const uint8_t* owner, AxisScratch& scratch,
-                AxisStats& stats, const AfterSplit& thenFirst, const AfterSplit& thenSecond) {
+                AxisStats& stats, std::array<double, 2>& busy, const AfterSplit& thenFirst,
+                const AfterSplit& thenSecond) {
     using Fn = bool (*)(const AxisProblem&, const uint8_t*, AxisScratch&, AxisStats&,
-                        const AfterSplit&, const AfterSplit&);
+                        std::array<double, 2>&, const AfterSplit&, const AfterSplit&);
     static constexpr Fn kSolve[3][2] = {{solveSplitAxis<0, false>, solveSplitAxis<0, true>},
                                         {solveSplitAxis<1, false>, solveSplitAxis<1, true>},
                                         {solveSplitAxis<2, false>, solveSplitAxis<2, true>}};
-    return kSolve[axis][up ? 1 : 0](p, owner, scratch, stats, thenFirst, thenSecond);
+    return kSolve[axis][up ? 1 : 0](p, owner, scratch, stats, busy, thenFirst, thenSecond);
 }
 
 template <class Queue>
@@ -783,29 +842,60 @@ int ChainMailSolver::splitAxis(const Lattice& lattice, std::span<const uint32_t>
         const auto [lo, hi] = std::minmax_element(coords[c].begin(), coords[c].end());
         if (*hi - *lo > spread) spread = *hi - *lo, across = c;
     }
+    // The blocks' extent: lo = the lowest origin, hi = the highest origin + 8.
+    std::array<int, 3> lo{INT32_MAX, INT32_MAX, INT32_MAX}, hi{INT32_MIN, INT32_MIN, INT32_MIN};
+    for (const VoxelBlock& b : lattice.blocks()) {
+        for (int c = 0; c < 3; ++c)
+            lo[c] = std::min(lo[c], b.origin[c]), hi[c] = std::max(hi[c], b.origin[c] + 8);
+    }
     if (spread < 8) {
-        std::array<int, 3> lo{INT32_MAX, INT32_MAX, INT32_MAX}, hi{INT32_MIN, INT32_MIN, INT32_MIN};
-        for (const VoxelBlock& b : lattice.blocks()) {
-            for (int c = 0; c < 3; ++c)
-                lo[c] = std::min(lo[c], b.origin[c]), hi[c] = std::max(hi[c], b.origin[c]);
-        }
         for (int c = 0; c < 3; ++c) {
             if (hi[c] - lo[c] > hi[across] - lo[across]) across = c;
         }
     }
     std::vector<float>& along = coords[across];
     std::nth_element(along.begin(), along.begin() + along.size() / 2, along.end());
-    const int cut = int(std::lround(along[along.size() / 2] / 8.0f)) * 8;
+    const int median = int(std::lround(along[along.size() / 2] / 8.0f)) * 8;
 
-    const std::array<int64_t, 3> key{int64_t(lattice.size()), across, cut};
+    // The owner bytes follow from the rest coordinates alone (face links join rest neighbours),
+    // so they are kept while the blocks, the axis and the cut stay. An edge bit must never be
+    // missing (an interior visit would write the other half's elements), hence the blocks'
+    // fingerprint in the key and not just the lattice's size.
+    uint64_t blocksHash = 1469598103934665603ull;
+    auto mix = [&blocksHash](uint64_t v) { blocksHash = (blocksHash ^ v) * 1099511628211ull; };
+    for (const VoxelBlock& b : lattice.blocks()) {
+        for (int c = 0; c < 3; ++c) mix(uint32_t(b.origin[c]));
+        for (const uint64_t word : b.mask) mix(word);
+    }
+    // The cut: the median shifted by the layers the last splits' timings moved it (see
+    // cutShiftWanted), each half keeping a layer of blocks.
+    const std::array<int64_t, 4> key{int64_t(lattice.size()), across, median, int64_t(blocksHash)};
     if (key != ownerKey_ || owner_.size() != lattice.size()) {
-        owner_.assign(lattice.size(), 0);
+        ownerKey_ = key;
+        splitShift_ = 0;
+        splitLean_ = 0;
+        ownerCut_ = INT32_MIN;  // every block to be computed
+    }
+    int cut = median + 8 * splitShift_;
+    if (hi[across] - lo[across] >= 16) cut = std::clamp(cut, lo[across] + 8, hi[across] - 8);
+    splitShift_ = (cut - median) / 8;
+    splitLayers_ = {(cut - lo[across]) / 8, (hi[across] - cut) / 8};
+    if (cut != ownerCut_) {
+        // Only the blocks next to the old or the new cut change.
+        const bool all = ownerCut_ == INT32_MIN;
+        if (all) owner_.assign(lattice.size(), 0);
+        const int from = all ? INT32_MIN : std::min(cut, ownerCut_) - 8;
+        const int to = all ? INT32_MAX : std::max(cut, ownerCut_);
         const std::vector<VoxelBlock>& blocks = lattice.blocks();
         for (size_t b = 0; b < blocks.size(); ++b) {
-            if (blocks[b].origin[across] < cut) continue;
-            lattice.forEachInBlock(b, [&](size_t e, const Coord3&) { owner_[e] = 1; });
+            const int o = blocks[b].origin[across];
+            if (o < from || o > to) continue;
+            lattice.forEachInBlock(b, [&](size_t e, const Coord3& ijk) {
+                const int c = ijk[across];
+                owner_[e] = (c >= cut ? kHalfBit : 0) | (c == cut - 1 || c == cut ? kEdgeBit : 0);
+            });
         }
-        ownerKey_ = key;
+        ownerCut_ = cut;
     }
     return axis;
 }
@@ -909,8 +999,19 @@ SolveStats ChainMailSolver::solve(Lattice& lattice, std::span<const Sponsor> spo
             axisStats[b] = solveAxis(options_.order, pb, scratch_[b]);
         };
         ++splitSolves_;
-        if (!solveSplit(split, splitUp_, p, owner_.data(), scratch_[split], axisStats[split], first,
-                        second)) {
+        std::array<double, 2> busy{};
+        if (solveSplit(split, splitUp_, p, owner_.data(), scratch_[split], axisStats[split], busy,
+                       first, second)) {
+            // Moved when two splits in a row ask for it: one solve's timings on a shared
+            // machine are noisy, and each move rewrites the owner bytes of three layers.
+            const int want = detail::cutShiftWanted(busy, splitLayers_);
+            if (want != 0 && want == splitLean_) {
+                splitShift_ += want;
+                splitLean_ = 0;
+            } else {
+                splitLean_ = want;
+            }
+        } else {
             ++splitRetries_;
             runAxis(split);
             tbb::parallel_invoke(first, second);
@@ -951,6 +1052,20 @@ SolveStats ChainMailSolver::solve(Lattice& lattice, std::span<const Sponsor> spo
     }
     return stats;
 }
+
+namespace detail {
+
+int cutShiftWanted(const std::array<double, 2>& busy, const std::array<int, 2>& layers) {
+    // A layer costs about its half's busy time over the half's layers. Moving one narrows the
+    // gap only when the gap is larger than that layer's cost; otherwise the cut would swing
+    // back and forth.
+    const double gap = busy[0] - busy[1];
+    if (layers[0] > 1 && gap > busy[0] / layers[0]) return -1;
+    if (layers[1] > 1 && -gap > busy[1] / layers[1]) return 1;
+    return 0;
+}
+
+}  // namespace detail
 
 SolveStats solve(Lattice& lattice, std::span<const Sponsor> sponsors, const SolveOptions& options) {
     ChainMailSolver solver(options);

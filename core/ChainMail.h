@@ -154,6 +154,14 @@ AxisStats solveAxis(Order order, const AxisProblem& problem, AxisScratch& scratc
 AxisStats solveAxisTraced(const AxisProblem& problem, AxisScratch& scratch,
                           std::vector<uint64_t>& trace);
 
+namespace detail {
+/// Which way a split solve's cut should move for the next one, given the seconds the halves
+/// below and above it worked (`busy`) and the block layers they hold: -1 (one layer down, to
+/// shrink the lower half), +1 (up) or 0. It moves when the gap exceeds what a layer of the
+/// busier half costs, so that the move narrows the gap.
+int cutShiftWanted(const std::array<double, 2>& busy, const std::array<int, 2>& layers);
+}  // namespace detail
+
 // ---- The solver that owns scratch buffers between solves.
 
 class ChainMailSolver {
@@ -174,6 +182,9 @@ public:
     /// results either way).
     uint64_t splitSolves() const { return splitSolves_; }
     uint64_t splitRetries() const { return splitRetries_; }
+    /// The last split's cut, in block layers from the sponsors' median (moved by the halves'
+    /// timings; the results do not depend on it).
+    int splitCutShift() const { return splitShift_; }
 
 private:
     /// The axis to split between two threads (and owner_ set for it), or -1.
@@ -184,7 +195,11 @@ private:
     std::array<AxisScratch, 3> scratch_;
     LargeVector<uint8_t> owner_;  ///< per element: its half in a split solve
     std::vector<uint64_t> seen_;  ///< one bit per element, all clear between solves
-    std::array<int64_t, 3> ownerKey_{-1, -1, -1};
+    std::array<int64_t, 4> ownerKey_{-1, -1, -1, -1};  ///< lattice, axis, median, blocks
+    int ownerCut_ = INT32_MIN;  ///< the cut owner_ was computed for (INT32_MIN: none)
+    int splitShift_ = 0;        ///< the cut's shift from the sponsors' median, in block layers
+    int splitLean_ = 0;         ///< the last split's cutShiftWanted
+    std::array<int, 2> splitLayers_{};  ///< block layers below and above the cut
     uint64_t splitSolves_ = 0, splitRetries_ = 0;
     bool splitUp_ = true;
 };

@@ -242,10 +242,12 @@ TEST(ChainMail, SplitSolveMatchesOneThreadBitForBit) {
     ChainMailSolver splitSolver({.order = Order::Enhanced, .splitMinElements = 0});
     ChainMailSolver singleSolver({.order = Order::Enhanced, .parallelAxes = false});
     // Each grab moves every sponsor the same way on each axis, the heaviest first along x.
+    // Eight solves: the halves' timings may move the cut between them (the result must not
+    // depend on where it is).
     const Vec3f grabs[4] = {{9, 2, -1}, {-3, 7, 1}, {2, -1, -8}, {6, 3, 2}};
-    for (int step = 0; step < 4; ++step) {
-        const SolveStats ss = splitSolver.solve(split, movedFace(split, grabs[step]));
-        const SolveStats s1 = singleSolver.solve(single, movedFace(single, grabs[step]));
+    for (int step = 0; step < 8; ++step) {
+        const SolveStats ss = splitSolver.solve(split, movedFace(split, grabs[step % 4]));
+        const SolveStats s1 = singleSolver.solve(single, movedFace(single, grabs[step % 4]));
         const std::vector<float> a = snapshot(split), b = snapshot(single);
         ASSERT_EQ(a.size(), b.size());
         EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(float)), 0) << step;
@@ -255,7 +257,52 @@ TEST(ChainMail, SplitSolveMatchesOneThreadBitForBit) {
     }
     // The split ran (where two threads exist), on every solve.
     if (tbb::this_task_arena::max_concurrency() >= 2) {
-        EXPECT_EQ(splitSolver.splitSolves(), 4u);
+        EXPECT_EQ(splitSolver.splitSolves(), 8u);
+        EXPECT_EQ(splitSolver.splitRetries(), 0u);
+    }
+}
+
+// The cut between the halves follows their timings: a layer moves when the gap between the
+// halves' busy seconds exceeds what one layer of the busier half costs, never below one layer.
+TEST(ChainMail, SplitCutMovesTowardTheBusierHalfWhenTheGapExceedsALayer) {
+    using detail::cutShiftWanted;
+    EXPECT_EQ(cutShiftWanted({0.040, 0.030}, {8, 8}), -1);  // gap 10 ms > a lower layer, 5 ms
+    EXPECT_EQ(cutShiftWanted({0.030, 0.040}, {8, 8}), 1);
+    EXPECT_EQ(cutShiftWanted({0.033, 0.030}, {8, 8}), 0);  // 3 ms < 4.1 ms: a move would overshoot
+    EXPECT_EQ(cutShiftWanted({0.030, 0.033}, {8, 8}), 0);
+    EXPECT_EQ(cutShiftWanted({0.040, 0.010}, {1, 15}), 0);  // a half keeps its last layer
+    EXPECT_EQ(cutShiftWanted({0.010, 0.040}, {15, 1}), 0);
+    EXPECT_EQ(cutShiftWanted({0.040, 0.010}, {2, 14}), -1);
+}
+
+// One solver, two lattices of the same size whose last blocks lie on either side of the cut:
+// the halves (and the edge elements, the only ones that route offers) are those of the lattice
+// solved, not the last one's.
+TEST(ChainMail, SplitSolverReusedOnAnotherLatticeOfTheSameSize) {
+    const MaterialTable table = test::softAndStiff();
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 2);
+    auto withBlock = [&](int j0) {
+        return makeLattice(
+            32, 24, 24, table, [](int, int, int) { return uint16_t{0}; },
+            [j0](int i, int j, int k) { return i < 24 || (j >= j0 && j < j0 + 8 && k >= 16); });
+    };
+    ChainMailSolver splitSolver({.order = Order::Enhanced, .splitMinElements = 0});
+    for (const int j0 : {0, 16, 0}) {
+        Lattice split = withBlock(j0);
+        Lattice single = withBlock(j0);
+        ASSERT_EQ(split.size(), 28u * 512u);
+        splitSolver.solve(split, movedFace(split, {9, 2, -1}));
+        solve(single, movedFace(single, {9, 2, -1}),
+              {.order = Order::Enhanced, .parallelAxes = false});
+        const std::vector<float> a = snapshot(split), b = snapshot(single);
+        EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(float)), 0) << j0;
+        EXPECT_EQ(checkLinks(split).violated, 0u) << j0;
+        // The far block moved: the wave crossed into it.
+        const auto far = static_cast<uint32_t>(split.find({31, j0 + 4, 20}));
+        EXPECT_GT(split.position(far)[0], 31.5f) << j0;
+    }
+    if (tbb::this_task_arena::max_concurrency() >= 2) {
+        EXPECT_EQ(splitSolver.splitSolves(), 3u);
         EXPECT_EQ(splitSolver.splitRetries(), 0u);
     }
 }

@@ -148,6 +148,8 @@ void runThreeAxes(benchmark::State& state, bool parallel) {
     // Split axes left to one thread after all (the sponsors' visit found moves both ways).
     state.counters["split_retries"] = double(solver.splitRetries());
     state.counters["split_solves"] = double(solver.splitSolves());
+    // Where the timings moved the cut (block layers from the sponsors' median).
+    state.counters["split_cut_shift"] = double(solver.splitCutShift());
 }
 
 void enhanced_3axis_serial(benchmark::State& s) {
