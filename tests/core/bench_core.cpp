@@ -10,6 +10,9 @@
 #include <cmath>
 #include <memory>
 #include <random>
+#include <string>
+#include <string_view>
+#include <vector>
 
 #include "core/ChainMail.h"
 #include "core/GridImport.h"
@@ -269,4 +272,21 @@ BENCHMARK(enhanced_3axis_serial)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(enhanced_3axis_parallel)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(image_1000_frame)->Unit(benchmark::kMillisecond);
 
-BENCHMARK_MAIN();
+// Google Benchmark's main, with each benchmark timed for at least 2 s unless the command line
+// says otherwise (--benchmark_min_time): on a shared 2-core machine a busy stretch lasts
+// seconds, and the default 0.5 s gives `enhanced_heap` a single iteration, so one run's ratios
+// swung by a third. The flag, not MinTime() per benchmark, keeps the names scripts read.
+int main(int argc, char** argv) {
+    std::vector<char*> args(argv, argv + argc);
+    std::string minTime = "--benchmark_min_time=2";
+    const bool given = std::any_of(args.begin() + 1, args.end(), [](const char* a) {
+        return std::string_view(a).starts_with("--benchmark_min_time");
+    });
+    if (!given) args.insert(args.begin() + 1, minTime.data());
+    int count = static_cast<int>(args.size());
+    benchmark::Initialize(&count, args.data());
+    if (benchmark::ReportUnrecognizedArguments(count, args.data())) return 1;
+    benchmark::RunSpecifiedBenchmarks();
+    benchmark::Shutdown();
+    return 0;
+}
