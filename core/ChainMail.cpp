@@ -83,9 +83,10 @@ struct AxisArrays {
     const uint8_t* __restrict owner = nullptr;  ///< split solve: see kHalfBit, kEdgeBit
 };
 
-// A split solve's owner byte per element: bit 0 its half, bit 1 set when a face neighbour is in
-// the other half. Only those edge elements (two layers of elements along the cut) route offers;
-// the others take the plain neighbour visit, without a look at each neighbour's half.
+// A split solve's owner byte per element: bit 0 its half, bit 1 set for the two layers of
+// elements next to the cut (the only ones that can have a face neighbour in the other half).
+// Only those edge elements route offers; the others take the plain neighbour visit, without a
+// look at each neighbour's half.
 constexpr uint8_t kHalfBit = 0x01;
 constexpr uint8_t kEdgeBit = 0x02;
 

@@ -182,7 +182,7 @@ public:
     /// results either way).
     uint64_t splitSolves() const { return splitSolves_; }
     uint64_t splitRetries() const { return splitRetries_; }
-    /// The last split's cut, in block layers from the sponsors' median (moved by the halves'
+    /// The next split's cut, in block layers from the sponsors' median (moved by the halves'
     /// timings; the results do not depend on it).
     int splitCutShift() const { return splitShift_; }
 
