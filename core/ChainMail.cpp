@@ -17,6 +17,7 @@
 #include <sstream>
 #include <string>
 #include <thread>
+#include <type_traits>
 
 #include "core/Error.h"
 
@@ -143,17 +144,19 @@ struct SplitInterior {
 /// offer comes after its element moved (from a start state inside the limits), so each element
 /// moves once; any other order, as in the split solve, moves some twice to the same result.
 template <bool Up, class Half, class Queue>
-[[gnu::always_inline]] inline uint32_t offer(const AxisArrays a, uint32_t n, float bound,
+[[gnu::always_inline]] inline uint32_t offer(const AxisArrays a, int32_t n, float bound,
                                              uint32_t item, Queue& queue, Half&) {
     const float xn = a.x[n];
     const float v = Up ? bound - xn : xn - bound;
-    if (v <= a.tol && !(v > 0 && (a.state[n] & kCountMask))) return 0;
+    // Written so that a NaN violation (a missing neighbour, n = -1: see Lattice::positions)
+    // returns here, like none.
+    if (!(v > a.tol) && !(v > 0 && (a.state[n] & kCountMask))) return 0;
     if (std::fabs(a.target[n] - xn) >= v) return 0;
     a.target[n] = bound;
     if constexpr (Half::kSharedPages) {
-        markDirty(a.dirty, n);
+        markDirty(a.dirty, uint32_t(n));
     } else {
-        a.dirty[n >> kPageShift] = 1;
+        a.dirty[uint32_t(n) >> kPageShift] = 1;
     }
     queue.push(keyOf(v), item);
     // Its row is read when it comes out, a wave front later: start the fetch now.
@@ -175,7 +178,9 @@ template <int Axis, bool Up, class Half, class Queue>
         // The sponsor e moved to satisfy cannot be violated by that move (see kFromShift).
         if (d == from) continue;
         const int32_t n = row[d];
-        if (n < 0) continue;
+        // A missing neighbour (-1) has a NaN position and material 0 (see Lattice::positions),
+        // so offer() takes it for one not violated; only the split's routing tests for it.
+        if (Half::kSplit && n < 0) continue;
         const HalfLimits ln = a.lim[a.mat[n]];
         // The bound of n's allowed interval given e (which sits in direction d ^ 1 from n)
         // that e's move pushed: the lower one when e moved up, the upper one when it moved
@@ -200,9 +205,9 @@ template <int Axis, bool Up, class Half, class Queue>
             }
         } else if constexpr (Half::kSharedPages) {
             // A split half's element without the edge bit: every neighbour is in its half.
-            assert((a.owner[n] & kHalfBit) == (a.owner[e] & kHalfBit));
+            assert(n < 0 || (a.owner[n] & kHalfBit) == (a.owner[e] & kHalfBit));
         }
-        pushes += offer<Up>(a, static_cast<uint32_t>(n), bound, item, queue, half);
+        pushes += offer<Up>(a, n, bound, item, queue, half);
     }
     return pushes;
 }
@@ -232,12 +237,11 @@ template <class Queue>
     }
 }
 
-/// Pops the next item: its element and target, or false for a superseded item (its element
-/// moved since, and carries no target).
+/// The target of a popped item's element, taken (reset to NaN), or false for a superseded
+/// item (its element moved since, and carries no target).
 template <class Queue>
-[[gnu::always_inline]] inline bool popTarget(const AxisArrays a, Queue& queue, uint32_t& item,
-                                             float& t) {
-    item = static_cast<uint32_t>(queue.pop());
+[[gnu::always_inline]] inline bool takeTarget(const AxisArrays a, const Queue& queue, uint32_t item,
+                                              float& t) {
     prefetchUpcoming(a, queue);
     const uint32_t e = item & kIndexMask;
     t = a.target[e];
@@ -245,6 +249,22 @@ template <class Queue>
     a.target[e] = std::numeric_limits<float>::quiet_NaN();
     return true;
 }
+
+/// Pops the next item: its element and target, or false for a superseded item.
+template <class Queue>
+[[gnu::always_inline]] inline bool popTarget(const AxisArrays a, Queue& queue, uint32_t& item,
+                                             float& t) {
+    item = static_cast<uint32_t>(queue.pop());
+    return takeTarget(a, queue, item, t);
+}
+
+/// The radix queue's pushes inside a loop with no call in it (see RadixQueue::tryPop).
+struct ReservedPushes {
+    detail::RadixQueue& queue;
+    [[gnu::always_inline]] void push(uint32_t key, uint32_t payload) {
+        queue.pushReserved(key, payload);
+    }
+};
 
 /// Moves element e, with state st, to t in direction `dir` and counts the move. Returns the
 /// direction of the neighbour to skip in its visit: its sponsor's, which the item names only
@@ -313,13 +333,8 @@ AxisStats solveOrdered(const AxisProblem& p, AxisScratch& scratch, Queue& queue)
         queueNeighbours<Axis>(a, s, a.x[s], false, kNoSponsor, queue, whole);
     }
 
-    while (!queue.empty()) {
-        uint32_t item;
-        float t;
-        if (!popTarget(a, queue, item, t)) [[unlikely]] {
-            ++superseded;
-            continue;
-        }
+    // One popped item: its element moved to the target and its neighbours visited.
+    auto visit = [&](uint32_t item, float t, auto& pushes) __attribute__((always_inline)) {
         const uint32_t e = item & kIndexMask;
         const uint8_t st = a.state[e];
         const uint8_t dir = t > a.x[e] ? kUp : kDown;
@@ -327,11 +342,38 @@ AxisStats solveOrdered(const AxisProblem& p, AxisScratch& scratch, Queue& queue)
             // Never pull back an element another sponsor moved the other way (the sponsors'
             // targets conflict; the violated link is left for checkLinks to report).
             ++conflicts;
-            continue;
+            return;
         }
         const int from = moveTo(a, e, item, t, st, dir, most);
         ++moves;
-        queueNeighbours<Axis>(a, e, t, dir == kUp, from, queue, whole);
+        queueNeighbours<Axis>(a, e, t, dir == kUp, from, pushes, whole);
+    };
+    if constexpr (std::is_same_v<Queue, detail::RadixQueue>) {
+        ReservedPushes reserved{queue};
+        for (;;) {
+            uint64_t raw;
+            while (queue.tryPop(raw)) {
+                const auto item = static_cast<uint32_t>(raw);
+                float t;
+                if (!takeTarget(a, queue, item, t)) [[unlikely]] {
+                    ++superseded;
+                    continue;
+                }
+                visit(item, t, reserved);
+            }
+            queue.prepare();
+            if (queue.empty()) break;
+        }
+    } else {
+        while (!queue.empty()) {
+            uint32_t item;
+            float t;
+            if (!popTarget(a, queue, item, t)) [[unlikely]] {
+                ++superseded;
+                continue;
+            }
+            visit(item, t, queue);
+        }
     }
     scratch.targetsClean = true;  // the queue ran empty: every popped target is NaN again
     AxisStats stats;
@@ -387,6 +429,21 @@ inline void cpuRelax(uint32_t& spins) {
     }
 }
 
+/// A batch's offers to the other half of a split solve, sent after the batch.
+struct SplitOutgoing {
+    static constexpr bool kSplit = true;
+    static constexpr bool kSharedPages = true;
+    static constexpr int kBatch = 64;  ///< pops per batch
+    explicit SplitOutgoing(uint8_t half) : me(half) {}
+    const uint8_t me;
+    uint32_t count = 0;
+    std::array<SplitMessage, kBatch * kDirections>
+        messages;  // left uninitialised: `count` says what holds
+    [[gnu::always_inline]] void send(uint32_t item, float bound) {
+        messages[count++] = {item, bound};
+    }
+};
+
 /// One half of a split solve: moves only `Up` (or only down). Aligned so that the two halves'
 /// counters, written on every push, never share a cache line.
 template <int Axis, bool Up>
@@ -395,6 +452,7 @@ public:
     static constexpr bool kSplit = true;
     static constexpr bool kSharedPages = true;
     static constexpr uint64_t kIdle = uint64_t{1} << 63;
+    static constexpr int kBatch = SplitOutgoing::kBatch;
     SplitHalf(SplitShared& shared, int me, const AxisArrays& a, detail::RadixQueue& queue)
         : me(uint8_t(me)),
           shared_(shared),
@@ -477,23 +535,38 @@ public:
             // from core to core, so offers are sent and read in batches.
             // Locals, not members: the byte stores of the loop could alias any member, which
             // the compiler would then reload on every move.
+            // The batch is a loop with no call in it (see RadixQueue::tryPop): offers to the
+            // other half are held in `outgoing` and sent after it.
             const AxisArrays a = a_;
             detail::RadixQueue& queue = queue_;
+            ReservedPushes reserved{queue};
+            SplitOutgoing outgoing(me);
             uint64_t moves = 0, pushes = 0;
-            for (int i = 0; i < 64 && !queue.empty(); ++i) {
-                uint32_t item;
-                float t;
-                if (!popTarget(a, queue, item, t)) continue;
-                // Every move goes `Up`: no offer the other way exists to conflict with.
-                const uint32_t e = item & kIndexMask;
-                const int from = moveTo(a, e, item, t, a.state[e], Up ? kUp : kDown, most);
-                ++moves;
-                if (a.owner[e] & kEdgeBit) [[unlikely]] {
-                    pushes += queueNeighboursDir<Axis, Up>(a, e, t, from, queue, *this);
-                } else {
-                    SplitInterior interior;
-                    pushes += queueNeighboursDir<Axis, Up>(a, e, t, from, queue, interior);
+            int budget = kBatch;
+            for (;;) {
+                uint64_t raw;
+                while (budget > 0 && queue.tryPop(raw)) {
+                    --budget;
+                    const auto item = static_cast<uint32_t>(raw);
+                    float t;
+                    if (!takeTarget(a, queue, item, t)) continue;
+                    // Every move goes `Up`: no offer the other way exists to conflict with.
+                    const uint32_t e = item & kIndexMask;
+                    const int from = moveTo(a, e, item, t, a.state[e], Up ? kUp : kDown, most);
+                    ++moves;
+                    if (a.owner[e] & kEdgeBit) [[unlikely]] {
+                        pushes += queueNeighboursDir<Axis, Up>(a, e, t, from, reserved, outgoing);
+                    } else {
+                        SplitInterior interior;
+                        pushes += queueNeighboursDir<Axis, Up>(a, e, t, from, reserved, interior);
+                    }
                 }
+                if (budget == 0) break;
+                queue.prepare();
+                if (queue.empty()) break;
+            }
+            for (uint32_t i = 0; i < outgoing.count; ++i) {
+                send(outgoing.messages[i].item, outgoing.messages[i].bound);
             }
             stats.moves += moves;
             pushes_ += pushes;
@@ -530,7 +603,7 @@ private:
         uint32_t pushes = 0;
         for (; drained_ < available; ++drained_) {
             const SplitMessage m = inbox_[drained_ & (SplitShared::kRing - 1)];
-            pushes += offer<Up>(a_, m.item & kIndexMask, m.bound, m.item, queue_, *this);
+            pushes += offer<Up>(a_, int32_t(m.item & kIndexMask), m.bound, m.item, queue_, *this);
         }
         return pushes;
     }

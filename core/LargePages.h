@@ -4,7 +4,9 @@
 // many as the processor's second-level TLB holds, so most of its loads would walk the page
 // tables. Blocks of 2 MiB and more are therefore aligned to 2 MiB and advised for transparent
 // huge pages (madvise(MADV_HUGEPAGE); the Debian default is to give them only when asked),
-// before their first touch. A hint: where the kernel declines, the pages stay 4 KiB.
+// before their first touch. A hint: where the kernel declines, the pages stay 4 KiB. The tail
+// beyond the last whole huge page (an array of 2^21 floats and one more element: 4 bytes) is
+// advised against them, so it takes 4 KiB pages, not another 2 MiB.
 #pragma once
 
 #include <sys/mman.h>
@@ -36,8 +38,11 @@ public:
         const size_t rounded = (bytes + kHugePage - 1) & ~(kHugePage - 1);
         void* p = std::aligned_alloc(kHugePage, rounded);
         if (!p) throw std::bad_alloc();
+        const size_t whole = bytes & ~(kHugePage - 1);
 #ifdef MADV_HUGEPAGE
-        madvise(p, rounded, MADV_HUGEPAGE);  // advice only: failure leaves 4 KiB pages
+        madvise(p, whole, MADV_HUGEPAGE);  // advice only: failure leaves 4 KiB pages
+        if (whole < rounded)
+            madvise(static_cast<char*>(p) + whole, rounded - whole, MADV_NOHUGEPAGE);
 #endif
         return static_cast<T*>(p);
     }
@@ -48,10 +53,13 @@ public:
             std::free(p);
         }
     }
-    /// Bytes an allocation of n elements holds (rounded up to whole huge pages from 2 MiB).
+    /// Bytes an allocation of n elements holds once touched: from 2 MiB, its whole huge pages
+    /// and its tail rounded up to 4 KiB pages.
     static size_t footprint(size_t n) {
         const size_t bytes = n * sizeof(T);
-        return bytes < kHugePage ? bytes : (bytes + kHugePage - 1) & ~(kHugePage - 1);
+        if (bytes < kHugePage) return bytes;
+        constexpr size_t kPage = 4096;
+        return (bytes & ~(kHugePage - 1)) + ((bytes % kHugePage + kPage - 1) & ~(kPage - 1));
     }
     friend bool operator==(const LargePageAllocator&, const LargePageAllocator&) {
         return true;

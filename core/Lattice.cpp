@@ -3,8 +3,10 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "core/Error.h"
@@ -94,11 +96,16 @@ Lattice Lattice::fromBlocks(std::vector<VoxelBlock> blocks, std::vector<float> d
 
     lat.blocks_ = std::move(blocks);
     lat.density_ = std::move(density);
-    lat.material_.assign(material.begin(), material.end());
+    // One leading element before element 0 (see Lattice.h: a missing neighbour, index -1,
+    // reads a NaN position and material 0).
+    lat.material_.assign(material.size() + 1, 0);
+    std::copy(material.begin(), material.end(), lat.material_.begin() + 1);
     lat.materials_ = std::move(materials);
     lat.worldFromIndex_ = worldFromIndex;
     lat.flags_.assign(count, 0);  // defines size()
-    for (int c = 0; c < 3; ++c) lat.pos_[c].resize(count);
+    for (int c = 0; c < 3; ++c) {
+        lat.pos_[c].assign(count + 1, std::numeric_limits<float>::quiet_NaN());
+    }
     lat.resetPositions();
     lat.buildNeighbours();
     return lat;
@@ -211,8 +218,9 @@ int32_t Lattice::find(const Coord3& ijk) const {
 
 Vec3f Lattice::displacement(size_t e) const {
     const Coord3 r = restCoord(e);
-    return {pos_[0][e] - static_cast<float>(r[0]), pos_[1][e] - static_cast<float>(r[1]),
-            pos_[2][e] - static_cast<float>(r[2])};
+    const Vec3f p = position(e);
+    return {p[0] - static_cast<float>(r[0]), p[1] - static_cast<float>(r[1]),
+            p[2] - static_cast<float>(r[2])};
 }
 
 void Lattice::setPinned(size_t e, bool pinned) {
@@ -234,12 +242,12 @@ void Lattice::setPosition(size_t e, const Vec3f& p) {
     for (int c = 0; c < 3; ++c) {
         if (!std::isfinite(p[c])) throw ValueError("setPosition: position is not finite");
     }
-    for (int c = 0; c < 3; ++c) pos_[c][e] = p[c];
+    for (int c = 0; c < 3; ++c) positions(c)[e] = p[c];
 }
 
 void Lattice::resetPositions() {
     forEachElement([&](size_t e, const Coord3& r) {
-        for (int c = 0; c < 3; ++c) pos_[c][e] = static_cast<float>(r[c]);
+        for (int c = 0; c < 3; ++c) positions(c)[e] = static_cast<float>(r[c]);
     });
 }
 

@@ -91,10 +91,10 @@ public:
             }
         }
     }
-    Vec3f position(size_t e) const { return {pos_[0][e], pos_[1][e], pos_[2][e]}; }
+    Vec3f position(size_t e) const { return {positions(0)[e], positions(1)[e], positions(2)[e]}; }
     Vec3f displacement(size_t e) const;
     int32_t neighbour(size_t e, int dir) const { return nbr_[e * kDirections + dir]; }
-    uint16_t materialIndex(size_t e) const { return material_[e]; }
+    uint16_t materialIndex(size_t e) const { return materialIndices()[e]; }
     float density(size_t e) const { return density_[e]; }
     bool removed(size_t e) const { return flags_[e] & kRemoved; }
     bool pinned(size_t e) const { return flags_[e] & kPinned; }
@@ -125,11 +125,13 @@ public:
     /// Bytes held by the lattice (element arrays, neighbour table, block map).
     size_t bytesUsed() const;
 
-    // Raw arrays for the solver kernels.
+    // Raw arrays for the solver kernels. The positions and material indices have one more
+    // element before element 0: index -1, a missing neighbour's, reads a NaN position and
+    // material 0, so a solve's neighbour visit needs no test for it (a NaN violates nothing).
     const int32_t* neighbours() const { return nbr_.data(); }
-    float* positions(int axis) { return pos_[axis].data(); }
-    const float* positions(int axis) const { return pos_[axis].data(); }
-    const uint16_t* materialIndices() const { return material_.data(); }
+    float* positions(int axis) { return pos_[axis].data() + 1; }
+    const float* positions(int axis) const { return pos_[axis].data() + 1; }
+    const uint16_t* materialIndices() const { return material_.data() + 1; }
     const uint8_t* flags() const { return flags_.data(); }
     const std::vector<VoxelBlock>& blocks() const { return blocks_; }
 
@@ -138,10 +140,10 @@ private:
     void buildNeighbours();
 
     // The arrays a solve reads element by element (see LargePages.h).
-    std::array<LargeVector<float>, 3> pos_;
-    LargeVector<int32_t> nbr_;  // 6 per element
+    std::array<LargeVector<float>, 3> pos_;  // element e at e + 1, NaN at 0
+    LargeVector<int32_t> nbr_;               // 6 per element
     std::vector<float> density_;
-    LargeVector<uint16_t> material_;
+    LargeVector<uint16_t> material_;  // element e at e + 1, 0 at 0
     LargeVector<uint8_t> flags_;
     std::vector<uint32_t> pinned_;  // sorted; the elements with kPinned
     size_t removedCount_ = 0;

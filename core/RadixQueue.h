@@ -51,6 +51,7 @@ public:
         used_ = other.used_;
         summary_ = other.summary_;
         free_ = other.free_;
+        freeCount_ = other.freeCount_;
         last_ = other.last_;
         size_ = other.size_;
         peak_ = other.peak_;
@@ -60,6 +61,7 @@ public:
         for (auto& level : other.used_) level.fill(0);
         other.summary_.fill(0);
         other.free_ = nullptr;
+        other.freeCount_ = 0;
         other.last_ = 0;
         other.size_ = 0;
         other.peak_ = 0;
@@ -87,12 +89,67 @@ public:
     /// a fixed (LIFO) order, so the queue is deterministic.
     [[gnu::always_inline]] uint64_t pop() {
         Chunk* c = head_[current_];
-        if (!c || c->count == 1) [[unlikely]]
+        if (!c || c->count <= 1) [[unlikely]]
             return popSlow();
         const uint64_t item = c->items[--c->count];
         last_ = static_cast<uint32_t>(item >> 32);
         --size_;
         return item;
+    }
+
+    // A loop with no call in it: tryPop() and pushReserved() never call out, so a solver's
+    // loop over them keeps its pointers and limits in registers (a call anywhere in a loop
+    // makes GCC keep them on the stack: the x86-64 ABI preserves no XMM register across one,
+    // and only six general ones). Measured: 5 reloads per neighbour visited with pop() and
+    // push() (cachegrind, vitreo_bench_core enhanced). The loop runs
+    //     for (;;) { while (q.tryPop(item)) { ... q.pushReserved(k, p); ... } q.prepare();
+    //                if (q.empty()) break; }
+
+    /// Pushes on one visit's pushes guaranteed a chunk each: up to kReservedPushes since the
+    /// last tryPop() that returned true.
+    static constexpr uint32_t kReservedPushes = 6;
+
+    /// pop() when the current bucket has an item and the free list a chunk for each of the
+    /// next kReservedPushes pushes; false (nothing popped) otherwise: call prepare().
+    [[gnu::always_inline]] bool tryPop(uint64_t& item) {
+        Chunk* c = head_[current_];
+        if (!c || c->count == 0 || freeCount_ < kReservedPushes) [[unlikely]]
+            return false;
+        item = c->items[--c->count];
+        last_ = static_cast<uint32_t>(item >> 32);
+        --size_;
+        return true;
+    }
+
+    /// push() that takes a new chunk from the free list, never from the allocator: only
+    /// after a tryPop() that returned true, at most kReservedPushes times.
+    [[gnu::always_inline]] void pushReserved(uint32_t key, uint32_t payload) {
+        key = std::max(key, last_);
+        const int b = bucketOf(key);
+        Chunk* c = head_[b];
+        if (!c || c->count == kChunkItems) [[unlikely]]
+            c = takeFree(b);
+        c->items[c->count++] = (uint64_t{key} << 32) | payload;
+        if (++size_ > peak_) peak_ = size_;
+    }
+
+    /// Out of line, when tryPop() returned false: returns the current bucket's emptied top
+    /// chunk, moves to the next non-empty bucket (unless the queue is empty) and refills the
+    /// free list, so that tryPop() succeeds next, if anything is queued.
+    [[gnu::noinline]] void prepare() {
+        if (Chunk* c = head_[current_]; c && c->count == 0) release(current_);
+        if (size_ > 0 && !head_[current_]) {
+            int b = lowestBucket(0);
+            if (b < 0) b = refill();
+            current_ = b;
+        }
+        while (freeCount_ < kReservedPushes) {
+            pool_.push_back(std::make_unique<Chunk>());
+            Chunk* fresh = pool_.back().get();
+            fresh->next = free_;
+            free_ = fresh;
+            ++freeCount_;
+        }
     }
 
     /// Payload of the item the pop after the next `ahead` pops returns (upcoming(0): the next
@@ -137,6 +194,8 @@ private:
 
     /// pop() when the current bucket is empty or about to be.
     [[gnu::noinline]] uint64_t popSlow() {
+        // tryPop() can leave the current bucket's top chunk empty.
+        if (Chunk* c = head_[current_]; c && c->count == 0) release(current_);
         int b = head_[current_] ? current_ : lowestBucket(0);
         if (b < 0) b = refill();
         current_ = b;
@@ -176,13 +235,21 @@ private:
 
     /// Puts a fresh chunk on top of bucket b (full or empty) and returns it.
     [[gnu::noinline]] Chunk* grow(int b) {
-        Chunk* fresh = free_;
-        if (fresh) {
-            free_ = fresh->next;
-        } else {
+        if (!free_) {
             pool_.push_back(std::make_unique<Chunk>());
-            fresh = pool_.back().get();
+            Chunk* fresh = pool_.back().get();
+            fresh->next = nullptr;
+            free_ = fresh;
+            ++freeCount_;
         }
+        return takeFree(b);
+    }
+
+    /// grow() from the free list, which must not be empty.
+    [[gnu::always_inline]] Chunk* takeFree(int b) {
+        Chunk* fresh = free_;
+        free_ = fresh->next;
+        --freeCount_;
         fresh->next = head_[b];
         fresh->count = 0;
         if (!fresh->next) markUsed(b);
@@ -196,6 +263,7 @@ private:
         head_[b] = c->next;
         c->next = free_;
         free_ = c;
+        ++freeCount_;
         if (!head_[b]) markEmpty(b);
     }
 
@@ -252,6 +320,7 @@ private:
             }
             c->next = free_;
             free_ = c;
+            ++freeCount_;
         }
         return lowestBucket(0);
     }
@@ -261,6 +330,7 @@ private:
     std::array<std::array<uint64_t, kWords>, kLevels> used_{};  // non-empty buckets, per level
     std::array<uint32_t, kLevels> summary_{};  // per level: the words of used_ not zero
     Chunk* free_ = nullptr;
+    uint32_t freeCount_ = 0;  // chunks on the free list
     uint32_t last_ = 0;
     size_t size_ = 0, peak_ = 0;
     int current_ = 0;  // the level-0 bucket popped last (the lowest while it is non-empty)

@@ -44,6 +44,62 @@ TEST(RadixQueue, PopsInKeyOrderUnderMonotonePushes) {
     EXPECT_GT(radix.bytesUsed(), 0u);
 }
 
+// The call-free loop's interface (tryPop, pushReserved, prepare) gives the heap's key order
+// too, with up to kReservedPushes pushes after each pop, chunks starting and running out
+// inside the loop, and pop() and push() used on the same queue in between.
+TEST(RadixQueue, CallFreeLoopPopsInKeyOrder) {
+    std::mt19937 rng(11);
+    RadixQueue radix;
+    HeapQueue heap;
+    uint32_t payload = 0;
+    for (int round = 0; round < 3; ++round) {
+        radix.clear();
+        heap.clear();
+        for (int i = 0; i < 3000; ++i) {
+            const uint32_t key = rng() % 200000;
+            radix.push(key, payload);
+            heap.push(key, payload++);
+        }
+        uint32_t last = 0;
+        size_t popped = 0, prepares = 0;
+        auto check = [&](uint64_t r) {
+            const uint64_t h = heap.pop();
+            const auto key = static_cast<uint32_t>(r >> 32);
+            ASSERT_EQ(key, static_cast<uint32_t>(h >> 32));
+            ASSERT_GE(key, last);
+            last = key;
+            ++popped;
+        };
+        for (;;) {
+            uint64_t r;
+            while (radix.tryPop(r)) {
+                check(r);
+                if (popped < 20000) {
+                    // Up to the reserved pushes, many of them at the popped key (the current
+                    // bucket) or just above it.
+                    const uint32_t pushes = rng() % (RadixQueue::kReservedPushes + 1);
+                    for (uint32_t i = 0; i < pushes; ++i) {
+                        const uint32_t k = last + (rng() % 2 ? 0 : rng() % 3000);
+                        radix.pushReserved(k, payload);
+                        heap.push(k, payload++);
+                    }
+                }
+                if (popped % 997 == 0 && !radix.empty()) {
+                    check(radix.pop());
+                    radix.push(last + 7, payload);
+                    heap.push(last + 7, payload++);
+                }
+            }
+            radix.prepare();
+            ++prepares;
+            if (radix.empty()) break;
+        }
+        EXPECT_TRUE(heap.empty());
+        EXPECT_GT(popped, 20000u);
+        EXPECT_GT(prepares, 10u);
+    }
+}
+
 // A wave front of about 2000 items moving through a million keys: the chunks in use follow the
 // front (a few per non-empty bucket), not the million items that passed through.
 TEST(RadixQueue, MemoryFollowsTheWaveFrontNotTheTotal) {
