@@ -32,6 +32,13 @@ constexpr uint8_t kUp = 0x20;
 constexpr uint8_t kDown = 0x40;
 constexpr uint8_t kSponsorBit = 0x80;
 
+// The AVX builds of the solve loops (see solveOrderedAvx).
+#if defined(__x86_64__) || defined(__i386__)
+#define VITREO_TARGET_AVX __attribute__((target("avx")))
+#else
+#define VITREO_TARGET_AVX
+#endif
+
 constexpr uint32_t kPageShift = AxisScratch::kPageShift;
 constexpr uint32_t kPrefetchAhead = 6;
 
@@ -316,7 +323,8 @@ void placeSponsors(const AxisProblem& p, AxisScratch& scratch) {
 /// larger violations, which replace the old targets. Keeping the target avoids reloading the
 /// sponsor at pop time; the queue payload is the element index and its sponsor's direction.
 template <int Axis, class Queue>
-AxisStats solveOrdered(const AxisProblem& p, AxisScratch& scratch, Queue& queue) {
+[[gnu::always_inline]] inline AxisStats solveOrderedBody(const AxisProblem& p, AxisScratch& scratch,
+                                                         Queue& queue) {
     const AxisArrays a = orderedArrays(p, scratch);
     WholeAxis whole;
     queue.clear();
@@ -383,6 +391,22 @@ AxisStats solveOrdered(const AxisProblem& p, AxisScratch& scratch, Queue& queue)
     stats.peakQueue = queue.peak();
     stats.maxMovesPerElement = std::max<uint8_t>(most, moves > 0 ? 1 : 0);
     return stats;
+}
+
+/// solveOrderedBody compiled for AVX: the same operations (scalar, no FMA: the same bits) in
+/// the three-operand VEX encoding, which needs no register copy before each subtraction.
+template <int Axis>
+VITREO_TARGET_AVX AxisStats solveOrderedAvx(const AxisProblem& p, AxisScratch& scratch,
+                                            detail::RadixQueue& queue) {
+    return solveOrderedBody<Axis>(p, scratch, queue);
+}
+
+template <int Axis, class Queue>
+AxisStats solveOrdered(const AxisProblem& p, AxisScratch& scratch, Queue& queue) {
+    if constexpr (std::is_same_v<Queue, detail::RadixQueue>) {
+        if (detail::avxInUse()) return solveOrderedAvx<Axis>(p, scratch, queue);
+    }
+    return solveOrderedBody<Axis>(p, scratch, queue);
 }
 
 // ---- One axis on two threads.
@@ -533,40 +557,11 @@ public:
             spins = 0;
             // A run of pops between looks at the inbox: a message costs a cache line moving
             // from core to core, so offers are sent and read in batches.
-            // Locals, not members: the byte stores of the loop could alias any member, which
-            // the compiler would then reload on every move.
-            // The batch is a loop with no call in it (see RadixQueue::tryPop): offers to the
-            // other half are held in `outgoing` and sent after it.
-            const AxisArrays a = a_;
-            detail::RadixQueue& queue = queue_;
-            ReservedPushes reserved{queue};
-            SplitOutgoing outgoing(me);
             uint64_t moves = 0, pushes = 0;
-            int budget = kBatch;
-            for (;;) {
-                uint64_t raw;
-                while (budget > 0 && queue.tryPop(raw)) {
-                    --budget;
-                    const auto item = static_cast<uint32_t>(raw);
-                    float t;
-                    if (!takeTarget(a, queue, item, t)) continue;
-                    // Every move goes `Up`: no offer the other way exists to conflict with.
-                    const uint32_t e = item & kIndexMask;
-                    const int from = moveTo(a, e, item, t, a.state[e], Up ? kUp : kDown, most);
-                    ++moves;
-                    if (a.owner[e] & kEdgeBit) [[unlikely]] {
-                        pushes += queueNeighboursDir<Axis, Up>(a, e, t, from, reserved, outgoing);
-                    } else {
-                        SplitInterior interior;
-                        pushes += queueNeighboursDir<Axis, Up>(a, e, t, from, reserved, interior);
-                    }
-                }
-                if (budget == 0) break;
-                queue.prepare();
-                if (queue.empty()) break;
-            }
-            for (uint32_t i = 0; i < outgoing.count; ++i) {
-                send(outgoing.messages[i].item, outgoing.messages[i].bound);
+            if (detail::avxInUse()) {
+                batchAvx(moves, pushes, most);
+            } else {
+                batchGeneric(moves, pushes, most);
             }
             stats.moves += moves;
             pushes_ += pushes;
@@ -581,6 +576,54 @@ public:
     }
 
 private:
+    /// Up to kBatch pops and their visits. A loop with no call in it (see
+    /// RadixQueue::tryPop): offers to the other half are held in `outgoing` and sent after it.
+    /// Locals, not members: the byte stores of the loop could alias any member, which the
+    /// compiler would then reload on every move.
+    [[gnu::always_inline]] void batch(uint64_t& movesOut, uint64_t& pushesOut, uint8_t& most) {
+        const AxisArrays a = a_;
+        detail::RadixQueue& queue = queue_;
+        ReservedPushes reserved{queue};
+        SplitOutgoing outgoing(me);
+        uint64_t moves = 0, pushes = 0;
+        int budget = kBatch;
+        for (;;) {
+            uint64_t raw;
+            while (budget > 0 && queue.tryPop(raw)) {
+                --budget;
+                const auto item = static_cast<uint32_t>(raw);
+                float t;
+                if (!takeTarget(a, queue, item, t)) continue;
+                // Every move goes `Up`: no offer the other way exists to conflict with.
+                const uint32_t e = item & kIndexMask;
+                const int from = moveTo(a, e, item, t, a.state[e], Up ? kUp : kDown, most);
+                ++moves;
+                if (a.owner[e] & kEdgeBit) [[unlikely]] {
+                    pushes += queueNeighboursDir<Axis, Up>(a, e, t, from, reserved, outgoing);
+                } else {
+                    SplitInterior interior;
+                    pushes += queueNeighboursDir<Axis, Up>(a, e, t, from, reserved, interior);
+                }
+            }
+            if (budget == 0) break;
+            queue.prepare();
+            if (queue.empty()) break;
+        }
+        for (uint32_t i = 0; i < outgoing.count; ++i) {
+            send(outgoing.messages[i].item, outgoing.messages[i].bound);
+        }
+        movesOut = moves;
+        pushesOut = pushes;
+    }
+    /// batch() for AVX (see solveOrderedAvx) and for any x86-64.
+    VITREO_TARGET_AVX [[gnu::noinline]] void batchAvx(uint64_t& moves, uint64_t& pushes,
+                                                      uint8_t& most) {
+        batch(moves, pushes, most);
+    }
+    [[gnu::noinline]] void batchGeneric(uint64_t& moves, uint64_t& pushes, uint8_t& most) {
+        batch(moves, pushes, most);
+    }
+
     uint64_t drainedByOther() const {
         return other_.published.load(std::memory_order_acquire) & ~kIdle;
     }
@@ -1128,6 +1171,31 @@ SolveStats ChainMailSolver::solve(Lattice& lattice, std::span<const Sponsor> spo
 }
 
 namespace detail {
+
+namespace {
+std::atomic<int> avxChoice{-1};  // -1: not decided yet; then 0 or 1
+}
+
+bool avxInUse() {
+    int choice = avxChoice.load(std::memory_order_relaxed);
+    if (choice < 0) {
+#if defined(__x86_64__) || defined(__i386__)
+        choice = __builtin_cpu_supports("avx") ? 1 : 0;
+#else
+        choice = 0;
+#endif
+        avxChoice.store(choice, std::memory_order_relaxed);
+    }
+    return choice != 0;
+}
+
+void useAvx(bool use) {
+#if defined(__x86_64__) || defined(__i386__)
+    avxChoice.store(use && __builtin_cpu_supports("avx") ? 1 : 0, std::memory_order_relaxed);
+#else
+    avxChoice.store(0, std::memory_order_relaxed);
+#endif
+}
 
 int cutShiftWanted(const std::array<double, 2>& busy, const std::array<int, 2>& layers) {
     // A layer costs about its half's busy time over the half's layers. Moving one narrows the
