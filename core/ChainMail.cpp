@@ -489,91 +489,82 @@ public:
 
     const uint8_t me;
 
+    /// Sends an offer to the other half. Never waits: with the ring full the message is held
+    /// until there is room, for the other half may be stepped by this same thread.
     void send(uint32_t item, float bound) {
-        uint32_t spins = 0;
-        while (sent_ - drainedByOther() >= SplitShared::kRing) {
-            // Full: let the other half drain it, and drain ours meanwhile so it can go on.
-            flush();
-            pushes_ += drain();
-            publish(false);
-            if (shared_.failed.load(std::memory_order_relaxed)) return;
-            cpuRelax(spins);
+        if (sent_ - drainedByOther_ >= SplitShared::kRing) drainedByOther_ = drainedByOther();
+        if (held_.empty() && sent_ - drainedByOther_ < SplitShared::kRing) {
+            outbox_[sent_ & (SplitShared::kRing - 1)] = {item, bound};
+            ++sent_;
+        } else {
+            held_.push_back({item, bound});
         }
-        outbox_[sent_ & (SplitShared::kRing - 1)] = {item, bound};
-        ++sent_;
     }
 
-    /// Seconds the last run() worked, its waits for the other half left out.
-    double busySeconds() const { return busy_; }
+    /// What a step did: a batch of pops (kWorked), nothing because the half is idle or ahead
+    /// of the other (kWaiting), or nothing ever again: both halves are idle with every message
+    /// drained, or a thread failed (kDone).
+    enum class Step { kWorked, kWaiting, kDone };
 
-    /// Runs the half from the queue its sponsors filled until both halves are idle with every
-    /// message drained.
-    AxisStats run() {
-        AxisStats stats;
-        uint32_t spins = 0;
-        uint8_t most = 0;
-        // Waits are timed (once per wait, not per spin) so the solver can move the cut toward
-        // the half that waited: the halves' costs per element differ with the material, and
-        // the cores' speeds with the load of a shared machine.
-        using Clock = std::chrono::steady_clock;
-        const Clock::time_point start = Clock::now();
-        Clock::time_point waitStart;
-        Clock::duration waited{};
-        bool waiting = false;
-        auto beginWait = [&] {
-            if (!waiting) waitStart = Clock::now(), waiting = true;
-        };
-        auto endWait = [&] {
-            if (waiting) waited += Clock::now() - waitStart, waiting = false;
-        };
-        for (;;) {
-            pushes_ += drain();
-            if (queue_.empty()) {
-                flush();
-                publish(true);
-                // Both idle, and each has drained all the other sent: nothing can wake either.
-                const uint64_t theirs = other_.published.load(std::memory_order_acquire);
-                if ((theirs & kIdle) && (theirs & ~kIdle) == sent_ &&
-                    other_.sent.load(std::memory_order_acquire) == drained_) {
-                    break;
-                }
-                if (shared_.failed.load(std::memory_order_relaxed)) break;
-                beginWait();
-                cpuRelax(spins);
-                continue;
-            }
-            publish(false);
-            const uint32_t clock = queue_.floorKey();
-            if (clock != clock_) mine_.clock.store(clock_ = clock, std::memory_order_relaxed);
-            if (clock > SplitShared::kLead &&
-                clock - SplitShared::kLead > other_.clock.load(std::memory_order_relaxed) &&
-                !(other_.published.load(std::memory_order_relaxed) & kIdle) &&
-                !shared_.failed.load(std::memory_order_relaxed)) {
-                beginWait();
-                cpuRelax(spins);
-                continue;
-            }
-            endWait();
-            spins = 0;
-            // A run of pops between looks at the inbox: a message costs a cache line moving
-            // from core to core, so offers are sent and read in batches.
-            uint64_t moves = 0, pushes = 0;
-            if (detail::avxInUse()) {
-                batchAvx(moves, pushes, most);
-            } else {
-                batchGeneric(moves, pushes, most);
-            }
-            stats.moves += moves;
-            pushes_ += pushes;
+    /// Drains the inbox and, unless the half must wait, runs a batch of pops. Either thread
+    /// may step a half, one at a time (see SplitTeam).
+    Step step() {
+        if (done_) return Step::kDone;
+        sendHeld();
+        pushes_ += drain();
+        if (queue_.empty()) {
             flush();
+            const bool idle = held_.empty();
+            publish(idle);
+            // Both idle, and each has drained all the other sent: nothing can wake either.
+            const uint64_t theirs = other_.published.load(std::memory_order_acquire);
+            if (idle && (theirs & kIdle) && (theirs & ~kIdle) == sent_ &&
+                other_.sent.load(std::memory_order_acquire) == drained_) {
+                done_ = true;
+            }
+            if (shared_.failed.load(std::memory_order_relaxed)) done_ = true;
+            return done_ ? Step::kDone : Step::kWaiting;
         }
-        endWait();
-        busy_ = std::chrono::duration<double>(Clock::now() - start - waited).count();
+        publish(false);
+        const uint32_t clock = queue_.floorKey();
+        if (clock != clock_) mine_.clock.store(clock_ = clock, std::memory_order_relaxed);
+        if (clock > SplitShared::kLead &&
+            clock - SplitShared::kLead > other_.clock.load(std::memory_order_relaxed) &&
+            !(other_.published.load(std::memory_order_relaxed) & kIdle) &&
+            !shared_.failed.load(std::memory_order_relaxed)) {
+            return Step::kWaiting;
+        }
+        // A run of pops between looks at the inbox: a message costs a cache line moving from
+        // core to core, so offers are sent and read in batches. Timed (the time-stamp counter:
+        // a few cycles), so the solver can move the cut toward the half that cost less: the
+        // halves' costs per element differ with the material, and a core's speed with the
+        // load of a shared machine.
+        const uint64_t start = ticks();
+        uint64_t moves = 0, pushes = 0;
+        if (detail::avxInUse()) {
+            batchAvx(moves, pushes, most_);
+        } else {
+            batchGeneric(moves, pushes, most_);
+        }
+        moves_ += moves;
+        pushes_ += pushes;
+        flush();
+        busy_ += ticks() - start;
+        return Step::kWorked;
+    }
+
+    /// The half's counters, once done.
+    AxisStats stats() const {
+        AxisStats stats;
+        stats.moves = moves_;
         stats.pushes = pushes_;
         stats.peakQueue = queue_.peak();
-        stats.maxMovesPerElement = std::max<uint8_t>(most, stats.moves > 0 ? 1 : 0);
+        stats.maxMovesPerElement = std::max<uint8_t>(most_, moves_ > 0 ? 1 : 0);
         return stats;
     }
+
+    /// The time its batches took, in time-stamp counter ticks (or nanoseconds).
+    double busy() const { return double(busy_); }
 
 private:
     /// Up to kBatch pops and their visits. A loop with no call in it (see
@@ -624,8 +615,26 @@ private:
         batch(moves, pushes, most);
     }
 
+    static uint64_t ticks() {
+#if defined(__x86_64__) || defined(__i386__)
+        return __builtin_ia32_rdtsc();
+#else
+        return uint64_t(std::chrono::steady_clock::now().time_since_epoch().count());
+#endif
+    }
     uint64_t drainedByOther() const {
         return other_.published.load(std::memory_order_acquire) & ~kIdle;
+    }
+    /// Moves held messages into the ring, as far as there is room.
+    void sendHeld() {
+        if (held_.empty()) return;
+        drainedByOther_ = drainedByOther();
+        size_t n = 0;
+        for (; n < held_.size() && sent_ - drainedByOther_ < SplitShared::kRing; ++n) {
+            outbox_[sent_ & (SplitShared::kRing - 1)] = held_[n];
+            ++sent_;
+        }
+        held_.erase(held_.begin(), held_.begin() + std::ptrdiff_t(n));
     }
     void flush() {
         if (sent_ != flushed_) {
@@ -658,11 +667,74 @@ private:
     const SplitMessage* inbox_;
     const AxisArrays a_;
     detail::RadixQueue& queue_;
-    uint64_t sent_ = 0, flushed_ = 0, drained_ = 0, pushes_ = 0;
+    std::vector<SplitMessage> held_;  ///< sent while the ring was full
+    uint64_t sent_ = 0, flushed_ = 0, drained_ = 0, drainedByOther_ = 0;
+    uint64_t moves_ = 0, pushes_ = 0, busy_ = 0;
     uint64_t published_ = UINT64_MAX;
     uint32_t clock_ = 0;
-    double busy_ = 0;
+    uint8_t most_ = 0;
+    bool done_ = false;
 };
+
+/// How the two threads share a split axis's halves. Each first solves a whole axis of its
+/// own; the first to finish steps both halves (the one behind catching up, so none is moved
+/// twice for being early), until the second one arrives and takes the upper half. A thread
+/// that a busy machine slows, or whose axis had more to do, so costs the other no idle time:
+/// where the other two axes ran side by side after the split, the faster thread waited for
+/// the slower at the end.
+struct SplitTeam {
+    std::atomic<int> arrived{0};
+    std::atomic<bool> asked{false};   ///< the second thread asks for the upper half
+    std::atomic<bool> handed{false};  ///< the first thread stepped it for the last time
+};
+
+/// Thread `t`'s share of the split's halves (see SplitTeam).
+template <class Half>
+void joinSplit(SplitTeam& team, Half& lower, Half& upper, const std::atomic<bool>& failed) {
+    uint32_t spins = 0;
+    auto relax = [&](bool worked) {
+        if (worked) {
+            spins = 0;
+        } else {
+            cpuRelax(spins);
+        }
+    };
+    if (team.arrived.fetch_add(1, std::memory_order_acq_rel) == 0) {
+        bool both = true;
+        bool lowerDone = false, upperDone = false;
+        while (!lowerDone || (both && !upperDone)) {
+            if (both && team.asked.load(std::memory_order_acquire)) {
+                both = false;
+                team.handed.store(true, std::memory_order_release);
+            }
+            bool worked = false;
+            if (!lowerDone) {
+                const auto step = lower.step();
+                lowerDone = step == Half::Step::kDone;
+                worked |= step == Half::Step::kWorked;
+            }
+            if (both && !upperDone) {
+                const auto step = upper.step();
+                upperDone = step == Half::Step::kDone;
+                worked |= step == Half::Step::kWorked;
+            }
+            relax(worked);
+        }
+        // Done before the other thread asked: its steps of the upper half find it done.
+        if (both) team.handed.store(true, std::memory_order_release);
+        return;
+    }
+    team.asked.store(true, std::memory_order_release);
+    while (!team.handed.load(std::memory_order_acquire)) {
+        if (failed.load(std::memory_order_relaxed)) return;
+        cpuRelax(spins);
+    }
+    for (;;) {
+        const auto step = upper.step();
+        if (step == Half::Step::kDone) break;
+        relax(step == Half::Step::kWorked);
+    }
+}
 
 /// Sends each offer of the sponsors' visit to the queue of the half its element is in (the
 /// visit runs on one thread, before the halves start).
@@ -674,18 +746,18 @@ struct RoutedQueue {
     }
 };
 
-/// Work for each of the two threads once the split axis is solved (the other axes).
-using AfterSplit = std::function<void()>;
+/// Work for each of the two threads before they share the split axis (the other axes).
+using BeforeSplit = std::function<void()>;
 
 /// Solves one axis with two threads, `owner` naming each element's half, when every sponsor
-/// moves the same way `Up` and the sponsors' visits find nothing to push the other way; then
-/// this thread runs `thenFirst`, the other `thenSecond`. Returns false, with only the sponsors
-/// moved and neither run, when the visits do, or when no thread can be started. `busy`: the
-/// seconds each half worked.
+/// moves the same way `Up` and the sponsors' visits find nothing to push the other way: this
+/// thread runs `beforeFirst`, the other `beforeSecond`, then both share the halves (see
+/// SplitTeam). Returns false, with only the sponsors moved and neither run, when the visits
+/// push the other way, or when no thread can be started. `busy`: each half's batches' time.
 template <int Axis, bool Up>
 bool solveSplitAxis(const AxisProblem& p, const uint8_t* owner, AxisScratch& scratch,
-                    AxisStats& stats, std::array<double, 2>& busy, const AfterSplit& thenFirst,
-                    const AfterSplit& thenSecond) {
+                    AxisStats& stats, std::array<double, 2>& busy, const BeforeSplit& beforeFirst,
+                    const BeforeSplit& beforeSecond) {
     scratch.prepare(p.count, true);
     const AxisArrays a = orderedArrays(p, scratch, owner);
     // The sponsors' visits, as in solveOrdered, on this thread.
@@ -708,18 +780,16 @@ bool solveSplitAxis(const AxisProblem& p, const uint8_t* owner, AxisScratch& scr
 
     SplitShared shared;
     for (auto& box : shared.outbox) box = std::make_unique<SplitMessage[]>(SplitShared::kRing);
-    SplitHalf<Axis, Up> first(shared, 0, a, scratch.radix);
-    SplitHalf<Axis, Up> second(shared, 1, a, scratch.radix2);
-    AxisStats statsFirst, statsSecond;
+    SplitHalf<Axis, Up> lower(shared, 0, a, scratch.radix);
+    SplitHalf<Axis, Up> upper(shared, 1, a, scratch.radix2);
+    SplitTeam team;
     std::exception_ptr errorFirst, errorSecond;
     // Two plain threads, not TBB tasks: the halves must run at the same time (a task may wait
-    // for a worker), and both threads go on to the other axes, so no worker is left spinning
-    // for work while the next split runs.
-    auto run = [&shared](SplitHalf<Axis, Up>& half, AxisStats& out, const AfterSplit& then,
-                         std::exception_ptr& error) {
+    // for a worker).
+    auto run = [&](const BeforeSplit& before, std::exception_ptr& error) {
         try {
-            out = half.run();
-            if (!shared.failed.load()) then();
+            before();
+            joinSplit(team, lower, upper, shared.failed);
         } catch (...) {
             error = std::current_exception();
             shared.failed.store(true);
@@ -727,35 +797,35 @@ bool solveSplitAxis(const AxisProblem& p, const uint8_t* owner, AxisScratch& scr
     };
     std::thread helper;
     try {
-        helper = std::thread(run, std::ref(second), std::ref(statsSecond), std::cref(thenSecond),
-                             std::ref(errorSecond));
+        helper = std::thread(run, std::cref(beforeSecond), std::ref(errorSecond));
     } catch (const std::exception&) {  // no thread (system_error) or no memory for one
         return giveUp();
     }
-    run(first, statsFirst, thenFirst, errorFirst);
+    run(beforeFirst, errorFirst);
     helper.join();
     if (errorFirst) std::rethrow_exception(errorFirst);
     if (errorSecond) std::rethrow_exception(errorSecond);
     scratch.targetsClean = true;  // both halves ran their queues empty
-    stats.moves = statsFirst.moves + statsSecond.moves;
-    stats.pushes = pushes + statsFirst.pushes + statsSecond.pushes;
-    stats.peakQueue = statsFirst.peakQueue + statsSecond.peakQueue;
+    const AxisStats statsLower = lower.stats(), statsUpper = upper.stats();
+    stats.moves = statsLower.moves + statsUpper.moves;
+    stats.pushes = pushes + statsLower.pushes + statsUpper.pushes;
+    stats.peakQueue = statsLower.peakQueue + statsUpper.peakQueue;
     stats.maxMovesPerElement =
-        std::max(statsFirst.maxMovesPerElement, statsSecond.maxMovesPerElement);
-    busy = {first.busySeconds(), second.busySeconds()};
+        std::max(statsLower.maxMovesPerElement, statsUpper.maxMovesPerElement);
+    busy = {lower.busy(), upper.busy()};
     return true;
 }
 
 /// solveSplitAxis for a run-time axis and direction.
 bool solveSplit(int axis, bool up, const AxisProblem& p, const uint8_t* owner, AxisScratch& scratch,
-                AxisStats& stats, std::array<double, 2>& busy, const AfterSplit& thenFirst,
-                const AfterSplit& thenSecond) {
+                AxisStats& stats, std::array<double, 2>& busy, const BeforeSplit& beforeFirst,
+                const BeforeSplit& beforeSecond) {
     using Fn = bool (*)(const AxisProblem&, const uint8_t*, AxisScratch&, AxisStats&,
-                        std::array<double, 2>&, const AfterSplit&, const AfterSplit&);
+                        std::array<double, 2>&, const BeforeSplit&, const BeforeSplit&);
     static constexpr Fn kSolve[3][2] = {{solveSplitAxis<0, false>, solveSplitAxis<0, true>},
                                         {solveSplitAxis<1, false>, solveSplitAxis<1, true>},
                                         {solveSplitAxis<2, false>, solveSplitAxis<2, true>}};
-    return kSolve[axis][up ? 1 : 0](p, owner, scratch, stats, busy, thenFirst, thenSecond);
+    return kSolve[axis][up ? 1 : 0](p, owner, scratch, stats, busy, beforeFirst, beforeSecond);
 }
 
 template <class Queue>
@@ -1104,15 +1174,17 @@ SolveStats ChainMailSolver::solve(Lattice& lattice, std::span<const Sponsor> spo
 
     const int split = options_.parallelAxes ? splitAxis(lattice, ids, targets) : -1;
     if (split >= 0) {
-        // Two threads: the axis with the most to do split between them, then the other two
-        // side by side (three equal axes on two cores would otherwise leave one idle a third
-        // of the time).
+        // Two threads: the other two axes side by side, then the axis with the most to do
+        // split between them (three equal axes on two cores would otherwise leave one idle a
+        // third of the time); the first to finish starts the split alone (see SplitTeam).
         const AxisProblem p = problem(split);
         const int a = split == 0 ? 1 : 0, b = split == 2 ? 1 : 2;
         // Both threads' problems are made here: problem() writes limits[], shared by all.
         const AxisProblem pa = problem(a), pb = problem(b);
-        const AfterSplit first = [&] { axisStats[a] = solveAxis(options_.order, pa, scratch_[a]); };
-        const AfterSplit second = [&] {
+        const BeforeSplit first = [&] {
+            axisStats[a] = solveAxis(options_.order, pa, scratch_[a]);
+        };
+        const BeforeSplit second = [&] {
             axisStats[b] = solveAxis(options_.order, pb, scratch_[b]);
         };
         ++splitSolves_;
@@ -1120,7 +1192,9 @@ SolveStats ChainMailSolver::solve(Lattice& lattice, std::span<const Sponsor> spo
         if (solveSplit(split, splitUp_, p, owner_.data(), scratch_[split], axisStats[split], busy,
                        first, second)) {
             // Moved when two splits in a row ask for it: one solve's timings on a shared
-            // machine are noisy, and each move rewrites the owner bytes of three layers.
+            // machine are noisy, and each move rewrites the owner bytes of three layers. The
+            // halves' times follow their elements' costs and the speed of the core that ran
+            // them: mostly the second thread to arrive runs the upper half.
             const int want = detail::cutShiftWanted(busy, splitLayers_);
             if (want != 0 && want == splitLean_) {
                 splitShift_ += want;

@@ -242,12 +242,14 @@ TEST(ChainMail, SplitSolveMatchesOneThreadBitForBit) {
     ChainMailSolver splitSolver({.order = Order::Enhanced, .splitMinElements = 0});
     ChainMailSolver singleSolver({.order = Order::Enhanced, .parallelAxes = false});
     // Each grab moves every sponsor the same way on each axis, the heaviest first along x.
-    // Eight solves: the halves' timings may move the cut between them (the result must not
-    // depend on where it is).
-    const Vec3f grabs[4] = {{9, 2, -1}, {-3, 7, 1}, {2, -1, -8}, {6, 3, 2}};
-    for (int step = 0; step < 8; ++step) {
-        const SolveStats ss = splitSolver.solve(split, movedFace(split, grabs[step % 4]));
-        const SolveStats s1 = singleSolver.solve(single, movedFace(single, grabs[step % 4]));
+    // Ten solves: the halves' timings may move the cut between them (the result must not
+    // depend on where it is). The threads first solve the other two axes, and the first done
+    // starts the split alone: in {9, 0, 8} this thread's axis (y) has nothing to do, so it
+    // steps both halves for most of the split, or all of it, before the other takes one.
+    const Vec3f grabs[5] = {{9, 2, -1}, {-3, 7, 1}, {2, -1, -8}, {6, 3, 2}, {9, 0, 8}};
+    for (int step = 0; step < 10; ++step) {
+        const SolveStats ss = splitSolver.solve(split, movedFace(split, grabs[step % 5]));
+        const SolveStats s1 = singleSolver.solve(single, movedFace(single, grabs[step % 5]));
         const std::vector<float> a = snapshot(split), b = snapshot(single);
         ASSERT_EQ(a.size(), b.size());
         EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(float)), 0) << step;
@@ -257,7 +259,7 @@ TEST(ChainMail, SplitSolveMatchesOneThreadBitForBit) {
     }
     // The split ran (where two threads exist), on every solve.
     if (tbb::this_task_arena::max_concurrency() >= 2) {
-        EXPECT_EQ(splitSolver.splitSolves(), 8u);
+        EXPECT_EQ(splitSolver.splitSolves(), 10u);
         EXPECT_EQ(splitSolver.splitRetries(), 0u);
     }
 }
