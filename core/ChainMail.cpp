@@ -32,13 +32,6 @@ constexpr uint8_t kUp = 0x20;
 constexpr uint8_t kDown = 0x40;
 constexpr uint8_t kSponsorBit = 0x80;
 
-// The AVX builds of the solve loops (see solveOrderedAvx).
-#if defined(__x86_64__) || defined(__i386__)
-#define VITREO_TARGET_AVX __attribute__((target("avx")))
-#else
-#define VITREO_TARGET_AVX
-#endif
-
 constexpr uint32_t kPageShift = AxisScratch::kPageShift;
 constexpr uint32_t kPrefetchAhead = 6;
 
@@ -323,8 +316,7 @@ void placeSponsors(const AxisProblem& p, AxisScratch& scratch) {
 /// larger violations, which replace the old targets. Keeping the target avoids reloading the
 /// sponsor at pop time; the queue payload is the element index and its sponsor's direction.
 template <int Axis, class Queue>
-[[gnu::always_inline]] inline AxisStats solveOrderedBody(const AxisProblem& p, AxisScratch& scratch,
-                                                         Queue& queue) {
+AxisStats solveOrdered(const AxisProblem& p, AxisScratch& scratch, Queue& queue) {
     const AxisArrays a = orderedArrays(p, scratch);
     WholeAxis whole;
     queue.clear();
@@ -391,22 +383,6 @@ template <int Axis, class Queue>
     stats.peakQueue = queue.peak();
     stats.maxMovesPerElement = std::max<uint8_t>(most, moves > 0 ? 1 : 0);
     return stats;
-}
-
-/// solveOrderedBody compiled for AVX: the same operations (scalar, no FMA: the same bits) in
-/// the three-operand VEX encoding, which needs no register copy before each subtraction.
-template <int Axis>
-VITREO_TARGET_AVX AxisStats solveOrderedAvx(const AxisProblem& p, AxisScratch& scratch,
-                                            detail::RadixQueue& queue) {
-    return solveOrderedBody<Axis>(p, scratch, queue);
-}
-
-template <int Axis, class Queue>
-AxisStats solveOrdered(const AxisProblem& p, AxisScratch& scratch, Queue& queue) {
-    if constexpr (std::is_same_v<Queue, detail::RadixQueue>) {
-        if (detail::avxInUse()) return solveOrderedAvx<Axis>(p, scratch, queue);
-    }
-    return solveOrderedBody<Axis>(p, scratch, queue);
 }
 
 // ---- One axis on two threads.
@@ -541,11 +517,7 @@ public:
         // load of a shared machine.
         const uint64_t start = ticks();
         uint64_t moves = 0, pushes = 0;
-        if (detail::avxInUse()) {
-            batchAvx(moves, pushes, most_);
-        } else {
-            batchGeneric(moves, pushes, most_);
-        }
+        batch(moves, pushes, most_);
         moves_ += moves;
         pushes_ += pushes;
         flush();
@@ -606,15 +578,6 @@ private:
         movesOut = moves;
         pushesOut = pushes;
     }
-    /// batch() for AVX (see solveOrderedAvx) and for any x86-64.
-    VITREO_TARGET_AVX [[gnu::noinline]] void batchAvx(uint64_t& moves, uint64_t& pushes,
-                                                      uint8_t& most) {
-        batch(moves, pushes, most);
-    }
-    [[gnu::noinline]] void batchGeneric(uint64_t& moves, uint64_t& pushes, uint8_t& most) {
-        batch(moves, pushes, most);
-    }
-
     static uint64_t ticks() {
 #if defined(__x86_64__) || defined(__i386__)
         return __builtin_ia32_rdtsc();
@@ -1245,31 +1208,6 @@ SolveStats ChainMailSolver::solve(Lattice& lattice, std::span<const Sponsor> spo
 }
 
 namespace detail {
-
-namespace {
-std::atomic<int> avxChoice{-1};  // -1: not decided yet; then 0 or 1
-}
-
-bool avxInUse() {
-    int choice = avxChoice.load(std::memory_order_relaxed);
-    if (choice < 0) {
-#if defined(__x86_64__) || defined(__i386__)
-        choice = __builtin_cpu_supports("avx") ? 1 : 0;
-#else
-        choice = 0;
-#endif
-        avxChoice.store(choice, std::memory_order_relaxed);
-    }
-    return choice != 0;
-}
-
-void useAvx(bool use) {
-#if defined(__x86_64__) || defined(__i386__)
-    avxChoice.store(use && __builtin_cpu_supports("avx") ? 1 : 0, std::memory_order_relaxed);
-#else
-    avxChoice.store(0, std::memory_order_relaxed);
-#endif
-}
 
 int cutShiftWanted(const std::array<double, 2>& busy, const std::array<int, 2>& layers) {
     // A layer costs about its half's busy time over the half's layers. Moving one narrows the

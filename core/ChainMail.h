@@ -160,11 +160,6 @@ namespace detail {
 /// shrink the lower half), +1 (up) or 0. It moves when the gap exceeds what a layer of the
 /// busier half costs, so that the move narrows the gap.
 int cutShiftWanted(const std::array<double, 2>& busy, const std::array<int, 2>& layers);
-
-/// Whether the Enhanced solves run their AVX build (the processor has AVX, unless useAvx(false)
-/// was called); both builds give the same bits. useAvx: for tests and benchmarks.
-bool avxInUse();
-void useAvx(bool use);
 }  // namespace detail
 
 // ---- The solver that owns scratch buffers between solves.

@@ -264,33 +264,6 @@ TEST(ChainMail, SplitSolveMatchesOneThreadBitForBit) {
     }
 }
 
-// The solve loops' AVX build (chosen where the processor has AVX) gives the generic x86-64
-// build's bits: both are the same scalar operations, without fused multiply-adds. Checked on
-// the ordered solve and on the split one, from fresh and deformed states.
-TEST(ChainMail, AvxAndGenericBuildsGiveTheSameBits) {
-    if (!detail::avxInUse()) GTEST_SKIP() << "this processor has no AVX: one build only";
-    struct Restore {
-        ~Restore() { detail::useAvx(true); }
-    } restore;
-    const MaterialTable table = test::softAndStiff();
-    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 2);
-    for (const bool parallel : {false, true}) {
-        Lattice avx = inclusions(table), generic = inclusions(table);
-        const SolveOptions options{
-            .order = Order::Enhanced, .parallelAxes = parallel, .splitMinElements = 0};
-        for (const Vec3f& grab : {Vec3f{9, 2, -1}, Vec3f{-3, 7, 1}}) {
-            detail::useAvx(true);
-            solve(avx, movedFace(avx, grab), options);
-            detail::useAvx(false);
-            solve(generic, movedFace(generic, grab), options);
-            const std::vector<float> a = snapshot(avx), b = snapshot(generic);
-            ASSERT_EQ(a.size(), b.size());
-            EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(float)), 0) << parallel;
-            EXPECT_EQ(checkLinks(avx).violated, 0u);
-        }
-    }
-}
-
 // The cut between the halves follows their timings: a layer moves when the gap between the
 // halves' busy seconds exceeds what one layer of the busier half costs, never below one layer.
 TEST(ChainMail, SplitCutMovesTowardTheBusierHalfWhenTheGapExceedsALayer) {
