@@ -387,8 +387,9 @@ AxisStats solveOrdered(const AxisProblem& p, AxisScratch& scratch, Queue& queue)
 
 // ---- One axis on two threads.
 //
-// The lattice is cut by a plane into two halves, each solved by its own thread with its own
-// queue; an offer to an element of the other half travels as a message through a ring. The
+// The lattice is cut by a plane into two halves, each with its own queue and stepped by one
+// thread at a time (see SplitTeam); an offer to an element of the other half travels as a
+// message through a ring. The
 // halves never synchronise on keys: since a solve whose moves all go one way ends at the same
 // fixed point whatever order it meets the offers in (see offer), the result is the
 // single-threaded one bit for bit. Order only costs work: an offer that arrives after its
@@ -396,6 +397,11 @@ AxisStats solveOrdered(const AxisProblem& p, AxisScratch& scratch, Queue& queue)
 // of the other waits for it (kLead), a hint that needs no handshake. A solve with moves both
 // ways (sponsors pulling apart, or a start state with violated links next to a sponsor) is not
 // monotone, and is left to one thread.
+//
+// Only one axis is split: the pacing couples the halves, so a split runs at the pace of the
+// slower core while it lasts. Measured (vitreo_bench_core enhanced_3axis_parallel, interleaved
+// runs on the shared 2-core machine): all three axes split, their halves stepped in turn by
+// each thread, gave 1.42x against 1.63x for one split and two whole axes.
 
 struct SplitMessage {
     uint32_t item;  ///< element and sponsor direction, as queued

@@ -56,8 +56,9 @@ struct Sponsor {
 struct SolveOptions {
     Order order = Order::Enhanced;
     /// Solve x, y, z concurrently, bit-identical to one thread. With two or three threads the
-    /// axis with the most to do is first split between two threads (when all its sponsors
-    /// move the same way: see ChainMail.cpp), then the other two run side by side.
+    /// other two axes run side by side, then the axis with the most to do is shared by both
+    /// threads, split in two halves (when all its sponsors move the same way: see
+    /// ChainMail.cpp).
     bool parallelAxes = true;
     /// Lattices with fewer elements are not split (a thread's start costs more than the work).
     size_t splitMinElements = size_t{1} << 16;
