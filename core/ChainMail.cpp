@@ -389,14 +389,13 @@ AxisStats solveOrdered(const AxisProblem& p, AxisScratch& scratch, Queue& queue)
 //
 // The lattice is cut by a plane into two halves, each with its own queue and stepped by one
 // thread at a time (see SplitTeam); an offer to an element of the other half travels as a
-// message through a ring. The
-// halves never synchronise on keys: since a solve whose moves all go one way ends at the same
-// fixed point whatever order it meets the offers in (see offer), the result is the
-// single-threaded one bit for bit. Order only costs work: an offer that arrives after its
-// element moved moves it again (counted in maxMovesPerElement), so a half that runs far ahead
-// of the other waits for it (kLead), a hint that needs no handshake. A solve with moves both
-// ways (sponsors pulling apart, or a start state with violated links next to a sponsor) is not
-// monotone, and is left to one thread.
+// message through a ring. The halves never synchronise on keys: since a solve whose moves all
+// go one way ends at the same fixed point whatever order it meets the offers in (see offer),
+// the result is the single-threaded one bit for bit. Order only costs work: an offer that
+// arrives after its element moved moves it again (counted in maxMovesPerElement), so a half
+// that runs far ahead of the other waits for it (kLead), a hint that needs no handshake. A
+// solve with moves both ways (sponsors pulling apart, or a start state with violated links
+// next to a sponsor) is not monotone, and is left to one thread.
 //
 // Only one axis is split: the pacing couples the halves, so a split runs at the pace of the
 // slower core while it lasts. Measured (vitreo_bench_core enhanced_3axis_parallel, interleaved
@@ -443,8 +442,8 @@ struct SplitOutgoing {
     explicit SplitOutgoing(uint8_t half) : me(half) {}
     const uint8_t me;
     uint32_t count = 0;
-    std::array<SplitMessage, kBatch * kDirections>
-        messages;  // left uninitialised: `count` says what holds
+    // Up to one per neighbour of each pop; left uninitialised: `count` says what it holds.
+    std::array<SplitMessage, kBatch * kDirections> messages;
     [[gnu::always_inline]] void send(uint32_t item, float bound) {
         messages[count++] = {item, bound};
     }

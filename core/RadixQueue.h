@@ -100,13 +100,14 @@ public:
     // A loop with no call in it: tryPop() and pushReserved() never call out, so a solver's
     // loop over them keeps its pointers and limits in registers (a call anywhere in a loop
     // makes GCC keep them on the stack: the x86-64 ABI preserves no XMM register across one,
-    // and only six general ones). Measured: 5 reloads per neighbour visited with pop() and
-    // push() (cachegrind, vitreo_bench_core enhanced). The loop runs
+    // and only six general ones). Measured with pop() and push(): 5 reloads per neighbour
+    // visited; with these, 4% fewer instructions per solve (cachegrind, vitreo_bench_core
+    // enhanced_3axis_serial). The loop runs
     //     for (;;) { while (q.tryPop(item)) { ... q.pushReserved(k, p); ... } q.prepare();
     //                if (q.empty()) break; }
 
-    /// Pushes on one visit's pushes guaranteed a chunk each: up to kReservedPushes since the
-    /// last tryPop() that returned true.
+    /// The pushes that a tryPop() returning true guarantees a chunk each: one element's visit,
+    /// one per neighbour.
     static constexpr uint32_t kReservedPushes = 6;
 
     /// pop() when the current bucket has an item and the free list a chunk for each of the
