@@ -1189,9 +1189,21 @@ SolveStats ChainMailSolver::solve(Lattice& lattice, std::span<const Sponsor> spo
         stats.peakQueue[c] = axisStats[c].peakQueue;
         stats.maxMovesPerElement[c] = axisStats[c].maxMovesPerElement;
     }
-    // Elements moved on any axis, from the pages some axis touched (the move counts stay in
-    // the scratch until the next solve's prepare()).
-    // A page no axis touched holds zeros: only the axes that touched a page are read.
+    // Elements moved on any axis. When one axis alone moved anything, each element at most
+    // once, they are its moves: no need to read its 2 M move counts (measured: 1.4 % of the
+    // time of vitreo_bench_core enhanced, whose solves each move along one axis).
+    int movingAxes = 0, moving = 0;
+    for (int c = 0; c < 3; ++c) {
+        if (axisStats[c].moves > 0) ++movingAxes, moving = c;
+    }
+    if (movingAxes == 0) return stats;
+    if (movingAxes == 1 && axisStats[moving].maxMovesPerElement <= 1) {
+        stats.elementsTouched = axisStats[moving].moves;
+        return stats;
+    }
+    // Otherwise from the pages some axis touched (the move counts stay in the scratch until
+    // the next solve's prepare()). A page no axis touched holds zeros: only the axes that
+    // touched a page are read.
     const size_t count = lattice.size();
     for (size_t page = 0; page < scratch_[0].dirty.size(); ++page) {
         std::array<const uint8_t*, 3> touched;

@@ -52,6 +52,47 @@ TEST(ChainMail, Fig2ChainPulledAtOneEnd) {
     }
 }
 
+// elementsTouched against its meaning: the elements, sponsors aside, whose position changed
+// (a move always changes it: by more than the tolerance). Along one axis (counted from the
+// moves) and along three (counted from the move counts), each order, one and two threads.
+TEST(ChainMail, ElementsTouchedCountsTheElementsThatMoved) {
+    const MaterialTable table = test::softAndStiff();
+    auto inclusion = [](int i, int j, int k) {
+        const int di = i - 8, dj = j - 6, dk = k - 5;
+        return uint16_t(di * di + dj * dj + dk * dk <= 9 ? 1 : 0);
+    };
+    for (const Order order : {Order::Enhanced, Order::EnhancedHeap, Order::Classic}) {
+        for (const bool parallel : {false, true}) {
+            for (const Vec3f by : {Vec3f{6.5f, 0, 0}, Vec3f{5.5f, -3.0f, 2.5f}}) {
+                Lattice l = makeLattice(18, 13, 11, table, inclusion);
+                std::vector<Sponsor> face;
+                for (int j = 0; j < 13; ++j) {
+                    for (int k = 0; k < 11; ++k) {
+                        const auto e = static_cast<uint32_t>(l.find({0, j, k}));
+                        face.push_back({e, {by[0], j + by[1], k + by[2]}});
+                    }
+                }
+                const std::vector<float> before = snapshot(l);
+                ChainMailSolver solver({.order = order, .parallelAxes = parallel});
+                const SolveStats s = solver.solve(l, face);
+                const std::vector<float> after = snapshot(l);
+                uint64_t changed = 0;
+                for (size_t e = 0; e < l.size(); ++e) {
+                    if (l.restCoord(e)[0] == 0) continue;  // the sponsors
+                    bool moved = false;
+                    for (int c = 0; c < 3; ++c) {
+                        moved |= before[c * l.size() + e] != after[c * l.size() + e];
+                    }
+                    changed += moved;
+                }
+                EXPECT_GT(changed, 500u);
+                EXPECT_EQ(s.elementsTouched, changed)
+                    << int(order) << " parallel " << parallel << " by " << by[1];
+            }
+        }
+    }
+}
+
 TEST(ChainMail, HomogeneousEnhancedEqualsClassic) {
     const MaterialTable table = single(Material::isotropic(0.7f, 1.3f, 0.25f));
     auto zero = [](int, int, int) { return uint16_t{0}; };
