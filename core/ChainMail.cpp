@@ -1190,11 +1190,15 @@ SolveStats ChainMailSolver::solve(Lattice& lattice, std::span<const Sponsor> spo
         stats.maxMovesPerElement[c] = axisStats[c].maxMovesPerElement;
     }
     // Elements moved on any axis. When one axis alone moved anything, each element at most
-    // once, they are its moves: no need to read its 2 M move counts (measured: 1.4 % of the
-    // time of vitreo_bench_core enhanced, whose solves each move along one axis).
+    // once, they are its moves: no need to read a move count per element (measured: the
+    // reading was 1.4 % of a profile's samples of vitreo_bench_core enhanced, whose solves
+    // each move along one axis; 0.15 % without it).
     int movingAxes = 0, moving = 0;
     for (int c = 0; c < 3; ++c) {
-        if (axisStats[c].moves > 0) ++movingAxes, moving = c;
+        if (axisStats[c].moves > 0) {
+            ++movingAxes;
+            moving = c;
+        }
     }
     if (movingAxes == 0) return stats;
     if (movingAxes == 1 && axisStats[moving].maxMovesPerElement <= 1) {
