@@ -144,13 +144,7 @@ public:
             if (b < 0) b = refill();
             current_ = b;
         }
-        while (freeCount_ < kReservedPushes) {
-            pool_.push_back(std::make_unique<Chunk>());
-            Chunk* fresh = pool_.back().get();
-            fresh->next = free_;
-            free_ = fresh;
-            ++freeCount_;
-        }
+        while (freeCount_ < kReservedPushes) addFree(allocate());
     }
 
     /// Payload of the item the pop after the next `ahead` pops returns (upcoming(0): the next
@@ -236,14 +230,21 @@ private:
 
     /// Puts a fresh chunk on top of bucket b (full or empty) and returns it.
     [[gnu::noinline]] Chunk* grow(int b) {
-        if (!free_) {
-            pool_.push_back(std::make_unique<Chunk>());
-            Chunk* fresh = pool_.back().get();
-            fresh->next = nullptr;
-            free_ = fresh;
-            ++freeCount_;
-        }
+        if (!free_) addFree(allocate());
         return takeFree(b);
+    }
+
+    /// A new chunk, owned by the pool.
+    Chunk* allocate() {
+        pool_.push_back(std::make_unique<Chunk>());
+        return pool_.back().get();
+    }
+
+    /// Puts chunk c on the free list.
+    void addFree(Chunk* c) {
+        c->next = free_;
+        free_ = c;
+        ++freeCount_;
     }
 
     /// grow() from the free list, which must not be empty.
@@ -262,9 +263,7 @@ private:
     void release(int b) {
         Chunk* c = head_[b];
         head_[b] = c->next;
-        c->next = free_;
-        free_ = c;
-        ++freeCount_;
+        addFree(c);
         if (!head_[b]) markEmpty(b);
     }
 
@@ -319,9 +318,7 @@ private:
                     append(bucketOf(static_cast<uint32_t>(c->items[k] >> 32)), c->items[k]);
                 }
             }
-            c->next = free_;
-            free_ = c;
-            ++freeCount_;
+            addFree(c);
         }
         return lowestBucket(0);
     }
