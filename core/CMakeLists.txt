@@ -4,3 +4,6 @@ add_library(vitreo_core STATIC ${VITREO_CORE_SOURCES})
 target_include_directories(vitreo_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(vitreo_core PUBLIC OpenVDB::openvdb Eigen3::Eigen TBB::tbb
                                   PRIVATE vitreo_warnings)
+# The solver's kernels have an x86-64-v3 clone (core/KernelTarget.h): no fused multiply-adds,
+# so both clones give the same bytes.
+set_source_files_properties(ChainMail.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)

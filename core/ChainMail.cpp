@@ -20,6 +20,7 @@
 #include <type_traits>
 
 #include "core/Error.h"
+#include "core/KernelTarget.h"
 
 namespace vitreo::core {
 
@@ -316,7 +317,7 @@ void placeSponsors(const AxisProblem& p, AxisScratch& scratch) {
 /// larger violations, which replace the old targets. Keeping the target avoids reloading the
 /// sponsor at pop time; the queue payload is the element index and its sponsor's direction.
 template <int Axis, class Queue>
-AxisStats solveOrdered(const AxisProblem& p, AxisScratch& scratch, Queue& queue) {
+VITREO_KERNEL AxisStats solveOrdered(const AxisProblem& p, AxisScratch& scratch, Queue& queue) {
     const AxisArrays a = orderedArrays(p, scratch);
     WholeAxis whole;
     queue.clear();
@@ -489,7 +490,7 @@ public:
 
     /// Drains the inbox and, unless the half must wait, runs a batch of pops. Either thread
     /// may step a half, one at a time (see SplitTeam).
-    Step step() {
+    VITREO_KERNEL Step step() {
         if (done_) return Step::kDone;
         sendHeld();
         pushes_ += drain();
@@ -808,7 +809,7 @@ AxisStats solveOrderedAxis(const AxisProblem& p, AxisScratch& scratch, Queue& qu
     }
 }
 
-AxisStats solveClassic(const AxisProblem& p, AxisScratch& scratch) {
+VITREO_KERNEL AxisStats solveClassic(const AxisProblem& p, AxisScratch& scratch) {
     AxisStats stats;
     uint8_t* state = scratch.state.data();
     uint8_t* dirty = scratch.dirty.data();

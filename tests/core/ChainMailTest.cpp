@@ -461,5 +461,38 @@ TEST(ChainMail, BadInputThrowsAndLeavesTheLatticeAlone) {
     EXPECT_NO_THROW(solver.solve(again, fine));
 }
 
+// The solver's kernels run as an x86-64-v3 clone or a baseline one, whichever the machine
+// takes (core/KernelTarget.h), and the sanitizer build has no clones at all. Every one must
+// give the same bytes: these digests (FNV-1a of the positions) were taken from the baseline
+// code, so a clone, a compiler or a flag (a fused multiply-add, -ffast-math) that changes a
+// single bit of a solve fails here on whatever machine runs the suite.
+uint64_t digest(const Lattice& l) {
+    const std::vector<float> v = snapshot(l);
+    uint64_t h = 0xcbf29ce484222325u;
+    const auto* bytes = reinterpret_cast<const unsigned char*>(v.data());
+    for (size_t i = 0; i < v.size() * sizeof(float); ++i) h = (h ^ bytes[i]) * 0x100000001b3u;
+    return h;
+}
+
+TEST(ChainMail, SameBytesFromEveryKernelBuild) {
+    const MaterialTable table = test::softAndStiff();
+    const struct {
+        Order order;
+        bool parallel;
+        uint64_t expected;
+    } cases[] = {{Order::Enhanced, false, 12067859149088523412u},
+                 {Order::Enhanced, true, 12067859149088523412u},
+                 {Order::EnhancedHeap, false, 12067859149088523412u},
+                 {Order::Classic, false, 10005952315562954464u}};
+    for (const auto& c : cases) {
+        Lattice l = inclusions(table);
+        ChainMailSolver solver(
+            {.order = c.order, .parallelAxes = c.parallel, .splitMinElements = 0});
+        solver.solve(l, movedFace(l, {5.5f, -3.25f, 2.75f}));
+        solver.solve(l, movedFace(l, {-2.0f, 1.5f, -4.25f}));
+        EXPECT_EQ(digest(l), c.expected) << "order " << int(c.order) << " parallel " << c.parallel;
+    }
+}
+
 }  // namespace
 }  // namespace vitreo::core
