@@ -36,19 +36,14 @@ constexpr uint8_t kSponsorBit = 0x80;
 constexpr uint32_t kPageShift = AxisScratch::kPageShift;
 constexpr uint32_t kPrefetchAhead = 6;
 
-// Queue payload: the element index (< Lattice::kMaxElements = 2^29) and, in the top 3 bits,
-// the direction of the neighbour (its sponsor) whose link set the element's target. Moving
-// to that link's bound cannot violate it from the other side: when e moves up to the lower
-// bound x_s + lo given sponsor s, the lower bound e then imposes on s is x_s + lo - hi <= x_s
-// (shear: x_s - 2 sh), so the sponsor is not examined again. The item popped for an element
-// is always the one that set its current target: a target is replaced only by a strictly
-// larger violation, whose key is strictly smaller (or, raised to the floor, pushed later and
-// so popped first among equal keys), and the older item is skipped when it comes out. That
-// holds until the element's first move: items left from before it could come out after a
-// later re-queue set a new target, so later moves examine all six neighbours.
-constexpr int kFromShift = 29;
-constexpr uint32_t kIndexMask = (uint32_t{1} << kFromShift) - 1;
-constexpr int kNoSponsor = 7;
+// Queue payload: the element index. The visit of a moved element examines all six
+// neighbours, its sponsor's too: moving to that link's bound cannot violate it from the other
+// side (when e moves up to the lower bound x_s + lo given sponsor s, the lower bound e then
+// imposes on s is x_s + lo - hi <= x_s; shear: x_s - 2 sh), so the offer is refused by the
+// first test, exactly on the solve's grid. An earlier version carried the sponsor's direction
+// in the payload's top bits to skip it: the same instructions per move (cachegrind), and a
+// data-dependent branch more; without it vitreo_bench_core enhanced ran 3.4 % faster (median
+// per-round ratio of 16 interleaved rounds on a 2-core Skylake-SP).
 
 struct Interval {
     float lo, hi;
@@ -127,8 +122,8 @@ struct SplitInterior {
     static constexpr bool kSharedPages = true;
 };
 
-/// Offers element n the target `bound` (a move up when `Up`) from its sponsor, packed with n
-/// in `item`. Queues n, with the key of the violation, when the offer beats n's current one.
+/// Offers element n the target `bound` (a move up when `Up`) from its sponsor. Queues `item`
+/// (n's payload), with the key of the violation, when the offer beats n's current one.
 /// Returns 1 when queued.
 ///
 /// Lazy decrease-key: a neighbour already queued keeps its target unless the offer violates it
@@ -170,14 +165,12 @@ template <bool Up, class Half, class Queue>
 /// neighbours in the other half are sent their offers instead.
 template <int Axis, bool Up, class Half, class Queue>
 [[gnu::always_inline]] inline uint32_t queueNeighboursDir(const AxisArrays a, uint32_t e, float xe,
-                                                          int from, Queue& queue, Half& half) {
+                                                          Queue& queue, Half& half) {
     const HalfLimits le = a.lim[a.mat[e]];
     const int32_t* row = a.nbr + size_t{e} * kDirections;
     uint32_t pushes = 0;
 #pragma GCC unroll 6
     for (int d = 0; d < kDirections; ++d) {
-        // The sponsor e moved to satisfy cannot be violated by that move (see kFromShift).
-        if (d == from) continue;
         const int32_t n = row[d];
         // A missing neighbour (-1) has a NaN position and material 0 (see Lattice::positions),
         // so offer() takes it for one not violated; only the split's routing tests for it.
@@ -198,7 +191,7 @@ template <int Axis, bool Up, class Half, class Queue>
             const float sh = le.shear + ln.shear;
             bound = Up ? xe - sh : xe + sh;
         }
-        const uint32_t item = static_cast<uint32_t>(n) | (uint32_t(d ^ 1) << kFromShift);
+        const auto item = static_cast<uint32_t>(n);
         if constexpr (Half::kSplit) {
             if ((a.owner[n] & kHalfBit) != half.me) {
                 half.send(item, bound);
@@ -213,13 +206,11 @@ template <int Axis, bool Up, class Half, class Queue>
     return pushes;
 }
 
-/// `from`: the direction of e's sponsor, skipped; kNoSponsor checks all six neighbours.
 template <int Axis, class Half, class Queue>
 [[gnu::always_inline]] inline uint32_t queueNeighbours(const AxisArrays a, uint32_t e, float xe,
-                                                       bool up, int from, Queue& queue,
-                                                       Half& half) {
-    return up ? queueNeighboursDir<Axis, true>(a, e, xe, from, queue, half)
-              : queueNeighboursDir<Axis, false>(a, e, xe, from, queue, half);
+                                                       bool up, Queue& queue, Half& half) {
+    return up ? queueNeighboursDir<Axis, true>(a, e, xe, queue, half)
+              : queueNeighboursDir<Axis, false>(a, e, xe, queue, half);
 }
 
 /// Prefetches the data of the element that comes out `kPrefetchAhead` pops later: the pop
@@ -227,7 +218,6 @@ template <int Axis, class Half, class Queue>
 template <class Queue>
 [[gnu::always_inline]] inline void prefetchUpcoming(const AxisArrays a, const Queue& queue) {
     if (uint32_t f = queue.upcoming(kPrefetchAhead); f != UINT32_MAX) {
-        f &= kIndexMask;
         // A 24-byte row can straddle two cache lines.
         __builtin_prefetch(a.nbr + size_t{f} * kDirections);
         __builtin_prefetch(a.nbr + size_t{f} * kDirections + kDirections - 1);
@@ -244,7 +234,7 @@ template <class Queue>
 [[gnu::always_inline]] inline bool takeTarget(const AxisArrays a, const Queue& queue, uint32_t item,
                                               float& t) {
     prefetchUpcoming(a, queue);
-    const uint32_t e = item & kIndexMask;
+    const uint32_t e = item;
     t = a.target[e];
     if (std::isnan(t)) return false;
     a.target[e] = std::numeric_limits<float>::quiet_NaN();
@@ -267,20 +257,16 @@ struct ReservedPushes {
     }
 };
 
-/// Moves element e, with state st, to t in direction `dir` and counts the move. Returns the
-/// direction of the neighbour to skip in its visit: its sponsor's, which the item names only
-/// before e's first move (afterwards an older item can come out after a newer target was set).
-[[gnu::always_inline]] inline int moveTo(const AxisArrays a, uint32_t e, uint32_t item, float t,
-                                         uint8_t st, uint8_t dir, uint8_t& most) {
+/// Moves element e, with state st, to t in direction `dir` and counts the move.
+[[gnu::always_inline]] inline void moveTo(const AxisArrays a, uint32_t e, float t, uint8_t st,
+                                          uint8_t dir, uint8_t& most) {
     a.x[e] = t;
     st |= dir;
     if ((st & kCountMask) != kCountMask) ++st;
     a.state[e] = st;
     // A first move is the rule; `most` counts only the others (the caller takes 1 for any).
-    if ((st & kCountMask) == 1) [[likely]]
-        return int(item >> kFromShift);
-    most = std::max<uint8_t>(most, st & kCountMask);
-    return kNoSponsor;
+    if ((st & kCountMask) != 1) [[unlikely]]
+        most = std::max<uint8_t>(most, st & kCountMask);
 }
 
 /// The arrays of an ordered solve of `p` (owner: the halves of a split solve, or none).
@@ -330,13 +316,13 @@ VITREO_KERNEL AxisStats solveOrdered(const AxisProblem& p, AxisScratch& scratch,
 
     // A sponsor can move either way; both of its bounds are checked.
     for (const uint32_t s : p.sponsors) {
-        queueNeighbours<Axis>(a, s, a.x[s], true, kNoSponsor, queue, whole);
-        queueNeighbours<Axis>(a, s, a.x[s], false, kNoSponsor, queue, whole);
+        queueNeighbours<Axis>(a, s, a.x[s], true, queue, whole);
+        queueNeighbours<Axis>(a, s, a.x[s], false, queue, whole);
     }
 
     // One popped item: its element moved to the target and its neighbours visited.
     auto visit = [&](uint32_t item, float t, auto& pushes) __attribute__((always_inline)) {
-        const uint32_t e = item & kIndexMask;
+        const uint32_t e = item;
         const uint8_t st = a.state[e];
         const uint8_t dir = t > a.x[e] ? kUp : kDown;
         if (st & (dir ^ (kUp | kDown))) [[unlikely]] {
@@ -345,9 +331,9 @@ VITREO_KERNEL AxisStats solveOrdered(const AxisProblem& p, AxisScratch& scratch,
             ++conflicts;
             return;
         }
-        const int from = moveTo(a, e, item, t, st, dir, most);
+        moveTo(a, e, t, st, dir, most);
         ++moves;
-        queueNeighbours<Axis>(a, e, t, dir == kUp, from, pushes, whole);
+        queueNeighbours<Axis>(a, e, t, dir == kUp, pushes, whole);
     };
     if constexpr (std::is_same_v<Queue, detail::RadixQueue>) {
         ReservedPushes reserved{queue};
@@ -404,7 +390,7 @@ VITREO_KERNEL AxisStats solveOrdered(const AxisProblem& p, AxisScratch& scratch,
 // each thread, gave 1.42x against 1.63x for one split and two whole axes.
 
 struct SplitMessage {
-    uint32_t item;  ///< element and sponsor direction, as queued
+    uint32_t item;  ///< the element, as queued
     float bound;
 };
 
@@ -564,14 +550,14 @@ private:
                 float t;
                 if (!takeTarget(a, queue, item, t)) continue;
                 // Every move goes `Up`: no offer the other way exists to conflict with.
-                const uint32_t e = item & kIndexMask;
-                const int from = moveTo(a, e, item, t, a.state[e], Up ? kUp : kDown, most);
+                const uint32_t e = item;
+                moveTo(a, e, t, a.state[e], Up ? kUp : kDown, most);
                 ++moves;
                 if (a.owner[e] & kEdgeBit) [[unlikely]] {
-                    pushes += queueNeighboursDir<Axis, Up>(a, e, t, from, reserved, outgoing);
+                    pushes += queueNeighboursDir<Axis, Up>(a, e, t, reserved, outgoing);
                 } else {
                     SplitInterior interior;
-                    pushes += queueNeighboursDir<Axis, Up>(a, e, t, from, reserved, interior);
+                    pushes += queueNeighboursDir<Axis, Up>(a, e, t, reserved, interior);
                 }
             }
             if (budget == 0) break;
@@ -624,7 +610,7 @@ private:
         uint32_t pushes = 0;
         for (; drained_ < available; ++drained_) {
             const SplitMessage m = inbox_[drained_ & (SplitShared::kRing - 1)];
-            pushes += offer<Up>(a_, int32_t(m.item & kIndexMask), m.bound, m.item, queue_, *this);
+            pushes += offer<Up>(a_, int32_t(m.item), m.bound, m.item, queue_, *this);
         }
         return pushes;
     }
@@ -711,7 +697,7 @@ struct RoutedQueue {
     const uint8_t* owner;
     std::array<detail::RadixQueue*, 2> queues;
     void push(uint32_t key, uint32_t payload) {
-        queues[owner[payload & kIndexMask] & kHalfBit]->push(key, payload);
+        queues[owner[payload] & kHalfBit]->push(key, payload);
     }
 };
 
@@ -737,8 +723,8 @@ bool solveSplitAxis(const AxisProblem& p, const uint8_t* owner, AxisScratch& scr
     WholeAxis whole;
     uint64_t against = 0, pushes = 0;
     for (const uint32_t s : p.sponsors) {
-        pushes += queueNeighboursDir<Axis, Up>(a, s, a.x[s], kNoSponsor, routed, whole);
-        against += queueNeighboursDir<Axis, !Up>(a, s, a.x[s], kNoSponsor, routed, whole);
+        pushes += queueNeighboursDir<Axis, Up>(a, s, a.x[s], routed, whole);
+        against += queueNeighboursDir<Axis, !Up>(a, s, a.x[s], routed, whole);
     }
     auto giveUp = [&] {
         scratch.radix.clear();
