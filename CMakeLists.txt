@@ -10,7 +10,10 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
 endif()
 # RelWithDebInfo defaults to -O2; the ChainMail and image kernels want the vectoriser of -O3.
-set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O3 -g -DNDEBUG")
+# -g1 (line tables, no variables): what profilers (perf annotate, cachegrind) and backtraces
+# read. Full -g made the OpenVDB translation units take half as long again: GridTest.cpp
+# compiled in 112 s with -O3 -g, 81 s with -g1 and 62 s with no debug information.
+set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O3 -g1 -DNDEBUG")
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
