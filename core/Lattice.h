@@ -47,7 +47,9 @@ struct VoxelBlock {
 class Lattice {
 public:
     static constexpr int32_t kNone = -1;
-    /// Element indices are packed with a direction into 32 bits in the solver queues.
+    /// Element indices are int32_t in the neighbour table (-1: no link) and 32-bit payloads in
+    /// the solver queues; 2^29 elements (about 30 GiB of lattice and solver state) is more
+    /// than these machines hold.
     static constexpr size_t kMaxElements = size_t{1} << 29;
 
     Lattice() = default;
