@@ -1,9 +1,9 @@
 // Deformed lattice back to OpenVDB grids: the density resampled from the deformed positions,
 // the displacement field on the rest lattice and the material index grid, and a .vdb writer.
-// One of the two translation units of vitreo_core that include OpenVDB.
+// Its grid types are compiled once, in the units of core/VdbGrids.h.
 #pragma once
 
-#include <openvdb/openvdb.h>
+#include "core/VdbGrids.h"
 
 #include <string>
 

@@ -1,9 +1,9 @@
 // Lattice from OpenVDB grids: one element per active voxel of a density grid, the material
 // from an optional per-voxel index grid or else from the density through the table's ramp.
-// One of the two translation units of vitreo_core that include OpenVDB.
+// Its grid types are compiled once, in the units of core/VdbGrids.h.
 #pragma once
 
-#include <openvdb/openvdb.h>
+#include "core/VdbGrids.h"
 
 #include "core/Lattice.h"
 #include "core/Material.h"

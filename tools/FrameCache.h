@@ -4,7 +4,7 @@
 // frames in any process.
 #pragma once
 
-#include <openvdb/openvdb.h>
+#include "core/VdbGrids.h"
 
 #include <filesystem>
 #include <string>

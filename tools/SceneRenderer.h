@@ -2,7 +2,7 @@
 // lamp, the microscope light and the deformed gel, through vitreo_render.
 #pragma once
 
-#include <openvdb/openvdb.h>
+#include "core/VdbGrids.h"
 
 #include <memory>
 #include <vector>

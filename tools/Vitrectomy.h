@@ -4,7 +4,7 @@
 // what reaches it; elastic relaxation; the deformed grid goes to the renderer.
 #pragma once
 
-#include <openvdb/openvdb.h>
+#include "core/VdbGrids.h"
 
 #include <memory>
 #include <vector>

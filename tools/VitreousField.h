@@ -3,7 +3,7 @@
 // or a gray image for the paper's 2D demo) and a per-voxel material index.
 #pragma once
 
-#include <openvdb/openvdb.h>
+#include "core/VdbGrids.h"
 
 #include "tools/Scene.h"
 

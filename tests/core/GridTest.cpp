@@ -1,7 +1,6 @@
 // OpenVDB round trip: lattice from grids, deformed state back to grids and a .vdb file.
 #include <gtest/gtest.h>
 #include <openvdb/io/File.h>
-#include <openvdb/openvdb.h>
 
 #include <cmath>
 #include <filesystem>

@@ -1,6 +1,6 @@
 // The core API end to end, as the scene glue uses it (kept in sync with the report's example).
 #include <gtest/gtest.h>
-#include <openvdb/openvdb.h>
+#include "core/VdbGrids.h"
 
 #include "core/ChainMail.h"
 #include "core/Cutting.h"

@@ -4,7 +4,7 @@
 // bytes_per_element (lattice plus solver scratch), touched (elements moved per solve).
 // queue_radix / queue_heap time the two queues alone on the first solve's operations.
 #include <benchmark/benchmark.h>
-#include <openvdb/openvdb.h>
+#include "core/VdbGrids.h"
 
 #include <algorithm>
 #include <cmath>

@@ -7,6 +7,9 @@ if(TARGET vitreo_bench_render)
   target_link_libraries(vitreo_bench_render PRIVATE vitreo_render)
 endif()
 
-# The .vdb inputs of tools/compare_vdb_render.sh (a fog sphere of N^3 voxels).
-add_executable(vitreo_make_sphere_vdb MakeSphereVdb.cpp)
-target_link_libraries(vitreo_make_sphere_vdb PRIVATE OpenVDB::openvdb vitreo_warnings)
+# The .vdb inputs of tools/compare_vdb_render.sh (a fog sphere of N^3 voxels): a benchmark's
+# tool, built with the benchmarks (no test runs it, and it is one of the slowest units to compile).
+if(VITREO_BENCHMARKS)
+  add_executable(vitreo_make_sphere_vdb MakeSphereVdb.cpp)
+  target_link_libraries(vitreo_make_sphere_vdb PRIVATE OpenVDB::openvdb vitreo_warnings)
+endif()
