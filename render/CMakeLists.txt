@@ -14,6 +14,7 @@ add_custom_command(
   COMMENT "Embedding shaders/ into the renderer")
 
 add_library(vitreo_render STATIC ${VITREO_RENDER_SOURCES} ${VITREO_EMBEDDED_SHADERS})
+vitreo_unity(vitreo_render)
 target_include_directories(vitreo_render PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(vitreo_render PUBLIC OpenVDB::openvdb Eigen3::Eigen ${OpenCV_LIBS}
                                     PRIVATE PkgConfig::OSMesa OpenGL::EGL OpenGL::OpenGL

@@ -8,7 +8,7 @@
 namespace vitreo::render {
 namespace {
 
-constexpr int kW = 160, kH = 120;
+constexpr int kSpotW = 160, kSpotH = 120;
 const Eigen::Vector3f kLamp(-15.0f, 0.0f, 20.0f);
 const Eigen::Vector3f kAim(2.0f, 0.0f, 0.0f);
 const float kSphereRadius = 2.0f;
@@ -63,9 +63,9 @@ cv::Mat renderPlane(Renderer& r, const Scene& s, const Eigen::Vector3f& centre, 
     Lights lights;
     lights.spots.push_back(lamp(sourceRadius));
     const Image img = r.renderLinear(camera(), lights);
-    cv::Mat lum(kH, kW, CV_32F);
-    for (int y = 0; y < kH; ++y)
-        for (int x = 0; x < kW; ++x) {
+    cv::Mat lum(kSpotH, kSpotW, CV_32F);
+    for (int y = 0; y < kSpotH; ++y)
+        for (int x = 0; x < kSpotW; ++x) {
             const cv::Vec4f c = img.at<cv::Vec4f>(y, x);
             lum.at<float>(y, x) = (c[0] + c[1] + c[2]) / 3.0f;
         }
@@ -76,17 +76,17 @@ cv::Mat renderPlane(Renderer& r, const Scene& s, const Eigen::Vector3f& centre, 
 // in front (those pixels are left out of both the rendered and the predicted shadow).
 std::vector<std::optional<Eigen::Vector3f>> planePoints(const Eigen::Vector3f& centre) {
     const Camera cam = camera();
-    const Eigen::Matrix4f worldFromClip = cam.clipFromWorld(float(kW) / kH).inverse();
-    std::vector<std::optional<Eigen::Vector3f>> out(kW * kH);
-    for (int y = 0; y < kH; ++y)
-        for (int x = 0; x < kW; ++x) {
-            const Eigen::Vector4f clip(2.0f * (x + 0.5f) / kW - 1.0f, 1.0f - 2.0f * (y + 0.5f) / kH,
-                                       1.0f, 1.0f);
+    const Eigen::Matrix4f worldFromClip = cam.clipFromWorld(float(kSpotW) / kSpotH).inverse();
+    std::vector<std::optional<Eigen::Vector3f>> out(kSpotW * kSpotH);
+    for (int y = 0; y < kSpotH; ++y)
+        for (int x = 0; x < kSpotW; ++x) {
+            const Eigen::Vector4f clip(2.0f * (x + 0.5f) / kSpotW - 1.0f,
+                                       1.0f - 2.0f * (y + 0.5f) / kSpotH, 1.0f, 1.0f);
             const Eigen::Vector4f w = worldFromClip * clip;
             const Eigen::Vector3f d = (w.head<3>() / w.w() - cam.eye).normalized();
             if (hitSphere(cam.eye, d, centre, kSphereRadius)) continue;
             const float t = -cam.eye.z() / d.z();
-            out[y * kW + x] = cam.eye + t * d;
+            out[y * kSpotW + x] = cam.eye + t * d;
         }
     return out;
 }
@@ -98,9 +98,9 @@ struct Blob {
 
 Blob blob(const std::vector<bool>& mask) {
     Blob b;
-    for (int y = 0; y < kH; ++y)
-        for (int x = 0; x < kW; ++x)
-            if (mask[y * kW + x]) {
+    for (int y = 0; y < kSpotH; ++y)
+        for (int x = 0; x < kSpotW; ++x)
+            if (mask[y * kSpotW + x]) {
                 b.area += 1;
                 b.cx += x;
                 b.cy += y;
@@ -116,8 +116,8 @@ class SpotShadow : public ::testing::Test {
 protected:
     void SetUp() override {
         RenderSettings rs;
-        rs.width = kW;
-        rs.height = kH;
+        rs.width = kSpotW;
+        rs.height = kSpotH;
         rs.shadowMapSize = 2048;
         renderer = std::make_unique<Renderer>(test::sharedContext(), rs);
     }
@@ -130,15 +130,15 @@ TEST_F(SpotShadow, CentroidAndRadiusMatchGeometry) {
     const cv::Mat lit = renderPlane(*renderer, scene, centre, false, 0.0f);
     const cv::Mat shadowed = renderPlane(*renderer, scene, centre, true, 0.0f);
     const auto points = planePoints(centre);
-    std::vector<bool> rendered(kW * kH, false), predicted(kW * kH, false);
-    for (int y = 0; y < kH; ++y)
-        for (int x = 0; x < kW; ++x) {
-            const auto& p = points[y * kW + x];
+    std::vector<bool> rendered(kSpotW * kSpotH, false), predicted(kSpotW * kSpotH, false);
+    for (int y = 0; y < kSpotH; ++y)
+        for (int x = 0; x < kSpotW; ++x) {
+            const auto& p = points[y * kSpotW + x];
             if (!p || lit.at<float>(y, x) <= 1e-4f) continue;
-            rendered[y * kW + x] = shadowed.at<float>(y, x) < 0.5f * lit.at<float>(y, x);
+            rendered[y * kSpotW + x] = shadowed.at<float>(y, x) < 0.5f * lit.at<float>(y, x);
             const Eigen::Vector3f toLamp = kLamp - *p;
             const auto t = hitSphere(*p, toLamp.normalized(), centre, kSphereRadius);
-            predicted[y * kW + x] = t && *t < toLamp.norm();
+            predicted[y * kSpotW + x] = t && *t < toLamp.norm();
         }
     const Blob br = blob(rendered), bp = blob(predicted);
     ASSERT_GT(bp.area, 50) << "the predicted shadow should be well inside the image";
@@ -155,9 +155,9 @@ TEST_F(SpotShadow, PlaneIsUnlitOutsideTheCone) {
     const Eigen::Vector3f axis = l.direction.normalized();
     const float halfAngle = 0.5f * l.coneAngleDeg * float(M_PI) / 180.0f;
     int outside = 0, inside = 0;
-    for (int y = 0; y < kH; ++y)
-        for (int x = 0; x < kW; ++x) {
-            const auto& p = points[y * kW + x];
+    for (int y = 0; y < kSpotH; ++y)
+        for (int x = 0; x < kSpotW; ++x) {
+            const auto& p = points[y * kSpotW + x];
             if (!p) continue;
             const float angle =
                 std::acos(std::clamp((*p - kLamp).normalized().dot(axis), -1.f, 1.f));
@@ -175,15 +175,15 @@ TEST_F(SpotShadow, PlaneIsUnlitOutsideTheCone) {
 // Width (pixels) of the 10%-90% visibility ramp on the shadow's far edge, along +x through
 // the shadow's centre row.
 double penumbraWidth(const cv::Mat& lit, const cv::Mat& shadowed) {
-    std::vector<bool> mask(kW * kH, false);
-    for (int y = 0; y < kH; ++y)
-        for (int x = 0; x < kW; ++x)
-            mask[y * kW + x] = lit.at<float>(y, x) > 1e-4f &&
-                               shadowed.at<float>(y, x) < 0.5f * lit.at<float>(y, x);
+    std::vector<bool> mask(kSpotW * kSpotH, false);
+    for (int y = 0; y < kSpotH; ++y)
+        for (int x = 0; x < kSpotW; ++x)
+            mask[y * kSpotW + x] = lit.at<float>(y, x) > 1e-4f &&
+                                   shadowed.at<float>(y, x) < 0.5f * lit.at<float>(y, x);
     const Blob b = blob(mask);
     const int row = static_cast<int>(std::lround(b.cy));
     int x10 = -1, x90 = -1;
-    for (int x = static_cast<int>(b.cx); x < kW; ++x) {
+    for (int x = static_cast<int>(b.cx); x < kSpotW; ++x) {
         const float v = shadowed.at<float>(row, x) / std::max(lit.at<float>(row, x), 1e-6f);
         if (x10 < 0 && v > 0.1f) x10 = x;
         if (x90 < 0 && v > 0.9f) {

@@ -1,5 +1,6 @@
 file(GLOB VITREO_TOOLS_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*Test.cpp)
 vitreo_add_test_suite(vitreo_tests_tools ${VITREO_TOOLS_TEST_SOURCES})
+vitreo_unity(vitreo_tests_tools)
 target_link_libraries(vitreo_tests_tools PRIVATE vitreo_app)
 add_dependencies(vitreo_tests_tools vitreo)
 target_compile_definitions(vitreo_tests_tools PRIVATE VITREO_EXE="$<TARGET_FILE:vitreo>")

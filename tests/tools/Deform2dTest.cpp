@@ -66,7 +66,7 @@ std::string fileBytes(const fs::path& file) {
     return ss.str();
 }
 
-std::string frameName(int f) {
+std::string deformFrameName(int f) {
     char name[32];
     std::snprintf(name, sizeof name, "frame_%04d.png", f);
     return name;
@@ -238,7 +238,7 @@ TEST(Deform2dCommand, EnhancedLeavesNoViolatedLinksClassicDoes) {
         classicViolated += f["violated_links"].get<uint64_t>();
     EXPECT_GT(classicViolated, 0u);
     ASSERT_EQ(report[0]["frames"].size(), 6u);
-    const cv::Mat frame = cv::imread((out / frameName(5)).string(), cv::IMREAD_UNCHANGED);
+    const cv::Mat frame = cv::imread((out / deformFrameName(5)).string(), cv::IMREAD_UNCHANGED);
     ASSERT_FALSE(frame.empty());
     EXPECT_EQ(frame.cols, 2 * 80 + 8);  // classic | gap | enhanced
     EXPECT_EQ(frame.rows, 80 + 20);     // label strip above
@@ -259,15 +259,15 @@ TEST(Deform2dCommand, UniformImageGivesTheSameFramesInBothModes) {
         reports.push_back(readReport(dir / mode));
     }
     for (int f = 0; f < 5; ++f) {
-        EXPECT_TRUE(fileBytes(dir / "classic" / frameName(f)) ==
-                    fileBytes(dir / "enhanced" / frameName(f)))
+        EXPECT_TRUE(fileBytes(dir / "classic" / deformFrameName(f)) ==
+                    fileBytes(dir / "enhanced" / deformFrameName(f)))
             << "frame " << f;
         EXPECT_EQ(reports[0][0]["frames"][f]["moved"], reports[1][0]["frames"][f]["moved"]);
         EXPECT_EQ(reports[0][0]["frames"][f]["violated_links"], 0);
     }
     // The drag did deform the image.
     const cv::Mat first =
-        cv::imread((dir / "enhanced" / frameName(4)).string(), cv::IMREAD_UNCHANGED);
+        cv::imread((dir / "enhanced" / deformFrameName(4)).string(), cv::IMREAD_UNCHANGED);
     EXPECT_GT(reports[1][0]["frames"][4]["moved"].get<int>(), 100);
     EXPECT_EQ(first.size(), cv::Size(48, 40));
 }
@@ -283,7 +283,8 @@ TEST(Deform2dCommand, RigidImageIsTranslatedByTheDrag) {
                    "1,1,0", "--background", "0", "-o", (dir / "out").string()},
                   dir);
     ASSERT_EQ(r.code, 0) << r.err;
-    const cv::Mat out = cv::imread((dir / "out" / frameName(1)).string(), cv::IMREAD_UNCHANGED);
+    const cv::Mat out =
+        cv::imread((dir / "out" / deformFrameName(1)).string(), cv::IMREAD_UNCHANGED);
     ASSERT_EQ(out.size(), src.size());
     for (int y = 0; y < src.rows; ++y)
         for (int x = 0; x < src.cols; ++x)
@@ -344,8 +345,8 @@ TEST(Deform2dCommand, LookupTableFileEqualToTheLinearDefaultGivesTheSameFrames) 
     const Result r = withOut({"--lut", (dir / "linear.lut").string()}, "file");
     ASSERT_EQ(r.code, 0) << r.err;
     for (int f = 0; f < 3; ++f)
-        EXPECT_TRUE(fileBytes(dir / "linear" / frameName(f)) ==
-                    fileBytes(dir / "file" / frameName(f)))
+        EXPECT_TRUE(fileBytes(dir / "linear" / deformFrameName(f)) ==
+                    fileBytes(dir / "file" / deformFrameName(f)))
             << "frame " << f;
 }
 
@@ -360,7 +361,8 @@ TEST(Deform2dCommand, CellBlocksDragTheImage) {
     const nlohmann::json run = readReport(dir / "out")[0];
     EXPECT_EQ(run["elements"], 16 * 13);
     EXPECT_EQ(run["frames"][2]["violated_links"], 0);
-    const cv::Mat out = cv::imread((dir / "out" / frameName(2)).string(), cv::IMREAD_UNCHANGED);
+    const cv::Mat out =
+        cv::imread((dir / "out" / deformFrameName(2)).string(), cv::IMREAD_UNCHANGED);
     EXPECT_EQ(out.size(), cv::Size(61, 50));
 }
 

@@ -91,8 +91,6 @@ fs::path perturbedScene(const std::string& tag, const std::function<void(nlohman
     return file;
 }
 
-}  // namespace
-
 class GoldenImages : public ::testing::TestWithParam<GoldenScene> {};
 
 TEST_P(GoldenImages, MatchesReference) {
@@ -168,3 +166,5 @@ TEST_P(GoldenCanFail, ReportsAFailure) {
 
 INSTANTIATE_TEST_SUITE_P(Perturbations, GoldenCanFail,
                          ::testing::Values("lamp_1mm", "instrument_1voxel", "gel_denser"));
+
+}  // namespace

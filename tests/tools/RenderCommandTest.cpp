@@ -20,7 +20,7 @@ struct ProcessResult {
     std::string output;  // stdout and stderr
 };
 
-ProcessResult vitreo(const std::string& args, const std::string& env = "") {
+ProcessResult runCommandLine(const std::string& args, const std::string& env = "") {
     const std::string command = env + " " + VITREO_EXE + " " + args + " 2>&1";
     FILE* pipe = popen(command.c_str(), "r");
     std::string out;
@@ -56,25 +56,26 @@ TEST(RenderCommand, MalformedCommandLinesGiveOneLineAndExitCode2) {
     for (const char* args : {"render --frames x", "render --size 0x4", "bogus", "render a b",
                              "render --gl vulkan " /* bad backend */}) {
         SCOPED_TRACE(args);
-        const ProcessResult r = vitreo(std::string(args) + " -o " + tempDir("bad-cli").string());
+        const ProcessResult r =
+            runCommandLine(std::string(args) + " -o " + tempDir("bad-cli").string());
         EXPECT_NE(r.exitCode, 0);
         EXPECT_EQ(lineCount(r.output), 1) << r.output;
         EXPECT_NE(r.output.find("error"), std::string::npos) << r.output;
     }
-    EXPECT_EQ(vitreo("render --frames x").exitCode, 2);
+    EXPECT_EQ(runCommandLine("render --frames x").exitCode, 2);
 }
 
 TEST(RenderCommand, HelpDocumentsEveryOption) {
-    const ProcessResult r = vitreo("render --help");
+    const ProcessResult r = runCommandLine("render --help");
     EXPECT_EQ(r.exitCode, 0);
     for (const char* option : {"--output", "--frames", "--size", "--gl", "--cache", "--quiet"})
         EXPECT_NE(r.output.find(option), std::string::npos) << option;
-    EXPECT_EQ(vitreo("--version").exitCode, 0);
+    EXPECT_EQ(runCommandLine("--version").exitCode, 0);
 }
 
 TEST(RenderCommand, BadInputWritesNothing) {
     const fs::path out = tempDir("bad-input");
-    const ProcessResult missing = vitreo("render /no/such/scene.json -o " + out.string());
+    const ProcessResult missing = runCommandLine("render /no/such/scene.json -o " + out.string());
     EXPECT_EQ(missing.exitCode, 1);
     EXPECT_NE(missing.output.find("/no/such/scene.json"), std::string::npos) << missing.output;
     EXPECT_EQ(lineCount(missing.output), 1) << missing.output;
@@ -84,19 +85,20 @@ TEST(RenderCommand, BadInputWritesNothing) {
     fs::create_directories(bad.parent_path());
     std::ofstream(bad)
         << R"({ "format": "vitreo-scene", "version": 1, "render": { "width": -1 } })";
-    const ProcessResult range = vitreo("render " + bad.string() + " -o " + out.string());
+    const ProcessResult range = runCommandLine("render " + bad.string() + " -o " + out.string());
     EXPECT_EQ(range.exitCode, 1);
     EXPECT_NE(range.output.find("/render/width"), std::string::npos) << range.output;
     EXPECT_FALSE(fs::exists(out));
 
-    const ProcessResult frames = vitreo("render " + kTiny + " --frames 2:9 -o " + out.string());
+    const ProcessResult frames =
+        runCommandLine("render " + kTiny + " --frames 2:9 -o " + out.string());
     EXPECT_EQ(frames.exitCode, 2) << frames.output;
     EXPECT_FALSE(fs::exists(out));
 
     // A lattice that would not fit in memory is refused before allocating, naming the key.
     std::ofstream(bad) << R"({ "format": "vitreo-scene", "version": 1,
                               "vitreous": { "spacing_mm": 0.02 } })";
-    const ProcessResult huge = vitreo("render " + bad.string() + " -o " + out.string());
+    const ProcessResult huge = runCommandLine("render " + bad.string() + " -o " + out.string());
     EXPECT_EQ(huge.exitCode, 1);
     EXPECT_NE(huge.output.find("/vitreous/spacing_mm"), std::string::npos) << huge.output;
     EXPECT_NE(huge.output.find("GiB"), std::string::npos) << huge.output;
@@ -109,7 +111,7 @@ TEST(RenderCommand, BadInputWritesNothing) {
         "vitreous": { "spacing_mm": 1.0 },
         "instruments": [ { "type": "vitrector", "mesh": "corrupt.obj",
                            "keyframes": [ { "tip_mm": [0, 0, 0], "direction": [0, 0, -1] } ] } ] })";
-    const ProcessResult corrupt = vitreo("render " + bad.string() + " -o " + out.string());
+    const ProcessResult corrupt = runCommandLine("render " + bad.string() + " -o " + out.string());
     EXPECT_EQ(corrupt.exitCode, 1);
     EXPECT_NE(corrupt.output.find("corrupt.obj"), std::string::npos) << corrupt.output;
     EXPECT_EQ(lineCount(corrupt.output), 1) << corrupt.output;
@@ -118,7 +120,7 @@ TEST(RenderCommand, BadInputWritesNothing) {
     // A missing and a corrupt .vdb gel, and an unreadable gray image for the 2D gel.
     std::ofstream(bad) << R"({ "format": "vitreo-scene", "version": 1,
         "vitreous": { "source": "vdb", "file": "nope.vdb" } })";
-    const ProcessResult noVdb = vitreo("render " + bad.string() + " -o " + out.string());
+    const ProcessResult noVdb = runCommandLine("render " + bad.string() + " -o " + out.string());
     EXPECT_EQ(noVdb.exitCode, 1);
     EXPECT_NE(noVdb.output.find("/vitreous/file: file not found"), std::string::npos)
         << noVdb.output;
@@ -126,18 +128,19 @@ TEST(RenderCommand, BadInputWritesNothing) {
     std::ofstream(vdb) << "not an OpenVDB file";
     std::ofstream(bad) << R"({ "format": "vitreo-scene", "version": 1,
         "vitreous": { "source": "vdb", "file": "corrupt.vdb" } })";
-    const ProcessResult badVdb = vitreo("render " + bad.string() + " -o " + out.string());
+    const ProcessResult badVdb = runCommandLine("render " + bad.string() + " -o " + out.string());
     EXPECT_EQ(badVdb.exitCode, 1);
     EXPECT_NE(badVdb.output.find("corrupt.vdb"), std::string::npos) << badVdb.output;
     EXPECT_EQ(lineCount(badVdb.output), 1) << badVdb.output;
     std::ofstream(bad) << R"({ "format": "vitreo-scene", "version": 1,
         "vitreous": { "source": "image", "file": "corrupt.vdb" } })";
-    const ProcessResult badImage = vitreo("render " + bad.string() + " -o " + out.string());
+    const ProcessResult badImage = runCommandLine("render " + bad.string() + " -o " + out.string());
     EXPECT_EQ(badImage.exitCode, 1);
     EXPECT_NE(badImage.output.find("cannot read image"), std::string::npos) << badImage.output;
     EXPECT_FALSE(fs::exists(out));
 
-    const ProcessResult unwritable = vitreo("render " + kTiny + " -o /proc/vitreo-out --quiet");
+    const ProcessResult unwritable =
+        runCommandLine("render " + kTiny + " -o /proc/vitreo-out --quiet");
     EXPECT_EQ(unwritable.exitCode, 1);
     EXPECT_NE(unwritable.output.find("/proc/vitreo-out"), std::string::npos) << unwritable.output;
 }
@@ -145,21 +148,23 @@ TEST(RenderCommand, BadInputWritesNothing) {
 TEST(RenderCommand, SameBytesAcrossRunsThreadsAndCache) {
     const fs::path a = tempDir("det-a"), b = tempDir("det-b"), cache = tempDir("det-cache"),
                    c = tempDir("det-c");
-    ASSERT_EQ(
-        vitreo("render " + kTiny + " --quiet -o " + a.string(), "VITREO_THREADS=2 LP_NUM_THREADS=2")
-            .exitCode,
-        0);
-    ASSERT_EQ(
-        vitreo("render " + kTiny + " --quiet -o " + b.string(), "VITREO_THREADS=1 LP_NUM_THREADS=1")
-            .exitCode,
-        0);
-    const ProcessResult sim = vitreo("simulate " + kTiny + " --quiet -o " + cache.string());
-    ASSERT_EQ(sim.exitCode, 0) << sim.output;
-    // Two processes, each a part of the sequence, as on a farm.
-    ASSERT_EQ(vitreo("render --cache " + cache.string() + " --frames 0:1 --quiet -o " + c.string())
+    ASSERT_EQ(runCommandLine("render " + kTiny + " --quiet -o " + a.string(),
+                             "VITREO_THREADS=2 LP_NUM_THREADS=2")
                   .exitCode,
               0);
-    ASSERT_EQ(vitreo("render --cache " + cache.string() + " --frames 2:2 --quiet -o " + c.string())
+    ASSERT_EQ(runCommandLine("render " + kTiny + " --quiet -o " + b.string(),
+                             "VITREO_THREADS=1 LP_NUM_THREADS=1")
+                  .exitCode,
+              0);
+    const ProcessResult sim = runCommandLine("simulate " + kTiny + " --quiet -o " + cache.string());
+    ASSERT_EQ(sim.exitCode, 0) << sim.output;
+    // Two processes, each a part of the sequence, as on a farm.
+    ASSERT_EQ(runCommandLine("render --cache " + cache.string() + " --frames 0:1 --quiet -o " +
+                             c.string())
+                  .exitCode,
+              0);
+    ASSERT_EQ(runCommandLine("render --cache " + cache.string() + " --frames 2:2 --quiet -o " +
+                             c.string())
                   .exitCode,
               0);
     for (const char* f : {"frame_0000.png", "frame_0001.png", "frame_0002.png"}) {
@@ -183,8 +188,8 @@ TEST(RenderCommand, InterruptLeavesOnlyCompleteFilesAndRerunFinishes) {
     const fs::path out = tempDir("interrupt");
     // Ctrl-C (SIGINT) shortly after the start: the run stops after the frame in progress.
     const ProcessResult stopped =
-        vitreo("render " + kTiny + " --size 320x240 --quiet -o " + out.string(),
-               "timeout --preserve-status -s INT 1.5");
+        runCommandLine("render " + kTiny + " --size 320x240 --quiet -o " + out.string(),
+                       "timeout --preserve-status -s INT 1.5");
     EXPECT_TRUE(stopped.exitCode == 130 || stopped.exitCode == 0) << stopped.output;
     if (fs::exists(out))
         for (const auto& e : fs::directory_iterator(out)) {
@@ -198,7 +203,7 @@ TEST(RenderCommand, InterruptLeavesOnlyCompleteFilesAndRerunFinishes) {
             }
         }
     const ProcessResult rerun =
-        vitreo("render " + kTiny + " --size 320x240 --quiet -o " + out.string());
+        runCommandLine("render " + kTiny + " --size 320x240 --quiet -o " + out.string());
     EXPECT_EQ(rerun.exitCode, 0) << rerun.output;
     for (const char* f : {"frame_0000.png", "frame_0001.png", "frame_0002.png", "summary.json"})
         EXPECT_TRUE(fs::exists(out / f)) << f;
