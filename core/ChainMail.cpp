@@ -301,7 +301,7 @@ void placeSponsors(const AxisProblem& p, AxisScratch& scratch) {
 /// computed at push time is still the one the sponsor demands at pop time; when a start state
 /// was invalid and a sponsor does move again, it re-queues its neighbours with their new,
 /// larger violations, which replace the old targets. Keeping the target avoids reloading the
-/// sponsor at pop time; the queue payload is the element index and its sponsor's direction.
+/// sponsor at pop time; the queue payload is the element index alone.
 template <int Axis, class Queue>
 VITREO_KERNEL AxisStats solveOrdered(const AxisProblem& p, AxisScratch& scratch, Queue& queue) {
     const AxisArrays a = orderedArrays(p, scratch);
