@@ -36,11 +36,21 @@ double msSince(Clock::time_point t0) {
     return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
 
+}  // namespace
+
+// A mesh's GL objects. Outside the anonymous namespace because Renderer::State holds them
+// (GCC's -Wsubobject-linkage, in the unity build that includes this file).
+namespace impl {
 struct GpuMesh {
     GLuint vao = 0, buffers[4] = {0, 0, 0, 0};
     GLsizei indexCount = 0;
     Eigen::AlignedBox3f bounds;
 };
+}  // namespace impl
+
+namespace {
+
+using impl::GpuMesh;
 
 // Per light, what the shaders need (see shaders/lights.glsl).
 struct LightGpu {
