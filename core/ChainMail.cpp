@@ -101,7 +101,7 @@ inline void markDirty(uint8_t* dirty, uint32_t e) {
 /// decrease-key test |target - x| >= v, so the neighbour visit needs no separate test (nor the
 /// state byte).
 void hold(AxisScratch& scratch, uint32_t e) {
-    scratch.state[e] |= kSponsorBit;
+    scratch.state[e + 1] |= kSponsorBit;
     if (!scratch.target.empty()) {
         scratch.target[e] = std::numeric_limits<float>::infinity();
         scratch.held.push_back(e);
@@ -163,7 +163,7 @@ template <bool Up, class Half, class Queue>
 /// Examines the neighbours of element e, just moved to xe, and offers every one the target
 /// that satisfies its link to e (see offer). Returns the number of pushes. In a split solve,
 /// neighbours in the other half are sent their offers instead.
-template <int Axis, bool Up, class Half, class Queue>
+template <int Axis, bool Up, bool Exact = false, class Half, class Queue>
 [[gnu::always_inline]] inline uint32_t queueNeighboursDir(const AxisArrays a, uint32_t e, float xe,
                                                           Queue& queue, Half& half) {
     const HalfLimits le = a.lim[a.mat[e]];
@@ -175,6 +175,12 @@ template <int Axis, bool Up, class Half, class Queue>
         // A missing neighbour (-1) has a NaN position and material 0 (see Lattice::positions),
         // so offer() takes it for one not violated; only the split's routing tests for it.
         if (Half::kSplit && n < 0) continue;
+        if constexpr (Exact) {
+            // From an exact start n refuses every offer once it has moved this way (see
+            // AxisProblem::exactStart), and a held n refuses all: skip them before their
+            // material, limits and position are read. A missing neighbour's state is 0.
+            if (a.state[n] & ((Up ? kUp : kDown) | kSponsorBit)) continue;
+        }
         const HalfLimits ln = a.lim[a.mat[n]];
         // The bound of n's allowed interval given e (which sits in direction d ^ 1 from n)
         // that e's move pushed: the lower one when e moved up, the upper one when it moved
@@ -206,11 +212,11 @@ template <int Axis, bool Up, class Half, class Queue>
     return pushes;
 }
 
-template <int Axis, class Half, class Queue>
+template <int Axis, bool Exact, class Half, class Queue>
 [[gnu::always_inline]] inline uint32_t queueNeighbours(const AxisArrays a, uint32_t e, float xe,
                                                        bool up, Queue& queue, Half& half) {
-    return up ? queueNeighboursDir<Axis, true>(a, e, xe, queue, half)
-              : queueNeighboursDir<Axis, false>(a, e, xe, queue, half);
+    return up ? queueNeighboursDir<Axis, true, Exact>(a, e, xe, queue, half)
+              : queueNeighboursDir<Axis, false, Exact>(a, e, xe, queue, half);
 }
 
 /// Prefetches the data of the element that comes out `kPrefetchAhead` pops later: the pop
@@ -272,7 +278,7 @@ struct ReservedPushes {
 /// The arrays of an ordered solve of `p` (owner: the halves of a split solve, or none).
 AxisArrays orderedArrays(const AxisProblem& p, AxisScratch& scratch,
                          const uint8_t* owner = nullptr) {
-    return {scratch.state.data(),
+    return {scratch.state.data() + 1,
             p.positions,
             scratch.target.data(),
             scratch.dirty.data(),
@@ -302,7 +308,7 @@ void placeSponsors(const AxisProblem& p, AxisScratch& scratch) {
 /// was invalid and a sponsor does move again, it re-queues its neighbours with their new,
 /// larger violations, which replace the old targets. Keeping the target avoids reloading the
 /// sponsor at pop time; the queue payload is the element index alone.
-template <int Axis, class Queue>
+template <int Axis, bool Exact, class Queue>
 VITREO_KERNEL AxisStats solveOrdered(const AxisProblem& p, AxisScratch& scratch, Queue& queue) {
     const AxisArrays a = orderedArrays(p, scratch);
     WholeAxis whole;
@@ -316,8 +322,8 @@ VITREO_KERNEL AxisStats solveOrdered(const AxisProblem& p, AxisScratch& scratch,
 
     // A sponsor can move either way; both of its bounds are checked.
     for (const uint32_t s : p.sponsors) {
-        queueNeighbours<Axis>(a, s, a.x[s], true, queue, whole);
-        queueNeighbours<Axis>(a, s, a.x[s], false, queue, whole);
+        queueNeighbours<Axis, Exact>(a, s, a.x[s], true, queue, whole);
+        queueNeighbours<Axis, Exact>(a, s, a.x[s], false, queue, whole);
     }
 
     // One popped item: its element moved to the target and its neighbours visited.
@@ -333,7 +339,7 @@ VITREO_KERNEL AxisStats solveOrdered(const AxisProblem& p, AxisScratch& scratch,
         }
         moveTo(a, e, t, st, dir, most);
         ++moves;
-        queueNeighbours<Axis>(a, e, t, dir == kUp, pushes, whole);
+        queueNeighbours<Axis, Exact>(a, e, t, dir == kUp, pushes, whole);
     };
     if constexpr (std::is_same_v<Queue, detail::RadixQueue>) {
         ReservedPushes reserved{queue};
@@ -785,19 +791,38 @@ bool solveSplit(int axis, bool up, const AxisProblem& p, const uint8_t* owner, A
 
 template <class Queue>
 AxisStats solveOrderedAxis(const AxisProblem& p, AxisScratch& scratch, Queue& queue) {
-    switch (p.axis) {
-        case 0:
-            return solveOrdered<0>(p, scratch, queue);
-        case 1:
-            return solveOrdered<1>(p, scratch, queue);
-        default:
-            return solveOrdered<2>(p, scratch, queue);
-    }
+    using Fn = AxisStats (*)(const AxisProblem&, AxisScratch&, Queue&);
+    static constexpr Fn kSolve[3][2] = {{solveOrdered<0, false>, solveOrdered<0, true>},
+                                        {solveOrdered<1, false>, solveOrdered<1, true>},
+                                        {solveOrdered<2, false>, solveOrdered<2, true>}};
+    return kSolve[p.axis][p.exactStart ? 1 : 0](p, scratch, queue);
+}
+
+/// After a solve from an exact start (AxisProblem::exactStart) without conflicts, every link
+/// holds exactly except, possibly, links of held elements: sponsors and pinned ones stay where
+/// they are put, so a neighbour that moved away, or another held element, can leave their
+/// link outside its limits. Whether those hold too, and so the next solve starts exact.
+bool heldLinksHold(const AxisProblem& p) {
+    auto holds = [&](uint32_t h) {
+        const HalfLimits lh = p.limits[p.material[h]];
+        for (int d = 0; d < kDirections; ++d) {
+            const int32_t n = p.neighbours[size_t{h} * kDirections + d];
+            if (n < 0) continue;
+            const HalfLimits ln = p.limits[p.material[n]];
+            // h's interval given n, which sits in direction d from h (the solve's own sums).
+            const Interval iv = allowed(p.axis, d, p.positions[n], lh.lo + ln.lo, lh.hi + ln.hi,
+                                        lh.shear + ln.shear);
+            if (!(iv.lo <= p.positions[h] && p.positions[h] <= iv.hi)) return false;
+        }
+        return true;
+    };
+    return std::all_of(p.sponsors.begin(), p.sponsors.end(), holds) &&
+           std::all_of(p.pinned.begin(), p.pinned.end(), holds);
 }
 
 VITREO_KERNEL AxisStats solveClassic(const AxisProblem& p, AxisScratch& scratch) {
     AxisStats stats;
-    uint8_t* state = scratch.state.data();
+    uint8_t* state = scratch.state.data() + 1;
     uint8_t* dirty = scratch.dirty.data();
     float* x = p.positions;
     const int32_t* nbr = p.neighbours;
@@ -885,8 +910,8 @@ size_t AxisScratch::bytesUsed() const {
 void AxisScratch::prepare(size_t count, bool targets) {
     const size_t pages = (count + kPageSize - 1) >> kPageShift;
     const float nan = std::numeric_limits<float>::quiet_NaN();
-    if (state.size() != count) {
-        state.assign(count, 0);
+    if (state.size() != count + 1) {
+        state.assign(count + 1, 0);
         dirty.assign(pages, 0);
         target.clear();
     } else {
@@ -898,7 +923,7 @@ void AxisScratch::prepare(size_t count, bool targets) {
         for (size_t page = 0; page < pages; ++page) {
             if (!dirty[page]) continue;
             const size_t begin = page << kPageShift, end = std::min(count, begin + kPageSize);
-            std::fill(state.begin() + begin, state.begin() + end, uint8_t{0});
+            std::fill(state.begin() + 1 + begin, state.begin() + 1 + end, uint8_t{0});
             if (clearTargets) std::fill(target.begin() + begin, target.begin() + end, nan);
             dirty[page] = 0;
         }
@@ -1105,6 +1130,13 @@ SolveStats ChainMailSolver::solve(Lattice& lattice, std::span<const Sponsor> spo
             targets[c][i] = std::nearbyint(sponsors[i].target[c] / step) * step;
         }
     }
+    // Read before problem() takes write access to the positions, which forgets it. Classic
+    // ChainMail has no use for it, and leaves violated links: nothing exact after it.
+    std::array<bool, 3> exact{};
+    for (int c = 0; c < 3; ++c) {
+        exact[c] = options_.order != Order::Classic && step <= lattice.exactGrid(c) &&
+                   step > options_.tolerance;
+    }
     std::array<std::vector<HalfLimits>, 3> limits;
     std::array<AxisStats, 3> axisStats;
     auto problem = [&](int c) {
@@ -1121,6 +1153,7 @@ SolveStats ChainMailSolver::solve(Lattice& lattice, std::span<const Sponsor> spo
         p.sponsors = ids;
         p.targets = targets[c];
         p.tolerance = options_.tolerance;
+        p.exactStart = exact[c];
         return p;
     };
     auto runAxis = [&](int c) {
@@ -1168,7 +1201,16 @@ SolveStats ChainMailSolver::solve(Lattice& lattice, std::span<const Sponsor> spo
         for (int c = 0; c < 3; ++c) runAxis(c);
     }
 
+    // An exact start without conflicts ends exact on this grid (every move goes to a bound of
+    // its sponsor's link, a grid point, and Dijkstra leaves no link violated) unless a held
+    // element keeps a link outside its limits (see heldLinksHold).
+    for (int c = 0; c < 3; ++c) {
+        const bool stays = exact[c] && axisStats[c].conflicts == 0 && heldLinksHold(problem(c));
+        lattice.setExactGrid(c, stays ? step : 0.0f);
+    }
+
     SolveStats stats;
+    stats.exactStart = exact;
     for (int c = 0; c < 3; ++c) {
         stats.moves[c] = axisStats[c].moves;
         stats.pushes[c] = axisStats[c].pushes;
@@ -1200,7 +1242,7 @@ SolveStats ChainMailSolver::solve(Lattice& lattice, std::span<const Sponsor> spo
         std::array<const uint8_t*, 3> touched;
         int axes = 0;
         for (const AxisScratch& s : scratch_) {
-            if (s.dirty[page]) touched[axes++] = s.state.data();
+            if (s.dirty[page]) touched[axes++] = s.state.data() + 1;
         }
         if (axes == 0) continue;
         for (int i = axes; i < 3; ++i) touched[i] = touched[0];

@@ -26,6 +26,9 @@
 // moves at most once (from a state with every link inside its limits), the radix and heap
 // queues give the same floats, and the result does not depend on the order the offers come
 // in: the split solve on two threads (ChainMailSolver) gives the same bytes as one thread.
+// From a state the solver knows to hold every link on its grid (Lattice::exactGrid, kept by
+// the solves themselves) no offer can beat the one an element moved for, and the visits skip
+// the neighbours that have moved already, as Gibson's ChainMail does (AxisProblem::exactStart).
 #pragma once
 
 #include <array>
@@ -74,6 +77,9 @@ struct SolveStats {
     std::array<uint64_t, 3> conflicts{};  ///< moves refused because they reversed an earlier one
     std::array<uint64_t, 3> peakQueue{};  ///< largest queue length per axis
     uint64_t elementsTouched = 0;         ///< elements moved on any axis (sponsors excluded)
+    /// Axes solved from an exact start (AxisProblem::exactStart), their moved neighbours
+    /// skipped; the others started from a state the solver could not vouch for.
+    std::array<bool, 3> exactStart{};
     uint64_t totalMoves() const { return moves[0] + moves[1] + moves[2]; }
 };
 
@@ -112,6 +118,14 @@ struct AxisProblem {
     std::span<const uint32_t> sponsors;
     std::span<const float> targets;  ///< this axis, one per sponsor
     float tolerance = 1e-5f;
+    /// Every position is on the solve's grid and every link holds its (grid) limits exactly,
+    /// and the grid step exceeds the tolerance (Lattice::exactGrid). Then Dijkstra's order
+    /// never brings an offer to an element after it moved (with exact arithmetic no later
+    /// offer can beat the one it moved for), and the ordered solves skip the neighbours that
+    /// moved the same way, or are held, without computing their bounds: what Gibson's
+    /// ChainMail does, and the paper's "each element is moved once". The result is the same;
+    /// from any other state an element takes every later offer beyond its position.
+    bool exactStart = false;
 };
 
 struct AxisStats {
@@ -128,7 +142,9 @@ struct AxisStats {
 struct AxisScratch {
     static constexpr uint32_t kPageShift = 9;
     static constexpr size_t kPageSize = size_t{1} << kPageShift;
-    LargeVector<uint8_t> state;  ///< per element: move count, direction, sponsor bit
+    /// Per element: move count, direction, sponsor bit; element e at e + 1, and state[0] (a
+    /// missing neighbour's, index -1) stays 0, so a visit reads a neighbour's without a test.
+    LargeVector<uint8_t> state;
     LargeVector<float> target;   ///< per element: tentative target while queued (NaN: none)
     std::vector<uint8_t> dirty;  ///< per page: touched by the last solve
     /// Elements held (+inf target) in the last solve, and whether it ran to its end: then every
@@ -146,8 +162,8 @@ struct AxisScratch {
     void prepare(size_t count, bool targets);
 };
 
-/// Solves one axis in place. `scratch.state` holds afterwards, per element, the number of
-/// moves in its low 5 bits (until the next prepare()).
+/// Solves one axis in place. `scratch.state[e + 1]` holds afterwards the number of moves of
+/// element e in its low 5 bits (until the next prepare()).
 AxisStats solveAxis(Order order, const AxisProblem& problem, AxisScratch& scratch);
 
 /// solveAxis(Order::Enhanced, ...) that also appends every queue operation to `trace` (see

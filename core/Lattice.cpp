@@ -249,6 +249,16 @@ void Lattice::resetPositions() {
     forEachElement([&](size_t e, const Coord3& r) {
         for (int c = 0; c < 3; ++c) positions(c)[e] = static_cast<float>(r[c]);
     });
+    // At rest a link spans exactly one voxel along its axis and none across it. Half limits
+    // with lo <= 0.5 <= hi stay on either side of 0.5 when onGrid moves them inward onto any
+    // grid step up to 0.5 (0.5 is on all of them), so every link holds exactly on those grids.
+    for (int c = 0; c < 3; ++c) {
+        bool holds = true;
+        for (const HalfLimits& l : halfLimitsForAxis(materials_, c)) {
+            holds = holds && l.lo <= 0.5f && l.hi >= 0.5f && l.shear >= 0.0f;
+        }
+        exactGrid_[c] = holds ? 0.5f : 0.0f;
+    }
 }
 
 size_t Lattice::remove(std::span<const uint32_t> elements) {

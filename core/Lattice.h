@@ -114,6 +114,16 @@ public:
     /// All elements back to their rest coordinates.
     void resetPositions();
 
+    /// What the solver knows of axis `axis`: a power of two g such that every position on that
+    /// axis is a multiple of g and every link holds its limits moved onto g (onGrid in
+    /// ChainMail.h) exactly, without tolerance; 0 when that is not known. A solve on a grid
+    /// step s <= g starts from such a state, which lets it skip neighbours that have already
+    /// moved (see AxisProblem::exactStart). Set by resetPositions() (0.5 when every material
+    /// holds the rest spacing, 0 otherwise) and by a solve; any write access to the positions
+    /// (the non-const positions(), setPosition, relaxation) clears it.
+    float exactGrid(int axis) const { return exactGrid_[axis]; }
+    void setExactGrid(int axis, float step) { exactGrid_[axis] = step; }
+
     /// Removes elements (cutting / carving): their links vanish on both sides. Throws
     /// ValueError before changing anything if an index is out of range. Returns how many
     /// elements were newly removed.
@@ -131,7 +141,11 @@ public:
     // element before element 0: index -1, a missing neighbour's, reads a NaN position and
     // material 0, so a solve's neighbour visit needs no test for it (a NaN violates nothing).
     const int32_t* neighbours() const { return nbr_.data(); }
-    float* positions(int axis) { return pos_[axis].data() + 1; }
+    /// Write access: forgets exactGrid(axis), since the caller may move elements.
+    float* positions(int axis) {
+        exactGrid_[axis] = 0.0f;
+        return pos_[axis].data() + 1;
+    }
     const float* positions(int axis) const { return pos_[axis].data() + 1; }
     const uint16_t* materialIndices() const { return material_.data() + 1; }
     const uint8_t* flags() const { return flags_.data(); }
@@ -143,6 +157,7 @@ private:
 
     // The arrays a solve reads element by element (see LargePages.h).
     std::array<LargeVector<float>, 3> pos_;  // element e at e + 1, NaN at 0
+    std::array<float, 3> exactGrid_{};       // see exactGrid()
     LargeVector<int32_t> nbr_;               // 6 per element
     std::vector<float> density_;
     LargeVector<uint16_t> material_;  // element e at e + 1, 0 at 0

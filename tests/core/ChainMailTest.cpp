@@ -9,6 +9,7 @@
 #include <cstring>
 
 #include "core/Error.h"
+#include "core/Relaxation.h"
 #include "tests/core/TestLattices.h"
 
 namespace vitreo::core {
@@ -259,6 +260,144 @@ TEST(ChainMail, DeterministicBitForBitAcrossThreadCounts) {
 }
 
 // The face x = 0 of the inclusions block, each element moved by `by`.
+// A solve from a state where every link holds on the solve's grid (Lattice::exactGrid) skips
+// the neighbours that already moved the same way (AxisProblem::exactStart). The same grabs on
+// a twin lattice whose flag is cleared before each solve, so that its solves examine every
+// neighbour, must give the same bytes and the same counts, with both queues.
+TEST(ChainMail, ExactStartSkipsMovedNeighboursWithTheSameResult) {
+    const MaterialTable table = test::softAndStiff();
+    for (Order order : {Order::Enhanced, Order::EnhancedHeap}) {
+        Lattice exact = inclusions(table);
+        Lattice full = inclusions(table);
+        const uint32_t grabbed[3] = {static_cast<uint32_t>(exact.find({3, 12, 12})),
+                                     static_cast<uint32_t>(exact.find({20, 5, 18})),
+                                     static_cast<uint32_t>(exact.find({12, 21, 4}))};
+        const float moves[6][3] = {{-6, 4, 2},   {5, -3, 6}, {2, 7, -5},
+                                   {-4, -6, -3}, {7, 2, 1},  {-3, 5, -7}};
+        int exactAxes = 0;
+        for (int step = 0; step < 6; ++step) {
+            const uint32_t e = grabbed[step % 3];
+            const Vec3f at = exact.position(e);
+            const Sponsor grab{
+                e, {at[0] + moves[step][0], at[1] + moves[step][1], at[2] + moves[step][2]}};
+            for (int c = 0; c < 3; ++c) full.setExactGrid(c, 0.0f);
+            const SolveOptions options{.order = order, .parallelAxes = false};
+            const SolveStats se = solve(exact, std::span(&grab, 1), options);
+            const SolveStats sf = solve(full, std::span(&grab, 1), options);
+            const std::vector<float> a = snapshot(exact), b = snapshot(full);
+            EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(float)), 0) << step;
+            EXPECT_EQ(se.moves, sf.moves) << step;
+            EXPECT_EQ(se.pushes, sf.pushes) << step;
+            EXPECT_EQ(se.conflicts, sf.conflicts) << step;
+            EXPECT_EQ(se.maxMovesPerElement, sf.maxMovesPerElement) << step;
+            for (int c = 0; c < 3; ++c) {
+                exactAxes += se.exactStart[c];
+                EXPECT_FALSE(sf.exactStart[c]);
+            }
+        }
+        // One grabbed element leaves every link inside its limits: each solve starts exact.
+        EXPECT_EQ(exactAxes, 18) << int(order);
+        EXPECT_EQ(checkLinks(exact).violated, 0u);
+    }
+}
+
+// exactGrid is kept only while every link holds exactly: a solve that leaves one outside its
+// limits (a pinned element that cannot follow, two sponsors pulled apart, a conflict) forgets
+// it for that axis, and so do Classic ChainMail, relaxation and any write access.
+TEST(ChainMail, ExactGridIsKeptOnlyWhileEveryLinkHolds) {
+    const MaterialTable table = single(Material::isotropic(0.8f, 1.2f, 0.2f));
+    auto strip = [&] {
+        return makeLattice(10, 3, 1, table, [](int, int, int) { return uint16_t{0}; });
+    };
+    auto at = [](const Lattice& l, int i, int j) {
+        return static_cast<uint32_t>(l.find({i, j, 0}));
+    };
+    {
+        Lattice l = strip();
+        for (int c = 0; c < 3; ++c) EXPECT_EQ(l.exactGrid(c), 0.5f);
+        const Sponsor grab{at(l, 9, 1), {13.0f, 1.5f, 0.0f}};
+        const SolveStats s = solve(l, std::span(&grab, 1));
+        const float step = solveGrid(l, std::span(&grab, 1));
+        for (int c = 0; c < 3; ++c) {
+            EXPECT_TRUE(s.exactStart[c]);
+            EXPECT_EQ(l.exactGrid(c), step);
+        }
+        EXPECT_EQ(checkLinks(l).violated, 0u);
+        l.setPosition(0, l.position(0));
+        for (int c = 0; c < 3; ++c) EXPECT_EQ(l.exactGrid(c), 0.0f);
+        const SolveStats after = solve(l, std::span(&grab, 1));
+        for (int c = 0; c < 3; ++c) EXPECT_FALSE(after.exactStart[c]);
+        l.resetPositions();
+        (void)l.positions(1);  // write access
+        EXPECT_EQ(l.exactGrid(0), 0.5f);
+        EXPECT_EQ(l.exactGrid(1), 0.0f);
+        EXPECT_EQ(l.exactGrid(2), 0.5f);
+    }
+    {
+        Lattice l = strip();
+        l.setPinned(at(l, 6, 1), true);
+        const Sponsor grab{at(l, 9, 1), {13.0f, 1.0f, 0.0f}};
+        solve(l, std::span(&grab, 1));
+        EXPECT_EQ(l.exactGrid(0), 0.0f);  // the 6-7 link stays overstretched
+        EXPECT_GT(l.exactGrid(1), 0.0f);
+        EXPECT_GT(checkLinks(l).violated, 0u);
+    }
+    {
+        Lattice l = strip();
+        const Sponsor apart[2] = {{at(l, 4, 1), {3.0f, 1.0f, 0.0f}},
+                                  {at(l, 5, 1), {7.0f, 1.0f, 0.0f}}};
+        solve(l, apart);
+        EXPECT_EQ(l.exactGrid(0), 0.0f);
+        EXPECT_GT(checkLinks(l).violated, 0u);
+    }
+    {
+        Lattice l = strip();
+        // Element (5, 1) is pushed up by one sponsor and down by the other.
+        const Sponsor squeeze[2] = {{at(l, 4, 1), {7.0f, 1.0f, 0.0f}},
+                                    {at(l, 6, 1), {3.0f, 1.0f, 0.0f}}};
+        const SolveStats s = solve(l, squeeze);
+        EXPECT_GT(s.conflicts[0], 0u);
+        EXPECT_EQ(l.exactGrid(0), 0.0f);
+    }
+    {
+        Lattice l = strip();
+        const Sponsor grab{at(l, 9, 1), {13.0f, 1.0f, 0.0f}};
+        const SolveStats s = solve(l, std::span(&grab, 1), {.order = Order::Classic});
+        for (int c = 0; c < 3; ++c) {
+            EXPECT_FALSE(s.exactStart[c]);
+            EXPECT_EQ(l.exactGrid(c), 0.0f);
+        }
+        l.resetPositions();
+        solve(l, std::span(&grab, 1));
+        relax(l);
+        for (int c = 0; c < 3; ++c) EXPECT_EQ(l.exactGrid(c), 0.0f);
+    }
+}
+
+// From a start with a link already outside its limits, Dijkstra's order can bring an element
+// a larger offer after it moved: here (3, 1) moves for its shear link to (3, 0) before (2, 1),
+// which starts half a voxel ahead (its link to (3, 1) compressed), comes out and pushes it
+// further. The solver takes that offer (a second move) and ends with every link inside its
+// limits; skipping moved neighbours, as from an exact start, would leave the link compressed.
+TEST(ChainMail, InvalidStartTakesLaterOffers) {
+    for (Order order : {Order::Enhanced, Order::EnhancedHeap}) {
+        const MaterialTable table = single(Material::isotropic(0.8f, 1.2f, 0.2f));
+        Lattice l = makeLattice(20, 2, 1, table, [](int, int, int) { return uint16_t{0}; });
+        const auto ahead = static_cast<uint32_t>(l.find({2, 1, 0}));
+        l.setPosition(ahead, {2.5f, 1.0f, 0.0f});
+        EXPECT_EQ(l.exactGrid(0), 0.0f);
+        std::vector<Sponsor> push;
+        for (int j = 0; j < 2; ++j) {
+            push.push_back({static_cast<uint32_t>(l.find({0, j, 0})), {3.0f, float(j), 0.0f}});
+        }
+        const SolveStats s = solve(l, push, {.order = order, .parallelAxes = false});
+        EXPECT_FALSE(s.exactStart[0]);
+        EXPECT_EQ(s.maxMovesPerElement[0], 2u) << int(order);
+        EXPECT_EQ(checkLinks(l).violated, 0u) << int(order);
+        EXPECT_NEAR(l.position(l.find({3, 1, 0}))[0], 4.6f + 0.8f, 1e-3f);
+    }
+}
+
 std::vector<Sponsor> movedFace(const Lattice& l, const Vec3f& by) {
     std::vector<Sponsor> face;
     for (int j = 0; j < 24; ++j) {

@@ -79,7 +79,7 @@ void runInTurn(benchmark::State& state, Order order) {
     Lattice lattice = sceneLattice();
     const std::vector<uint32_t> face = grabbedFace(lattice);
     ChainMailSolver solver({.order = order, .parallelAxes = false});
-    uint64_t moves = 0, touched = 0, solves = 0, pushes = 0, peak = 0;
+    uint64_t moves = 0, touched = 0, solves = 0, pushes = 0, peak = 0, exactAxes = 0;
     uint32_t maxMoves = 0;
     for (auto _ : state) {
         state.PauseTiming();
@@ -93,6 +93,7 @@ void runInTurn(benchmark::State& state, Order order) {
             touched += s.elementsTouched;
             ++solves;
             for (int c = 0; c < 3; ++c) {
+                exactAxes += s.exactStart[c];
                 maxMoves = std::max(maxMoves, s.maxMovesPerElement[c]);
                 pushes += s.pushes[c];
                 peak = std::max(peak, s.peakQueue[c]);
@@ -109,6 +110,8 @@ void runInTurn(benchmark::State& state, Order order) {
     state.counters["pushes_per_move"] = double(pushes) / double(moves);
     state.counters["peak_queue"] = double(peak);
     state.counters["violated_links"] = double(checkLinks(lattice).violated);
+    // Axis solves from an exact start (moved neighbours skipped; see AxisProblem::exactStart).
+    state.counters["exact_start"] = double(exactAxes) / double(3 * solves);
 }
 
 void enhanced(benchmark::State& s) {
