@@ -78,6 +78,7 @@ struct AxisArrays {
     const HalfLimits* __restrict lim;
     float tol;
     const uint8_t* __restrict owner = nullptr;  ///< split solve: see kHalfBit, kEdgeBit
+    HalfLimits loosest{};                       ///< AxisProblem::loosest
 };
 
 // A split solve's owner byte per element: bit 0 its half, bit 1 set for the two layers of
@@ -168,6 +169,12 @@ template <int Axis, bool Up, bool Exact = false, class Half, class Queue>
                                                           Queue& queue, Half& half) {
     const HalfLimits le = a.lim[a.mat[e]];
     const int32_t* row = a.nbr + size_t{e} * kDirections;
+    // The furthest bound any neighbour's limits could give, per kind of link (the +axis one,
+    // the -axis one, shear): see AxisProblem::loosest.
+    const HalfLimits& w = a.loosest;
+    const float reach[3] = {Up ? xe + (le.lo + w.lo) : xe + (le.hi + w.hi),
+                            Up ? xe - (le.hi + w.hi) : xe - (le.lo + w.lo),
+                            Up ? xe - (le.shear + w.shear) : xe + (le.shear + w.shear)};
     uint32_t pushes = 0;
 #pragma GCC unroll 6
     for (int d = 0; d < kDirections; ++d) {
@@ -180,6 +187,13 @@ template <int Axis, bool Up, bool Exact = false, class Half, class Queue>
             // AxisProblem::exactStart), and a held n refuses all: skip them before their
             // material, limits and position are read. A missing neighbour's state is 0.
             if (a.state[n] & ((Up ? kUp : kDown) | kSponsorBit)) continue;
+        } else {
+            // Not even the loosest neighbour could be pushed: n refuses (an offer must push
+            // it beyond its position), whatever its material. Rounding is monotone, so the
+            // test is exact. Skips the neighbours a move left behind, without their limits.
+            const float xn = a.x[n];
+            const float r = reach[(d >> 1) == Axis ? (d & 1) : 2];
+            if (!(Up ? r - xn > 0 : xn - r > 0)) continue;
         }
         const HalfLimits ln = a.lim[a.mat[n]];
         // The bound of n's allowed interval given e (which sits in direction d ^ 1 from n)
@@ -286,7 +300,8 @@ AxisArrays orderedArrays(const AxisProblem& p, AxisScratch& scratch,
             p.material,
             p.limits,
             p.tolerance,
-            owner};
+            owner,
+            p.loosest};
 }
 
 /// Holds the pinned elements, and moves the sponsors to their targets and holds them.
@@ -1154,6 +1169,12 @@ SolveStats ChainMailSolver::solve(Lattice& lattice, std::span<const Sponsor> spo
         p.targets = targets[c];
         p.tolerance = options_.tolerance;
         p.exactStart = exact[c];
+        p.loosest = limits[c].front();
+        for (const HalfLimits& l : limits[c]) {
+            p.loosest.lo = std::max(p.loosest.lo, l.lo);
+            p.loosest.hi = std::min(p.loosest.hi, l.hi);
+            p.loosest.shear = std::min(p.loosest.shear, l.shear);
+        }
         return p;
     };
     auto runAxis = [&](int c) {

@@ -33,6 +33,7 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <vector>
 
@@ -126,6 +127,12 @@ struct AxisProblem {
     /// ChainMail does, and the paper's "each element is moved once". The result is the same;
     /// from any other state an element takes every later offer beyond its position.
     bool exactStart = false;
+    /// Over all materials: the largest lo, the smallest hi and the smallest shear half limit
+    /// (on the solve's grid). A neighbour that even these would not push is skipped before
+    /// its own limits are read; the defaults skip nothing.
+    HalfLimits loosest{std::numeric_limits<float>::infinity(),
+                       -std::numeric_limits<float>::infinity(),
+                       -std::numeric_limits<float>::infinity()};
 };
 
 struct AxisStats {
