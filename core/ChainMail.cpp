@@ -187,10 +187,11 @@ template <int Axis, bool Up, bool Exact = false, class Half, class Queue>
             // AxisProblem::exactStart), and a held n refuses all: skip them before their
             // material, limits and position are read. A missing neighbour's state is 0.
             if (a.state[n] & ((Up ? kUp : kDown) | kSponsorBit)) continue;
-        } else {
+        } else if constexpr (!Half::kSplit) {
             // Not even the loosest neighbour could be pushed: n refuses (an offer must push
             // it beyond its position), whatever its material. Rounding is monotone, so the
             // test is exact. Skips the neighbours a move left behind, without their limits.
+            // (Not where n may be in the other half of a split solve, whose thread moves it.)
             const float xn = a.x[n];
             const float r = reach[(d >> 1) == Axis ? (d & 1) : 2];
             if (!(Up ? r - xn > 0 : xn - r > 0)) continue;
