@@ -185,21 +185,25 @@ TEST(ChainMail, RadixQueueAndBinaryHeapAgree) {
 // links sit at their limits (zero slack). Grabs in changing directions from such states must
 // stay exact, and both queues must agree to the bit: on the solve's grid (see solveGrid) float
 // rounding cannot reorder the pops, so each element moves once whichever queue orders ties.
+/// Grab `step` (0 to 5) of a sequence in changing directions on the inclusions block: one of
+/// three elements moved from where it is now.
+Sponsor deformingGrab(const Lattice& l, int step) {
+    static const int grabbed[3][3] = {{3, 12, 12}, {20, 5, 18}, {12, 21, 4}};
+    static const float moves[6][3] = {{-6, 4, 2},   {5, -3, 6}, {2, 7, -5},
+                                      {-4, -6, -3}, {7, 2, 1},  {-3, 5, -7}};
+    const int* g = grabbed[step % 3];
+    const auto e = static_cast<uint32_t>(l.find({g[0], g[1], g[2]}));
+    const Vec3f at = l.position(e);
+    return {e, {at[0] + moves[step][0], at[1] + moves[step][1], at[2] + moves[step][2]}};
+}
+
 TEST(ChainMail, RepeatedGrabsFromDeformedStatesStayExact) {
     const MaterialTable table = test::softAndStiff();
     Lattice radix = inclusions(table);
     Lattice heap = inclusions(table);
-    const uint32_t grabbed[3] = {static_cast<uint32_t>(radix.find({3, 12, 12})),
-                                 static_cast<uint32_t>(radix.find({20, 5, 18})),
-                                 static_cast<uint32_t>(radix.find({12, 21, 4}))};
-    const float moves[6][3] = {{-6, 4, 2},   {5, -3, 6}, {2, 7, -5},
-                               {-4, -6, -3}, {7, 2, 1},  {-3, 5, -7}};
     uint64_t total = 0;
     for (int step = 0; step < 6; ++step) {
-        const uint32_t e = grabbed[step % 3];
-        const Vec3f at = radix.position(e);
-        const Sponsor grab{
-            e, {at[0] + moves[step][0], at[1] + moves[step][1], at[2] + moves[step][2]}};
+        const Sponsor grab = deformingGrab(radix, step);
         const SolveStats sr = solve(radix, std::span(&grab, 1), {.order = Order::Enhanced});
         const SolveStats sh = solve(heap, std::span(&grab, 1), {.order = Order::EnhancedHeap});
         total += sr.totalMoves();
@@ -259,7 +263,6 @@ TEST(ChainMail, DeterministicBitForBitAcrossThreadCounts) {
     }
 }
 
-// The face x = 0 of the inclusions block, each element moved by `by`.
 // A solve from a state where every link holds on the solve's grid (Lattice::exactGrid) skips
 // the neighbours that already moved the same way (AxisProblem::exactStart). The same grabs on
 // a twin lattice whose flag is cleared before each solve, so that its solves examine every
@@ -269,17 +272,9 @@ TEST(ChainMail, ExactStartSkipsMovedNeighboursWithTheSameResult) {
     for (Order order : {Order::Enhanced, Order::EnhancedHeap}) {
         Lattice exact = inclusions(table);
         Lattice full = inclusions(table);
-        const uint32_t grabbed[3] = {static_cast<uint32_t>(exact.find({3, 12, 12})),
-                                     static_cast<uint32_t>(exact.find({20, 5, 18})),
-                                     static_cast<uint32_t>(exact.find({12, 21, 4}))};
-        const float moves[6][3] = {{-6, 4, 2},   {5, -3, 6}, {2, 7, -5},
-                                   {-4, -6, -3}, {7, 2, 1},  {-3, 5, -7}};
         int exactAxes = 0;
         for (int step = 0; step < 6; ++step) {
-            const uint32_t e = grabbed[step % 3];
-            const Vec3f at = exact.position(e);
-            const Sponsor grab{
-                e, {at[0] + moves[step][0], at[1] + moves[step][1], at[2] + moves[step][2]}};
+            const Sponsor grab = deformingGrab(exact, step);
             for (int c = 0; c < 3; ++c) full.setExactGrid(c, 0.0f);
             const SolveOptions options{.order = order, .parallelAxes = false};
             const SolveStats se = solve(exact, std::span(&grab, 1), options);
@@ -398,6 +393,7 @@ TEST(ChainMail, InvalidStartTakesLaterOffers) {
     }
 }
 
+// The face x = 0 of the inclusions block, each element moved by `by`.
 std::vector<Sponsor> movedFace(const Lattice& l, const Vec3f& by) {
     std::vector<Sponsor> face;
     for (int j = 0; j < 24; ++j) {
