@@ -1146,7 +1146,7 @@ SolveStats ChainMailSolver::solve(Lattice& lattice, std::span<const Sponsor> spo
             targets[c][i] = std::nearbyint(sponsors[i].target[c] / step) * step;
         }
     }
-    // Read before problem() takes write access to the positions, which forgets it. Classic
+    // Read before makeProblem() takes write access to the positions, which forgets it. Classic
     // ChainMail has no use for it, and leaves violated links: nothing exact after it.
     std::array<bool, 3> exact{};
     for (int c = 0; c < 3; ++c) {
@@ -1155,7 +1155,7 @@ SolveStats ChainMailSolver::solve(Lattice& lattice, std::span<const Sponsor> spo
     }
     std::array<std::vector<HalfLimits>, 3> limits;
     std::array<AxisStats, 3> axisStats;
-    auto problem = [&](int c) {
+    auto makeProblem = [&](int c) {
         limits[c] = halfLimitsForAxis(lattice.materials(), c);
         for (HalfLimits& l : limits[c]) l = onGrid(l, step);
         AxisProblem p;
@@ -1178,8 +1178,11 @@ SolveStats ChainMailSolver::solve(Lattice& lattice, std::span<const Sponsor> spo
         }
         return p;
     };
+    // Made once, before any thread starts (making one takes write access to the lattice's
+    // positions), and read again by heldLinksHold at the end, limits and all.
+    const std::array<AxisProblem, 3> problems = {makeProblem(0), makeProblem(1), makeProblem(2)};
     auto runAxis = [&](int c) {
-        axisStats[c] = solveAxis(options_.order, problem(c), scratch_[c]);
+        axisStats[c] = solveAxis(options_.order, problems[c], scratch_[c]);
     };
 
     const int split = options_.parallelAxes ? splitAxis(lattice, ids, targets) : -1;
@@ -1187,10 +1190,9 @@ SolveStats ChainMailSolver::solve(Lattice& lattice, std::span<const Sponsor> spo
         // Two threads: the other two axes side by side, then the axis with the most to do
         // split between them (three equal axes on two cores would otherwise leave one idle a
         // third of the time); the first to finish starts the split alone (see SplitTeam).
-        const AxisProblem p = problem(split);
+        const AxisProblem& p = problems[split];
         const int a = split == 0 ? 1 : 0, b = split == 2 ? 1 : 2;
-        // Both threads' problems are made here: problem() writes limits[], shared by all.
-        const AxisProblem pa = problem(a), pb = problem(b);
+        const AxisProblem &pa = problems[a], &pb = problems[b];
         const BeforeSplit first = [&] {
             axisStats[a] = solveAxis(options_.order, pa, scratch_[a]);
         };
@@ -1227,7 +1229,7 @@ SolveStats ChainMailSolver::solve(Lattice& lattice, std::span<const Sponsor> spo
     // its sponsor's link, a grid point, and Dijkstra leaves no link violated) unless a held
     // element keeps a link outside its limits (see heldLinksHold).
     for (int c = 0; c < 3; ++c) {
-        const bool stays = exact[c] && axisStats[c].conflicts == 0 && heldLinksHold(problem(c));
+        const bool stays = exact[c] && axisStats[c].conflicts == 0 && heldLinksHold(problems[c]);
         lattice.setExactGrid(c, stays ? step : 0.0f);
     }
 
