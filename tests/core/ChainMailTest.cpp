@@ -181,10 +181,6 @@ TEST(ChainMail, RadixQueueAndBinaryHeapAgree) {
     EXPECT_EQ(checkLinks(heap).violated, 0u);
 }
 
-// The vitrectomy loop solves again and again from the state the last solve left, where many
-// links sit at their limits (zero slack). Grabs in changing directions from such states must
-// stay exact, and both queues must agree to the bit: on the solve's grid (see solveGrid) float
-// rounding cannot reorder the pops, so each element moves once whichever queue orders ties.
 /// Grab `step` (0 to 5) of a sequence in changing directions on the inclusions block: one of
 /// three elements moved from where it is now.
 Sponsor deformingGrab(const Lattice& l, int step) {
@@ -197,6 +193,10 @@ Sponsor deformingGrab(const Lattice& l, int step) {
     return {e, {at[0] + moves[step][0], at[1] + moves[step][1], at[2] + moves[step][2]}};
 }
 
+// The vitrectomy loop solves again and again from the state the last solve left, where many
+// links sit at their limits (zero slack). Grabs in changing directions from such states must
+// stay exact, and both queues must agree to the bit: on the solve's grid (see solveGrid) float
+// rounding cannot reorder the pops, so each element moves once whichever queue orders ties.
 TEST(ChainMail, RepeatedGrabsFromDeformedStatesStayExact) {
     const MaterialTable table = test::softAndStiff();
     Lattice radix = inclusions(table);
