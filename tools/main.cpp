@@ -9,9 +9,9 @@
 #include <memory>
 #include <string>
 
-#include "tools/Cli.h"
-#include "tools/Commands.h"
-#include "tools/Error.h"
+#include "tools/common/Cli.h"
+#include "tools/commands/Commands.h"
+#include "core/Error.h"
 #include "tools/Version.h"
 
 namespace {

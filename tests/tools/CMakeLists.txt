@@ -1,6 +1,18 @@
-file(GLOB VITREO_TOOLS_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*Test.cpp)
-vitreo_add_test_suite(vitreo_tests_tools ${VITREO_TOOLS_TEST_SOURCES})
-vitreo_unity(vitreo_tests_tools)
-target_link_libraries(vitreo_tests_tools PRIVATE vitreo_app)
-add_dependencies(vitreo_tests_tools vitreo)
-target_compile_definitions(vitreo_tests_tools PRIVATE VITREO_EXE="$<TARGET_FILE:vitreo>")
+# One suite per tools/ library, each linking only that library (and what it links). Tests that
+# run the `vitreo` program use tests/tools/RunVitreo.h and depend on the executable.
+function(vitreo_tools_suite name lib)
+  vitreo_add_test_suite(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE ${lib})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  add_dependencies(${name} vitreo)
+  target_compile_definitions(${name} PRIVATE VITREO_EXE="$<TARGET_FILE:vitreo>")
+endfunction()
+
+vitreo_tools_suite(vitreo_tests_common vitreo_common common/CliTest.cpp)
+vitreo_tools_suite(vitreo_tests_imaging vitreo_imaging imaging/DiffTest.cpp)
+vitreo_tools_suite(vitreo_tests_scene vitreo_scene scene/SceneTest.cpp)
+vitreo_tools_suite(vitreo_tests_studies vitreo_studies studies/ShadowStudyTest.cpp
+                   studies/Deform2dTest.cpp)
+vitreo_tools_suite(vitreo_tests_commands vitreo_commands commands/RenderCommandTest.cpp
+                   commands/GoldenTest.cpp)
+vitreo_unity(vitreo_tests_commands)

@@ -1,8 +1,0 @@
-#include "render/Error.h"
-
-namespace vitreo::render {
-
-GlError::~GlError() = default;  // anchor the vtables in this file
-RenderError::~RenderError() = default;
-
-}  // namespace vitreo::render

@@ -1,0 +1,55 @@
+// `vitreo simulate`: a scene in, a cache of .vdb frames out, for `vitreo render --cache`.
+#include <cstdio>
+#include <iostream>
+
+#include "core/Error.h"
+#include "tools/commands/Commands.h"
+#include "tools/commands/FrameRange.h"
+#include "tools/common/AtomicFile.h"
+#include "tools/common/Cli.h"
+#include "tools/common/Progress.h"
+#include "tools/scene/FrameCache.h"
+#include "tools/scene/Vitrectomy.h"
+
+namespace vitreo {
+
+namespace fs = std::filesystem;
+
+int runSimulate(const Args& args) {
+    ArgParser p("vitreo simulate",
+                "Simulate a scene and write the cache CACHE/frame_0000.vdb ... (grids density, "
+                "displacement,\nmaterial; instrument poses as metadata) for `vitreo render "
+                "--cache CACHE`.");
+    p.positional("SCENE", "scene file")
+        .option({"-o", "--output"}, "CACHE", "cache folder")
+        .option({"--frames"}, "0:B", "simulate frames 0 to B (default: all)")
+        .flag({"--quiet"}, "print nothing but errors");
+    if (!p.parse(args)) return 0;
+    if (!p.has("-o")) throw UsageError("vitreo simulate: missing -o CACHE");
+    const Scene scene = loadScene(p.get("SCENE"));
+    const auto [first, last] = frameRange(p, scene.frames);
+    (void)first;
+    const fs::path cache = p.get("-o");
+    const bool quiet = p.has("--quiet");
+    Vitrectomy sim(scene);  // bad input fails here, before anything is written
+    prepareOutputFolder(cache);
+    removeStaleTemporaries(cache);
+    installInterruptHandler();
+    writeCacheInfo(cache, CacheInfo{scene.file, scene.frames});
+    Progress progress("simulate", last + 1, quiet);
+    for (int f = 0; f <= last && !interrupted(); ++f) {
+        const FrameState state = sim.advanceTo(f);
+        writeCacheFrame(cache, state, sim.grids());
+        char detail[64];
+        std::snprintf(detail, sizeof detail, "sim %.0f ms", state.simMs);
+        progress.step(f + 1, detail);
+    }
+    progress.finish();
+    if (interrupted()) {
+        std::cerr << "vitreo simulate: interrupted; re-run to finish\n";
+        return 130;
+    }
+    return 0;
+}
+
+}  // namespace vitreo

@@ -1,0 +1,163 @@
+#include "tools/scene/EyeModel.h"
+
+#include <cmath>
+#include <functional>
+
+#include "tools/scene/VitreousField.h"
+
+namespace vitreo {
+
+namespace {
+
+constexpr float kPi = 3.14159265358979f;
+// Anterior opening of the globe's shell (cornea and anterior chamber are not drawn): the shell
+// covers z < kShellFront * radius, which leaves a view through the pupil.
+constexpr float kShellFront = 0.8f;
+constexpr float kMeshLengthMm = 30.0f;  // length of the instrument mesh files
+
+// A sphere of `radius` around the origin, normals inward or outward, without the triangles
+// whose centroid `keep` rejects.
+render::Mesh sphereShell(float radius, bool inward,
+                         const std::function<bool(Eigen::Vector3f)>& keep, int segments = 96,
+                         int rings = 64) {
+    render::Mesh m;
+    for (int r = 0; r <= rings; ++r) {
+        const float theta = kPi * float(r) / float(rings);  // from +z
+        for (int s = 0; s <= segments; ++s) {
+            const float phi = 2 * kPi * float(s) / float(segments);
+            const Eigen::Vector3f n(std::sin(theta) * std::cos(phi),
+                                    std::sin(theta) * std::sin(phi), std::cos(theta));
+            m.positions.push_back(radius * n);
+            m.normals.push_back(inward ? -n : n);
+            m.uvs.emplace_back(float(s) / float(segments), float(r) / float(rings));
+        }
+    }
+    for (int r = 0; r < rings; ++r)
+        for (int s = 0; s < segments; ++s) {
+            const uint32_t a = uint32_t(r * (segments + 1) + s), b = a + 1;
+            const uint32_t c = a + uint32_t(segments + 1), d = c + 1;
+            const Eigen::Vector3f centroid =
+                (m.positions[a] + m.positions[b] + m.positions[c] + m.positions[d]) / 4;
+            if (!keep(centroid)) continue;
+            // Counter-clockwise seen from the side the normal points to.
+            if (inward)
+                m.indices.insert(m.indices.end(), {a, b, c, b, d, c});
+            else
+                m.indices.insert(m.indices.end(), {a, c, b, b, c, d});
+        }
+    return m;
+}
+
+// A flat ring in the plane z = zMm facing +z (the iris, seen through the cornea).
+render::Mesh annulus(float inner, float outer, float zMm, int segments = 96) {
+    render::Mesh m;
+    for (int s = 0; s <= segments; ++s) {
+        const float phi = 2 * kPi * float(s) / float(segments);
+        const Eigen::Vector3f d(std::cos(phi), std::sin(phi), 0);
+        m.positions.push_back(inner * d + Eigen::Vector3f(0, 0, zMm));
+        m.positions.push_back(outer * d + Eigen::Vector3f(0, 0, zMm));
+        m.normals.insert(m.normals.end(), 2, Eigen::Vector3f::UnitZ());
+    }
+    for (int s = 0; s < segments; ++s) {
+        const uint32_t a = uint32_t(2 * s), b = a + 1, c = a + 2, d = a + 3;
+        m.indices.insert(m.indices.end(), {a, b, c, b, d, c});
+    }
+    return m;
+}
+
+}  // namespace
+
+Eigen::Affine3f instrumentWorldFromObject(const InstrumentSpec& spec, const PoseKey& pose) {
+    // Object +z runs from the tip to the handle: world -direction.
+    const Eigen::Vector3f zAxis = -pose.direction.cast<float>().normalized();
+    Eigen::Vector3f helper =
+        std::abs(zAxis.z()) < 0.9f ? Eigen::Vector3f::UnitZ() : Eigen::Vector3f::UnitX();
+    const Eigen::Vector3f xAxis = helper.cross(zAxis).normalized();
+    const Eigen::Vector3f yAxis = zAxis.cross(xAxis);
+    Eigen::Matrix3f rotation;
+    rotation << xAxis, yAxis, zAxis;
+    Eigen::Affine3f worldFromObject = Eigen::Affine3f::Identity();
+    worldFromObject.translate(pose.tipMm.cast<float>());
+    worldFromObject.rotate(rotation);
+    worldFromObject.scale(Eigen::Vector3f(float(spec.gaugeMm), float(spec.gaugeMm),
+                                          float(spec.lengthMm) / kMeshLengthMm));
+    return worldFromObject;
+}
+
+EyeMeshes buildEyeMeshes(const Scene& scene) {
+    EyeMeshes out;
+    const EyeSpec& eye = scene.eye;
+    const float globeRadius = float(eye.globeDiameterMm / 2);
+    const float retinaRadius = float(retinaRadiusMm(eye));
+    auto keep = [&](float radius) {
+        return [&, radius](Eigen::Vector3f p) {
+            if (p.z() > kShellFront * radius) return false;
+            if (eye.cutaway) {
+                const Eigen::Vector3f n = eye.cutaway->head<3>().cast<float>();
+                if (p.dot(n) > float((*eye.cutaway)[3])) return false;
+            }
+            return true;
+        };
+    };
+    auto add = [&](render::Mesh mesh, render::SurfaceMaterial material) {
+        out.meshes.push_back(std::make_unique<render::Mesh>(std::move(mesh)));
+        render::MeshInstance instance;
+        instance.mesh = out.meshes.back().get();
+        instance.material = material;
+        out.eye.push_back(instance);
+    };
+
+    render::SurfaceMaterial retina;
+    retina.baseColor = {0.62f, 0.22f, 0.12f};
+    retina.specular = 0.05f;
+    retina.shininess = 16;
+    retina.castsShadow = false;
+    retina.proceduralFundus = eye.fundus == "procedural";
+    if (!retina.proceduralFundus) retina.texturePath = eye.fundus;
+    add(sphereShell(retinaRadius, true, keep(retinaRadius)), retina);
+
+    render::SurfaceMaterial sclera;
+    sclera.baseColor = {0.85f, 0.83f, 0.78f};
+    sclera.specular = 0.1f;
+    sclera.castsShadow = false;
+    add(sphereShell(globeRadius, false, keep(globeRadius)), sclera);
+
+    const float irisZ = globeRadius - 3.6f;  // lens front, 3.6 mm behind the corneal apex
+    if (eye.iris) {
+        render::SurfaceMaterial iris;
+        iris.baseColor = {0.25f, 0.15f, 0.08f};
+        iris.specular = 0.05f;
+        iris.castsShadow = false;
+        add(annulus(float(eye.pupilDiameterMm / 2), 6.0f, irisZ), iris);
+    }
+    if (eye.lens) {
+        // Schematic lens: 9.5 mm wide, 4 mm thick, between 3.6 and 7.2 mm behind the apex.
+        render::Mesh lens = sphereShell(
+            1.0f, false, [](Eigen::Vector3f) { return true; }, 48, 24);
+        for (Eigen::Vector3f& p : lens.positions)
+            p = p.cwiseProduct(Eigen::Vector3f(4.75f, 4.75f, 1.8f));
+        for (Eigen::Vector3f& n : lens.normals)
+            n = n.cwiseQuotient(Eigen::Vector3f(4.75f, 4.75f, 1.8f)).normalized();
+        for (Eigen::Vector3f& p : lens.positions) p.z() += globeRadius - 5.4f;
+        render::SurfaceMaterial m;
+        m.baseColor = {0.8f, 0.75f, 0.55f};
+        m.specular = 0.6f;
+        m.shininess = 64;
+        m.castsShadow = false;
+        add(std::move(lens), m);
+    }
+
+    for (const InstrumentSpec& t : scene.instruments) {
+        if (!t.mesh.empty()) {
+            out.meshes.push_back(std::make_unique<render::Mesh>(render::loadMesh(t.mesh.string())));
+        } else {
+            // No file: the same shape as the committed meshes, a unit-diameter cylinder.
+            out.meshes.push_back(
+                std::make_unique<render::Mesh>(render::makeCylinder(0.5f, kMeshLengthMm)));
+        }
+        out.instruments.push_back(out.meshes.back().get());
+    }
+    return out;
+}
+
+}  // namespace vitreo

@@ -1,0 +1,28 @@
+// The eye's surfaces for the renderer: the retina (inner surface of the globe, procedural
+// fundus), the outer sclera, the iris and optionally the lens, with the scene's cutaway applied;
+// and the instruments' meshes placed at their poses.
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include "render/Mesh.h"
+#include "tools/scene/Scene.h"
+
+namespace vitreo {
+
+/// Meshes owned together with the instances that point into them.
+struct EyeMeshes {
+    std::vector<std::unique_ptr<render::Mesh>> meshes;
+    std::vector<render::MeshInstance> eye;         // static
+    std::vector<const render::Mesh*> instruments;  // one per scene instrument
+};
+
+/// Builds the eye's meshes and loads (through assimp) or generates each instrument's mesh.
+EyeMeshes buildEyeMeshes(const Scene& scene);
+
+/// worldFromObject of an instrument mesh (tip at the origin, shaft along +z, 1 mm diameter,
+/// 30 mm long; see MakeMeshesCommand.cpp) at `pose`, scaled to the instrument's size.
+Eigen::Affine3f instrumentWorldFromObject(const InstrumentSpec& spec, const PoseKey& pose);
+
+}  // namespace vitreo

@@ -1,0 +1,106 @@
+#include "tools/scene/FrameCache.h"
+
+#include <openvdb/io/File.h>
+
+#include <cstdio>
+
+#include "tools/common/AtomicFile.h"
+#include "core/Error.h"
+#include "tools/scene/SceneJson.h"
+
+namespace vitreo {
+
+namespace fs = std::filesystem;
+
+fs::path cacheFramePath(const fs::path& cache, int frame) {
+    char name[32];
+    std::snprintf(name, sizeof name, "frame_%04d.vdb", frame);
+    return cache / name;
+}
+
+void writeCacheFrame(const fs::path& cache, const FrameState& state,
+                     const openvdb::GridPtrVec& grids) {
+    openvdb::MetaMap meta;
+    meta.insertMeta("vitreo_frame", openvdb::Int32Metadata(state.frame));
+    meta.insertMeta("vitreo_time_s", openvdb::DoubleMetadata(state.timeS));
+    meta.insertMeta("vitreo_sim_ms", openvdb::DoubleMetadata(state.simMs));
+    meta.insertMeta("vitreo_elements", openvdb::Int64Metadata(int64_t(state.elements)));
+    meta.insertMeta("vitreo_cut", openvdb::Int64Metadata(int64_t(state.cut)));
+    meta.insertMeta("vitreo_sponsors", openvdb::Int64Metadata(int64_t(state.sponsors)));
+    for (std::size_t i = 0; i < state.poses.size(); ++i) {
+        const PoseKey& p = state.poses[i];
+        meta.insertMeta(
+            "instrument_" + std::to_string(i) + "_tip_mm",
+            openvdb::Vec3DMetadata(openvdb::Vec3d(p.tipMm.x(), p.tipMm.y(), p.tipMm.z())));
+        meta.insertMeta("instrument_" + std::to_string(i) + "_direction",
+                        openvdb::Vec3DMetadata(
+                            openvdb::Vec3d(p.direction.x(), p.direction.y(), p.direction.z())));
+    }
+    const fs::path target = cacheFramePath(cache, state.frame);
+    writeAtomically(target, [&](const fs::path& tmp) {
+        openvdb::io::File file(tmp.string());
+        file.write(grids, meta);
+        file.close();
+    });
+}
+
+openvdb::FloatGrid::Ptr readCacheFrame(const fs::path& cache, int frame,
+                                       std::size_t instrumentCount, FrameState& state) {
+    const fs::path path = cacheFramePath(cache, frame);
+    if (!fs::exists(path))
+        throw IoError(path.string() + ": cached frame missing (run vitreo simulate first)");
+    openvdb::initialize();
+    try {
+        openvdb::io::File file(path.string());
+        file.open();
+        openvdb::MetaMap::Ptr meta = file.getMetadata();
+        auto density = openvdb::gridPtrCast<openvdb::FloatGrid>(file.readGrid("density"));
+        file.close();
+        if (!density) throw InputError(path.string() + ": grid 'density' is not a float grid");
+        state.frame = frame;
+        state.timeS = meta->metaValue<double>("vitreo_time_s");
+        state.simMs = meta->metaValue<double>("vitreo_sim_ms");
+        state.elements = std::size_t(meta->metaValue<int64_t>("vitreo_elements"));
+        state.cut = std::size_t(meta->metaValue<int64_t>("vitreo_cut"));
+        state.sponsors = std::size_t(meta->metaValue<int64_t>("vitreo_sponsors"));
+        state.poses.assign(instrumentCount, PoseKey{});
+        for (std::size_t i = 0; i < instrumentCount; ++i) {
+            const auto tip =
+                meta->metaValue<openvdb::Vec3d>("instrument_" + std::to_string(i) + "_tip_mm");
+            const auto dir =
+                meta->metaValue<openvdb::Vec3d>("instrument_" + std::to_string(i) + "_direction");
+            state.poses[i].timeS = state.timeS;
+            state.poses[i].tipMm = Eigen::Vector3d(tip.x(), tip.y(), tip.z());
+            state.poses[i].direction = Eigen::Vector3d(dir.x(), dir.y(), dir.z());
+        }
+        return density;
+    } catch (const openvdb::Exception& e) {
+        throw InputError(path.string() + ": corrupt cache frame: " + e.what());
+    }
+}
+
+void writeCacheInfo(const fs::path& cache, const CacheInfo& info) {
+    nlohmann::json j{{"format", "vitreo-cache"},
+                     {"version", 1},
+                     {"scene", fs::absolute(info.scene).lexically_normal().string()},
+                     {"frames", info.frames}};
+    writeTextAtomically(cache / "cache.json", j.dump(2) + "\n");
+}
+
+CacheInfo readCacheInfo(const fs::path& cache) {
+    const fs::path file = cache / "cache.json";
+    if (!fs::exists(file))
+        throw IoError(file.string() + ": not a vitreo cache (run vitreo simulate SCENE -o " +
+                      cache.string() + ")");
+    const nlohmann::json doc = parseJsonFile(file);
+    JsonObject root(doc, file.string(), "");
+    root.string("format", std::nullopt, {"vitreo-cache"});
+    root.integer("version", std::nullopt, 1, 1);
+    CacheInfo info;
+    info.scene = root.string("scene", std::nullopt);
+    info.frames = root.integer("frames", std::nullopt, 1, 1 << 24);
+    root.finish();
+    return info;
+}
+
+}  // namespace vitreo

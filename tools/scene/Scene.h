@@ -1,0 +1,142 @@
+// The scene: what a scene file (scenes/*.json, format "vitreo-scene" version 1) describes.
+// Millimetres throughout; the eye's centre is the origin, +z points out of the cornea toward
+// the surgical microscope, +y is superior (12 o'clock).
+#pragma once
+
+#include <Eigen/Core>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "tools/scene/OutputPattern.h"
+
+namespace vitreo {
+
+/// A pose of an instrument at one time: its tip and the direction it points (handle -> tip).
+struct PoseKey {
+    double timeS = 0;
+    Eigen::Vector3d tipMm = Eigen::Vector3d::Zero();
+    Eigen::Vector3d direction = -Eigen::Vector3d::UnitZ();
+};
+
+/// The light pipe's lamp: a spot light at the fibre's tip (50-100 degree cones, scenes/README.md).
+struct LampSpec {
+    double coneAngleDeg = 80;  // full angle
+    double falloff = 0.25;     // share of the cone's half angle over which light fades to 0
+    double intensity = 60;     // radiant intensity, arbitrary units at 1 mm
+    Eigen::Vector3d color{1.0, 0.96, 0.88};
+    double sourceSizeMm = 0.4;  // diameter of the emitting fibre end: soft shadow edges
+};
+
+enum class InstrumentKind { Vitrector, LightPipe, Other };
+
+struct InstrumentSpec {
+    std::string name;
+    InstrumentKind kind = InstrumentKind::Other;
+    double gaugeMm = 0.6;        // outer diameter (23G)
+    double lengthMm = 30;        // shaft length from the tip
+    std::filesystem::path mesh;  // resolved file path; empty: generated procedurally
+    Eigen::Vector3d color{0.75, 0.76, 0.78};
+    bool castsShadow = true;
+    // Vitrector.
+    double portOffsetMm = 0.3;  // port centre behind the tip
+    double portSizeMm = 0.3;
+    double cutRateCpm = 5000;
+    double suctionRadiusMm = 1.0;
+    double suctionStrength = 0.3;  // share of the distance to the port covered per frame
+    // Light pipe.
+    std::optional<LampSpec> lamp;
+    std::vector<PoseKey> keys;
+    std::optional<Eigen::Vector3d> portMm;  // trocar: keys without a direction point away from it
+};
+
+struct CameraKey {
+    double timeS = 0;
+    Eigen::Vector3d positionMm{0, 0, 40};
+    Eigen::Vector3d targetMm{0, 0, -8};
+    Eigen::Vector3d up{0, 1, 0};
+    double fovDeg = 30;
+};
+
+struct EyeSpec {
+    double globeDiameterMm = 24;
+    double scleraThicknessMm = 0.5;
+    double pupilDiameterMm = 8;         // dilated for surgery
+    std::string fundus = "procedural";  // or an image path (resolved)
+    bool lens = true;
+    bool iris = true;
+    // Cutaway for side views: everything of the eye's shell with n.x > offset is removed.
+    std::optional<Eigen::Vector4d> cutaway;  // (n, offset)
+};
+
+/// A region of different gel: a stiff membrane disc or a dense opacity.
+struct GelRegion {
+    enum class Shape { Sphere, Disc } shape = Shape::Sphere;
+    Eigen::Vector3d centerMm = Eigen::Vector3d::Zero();
+    Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
+    double radiusMm = 1;
+    double thicknessMm = 0.5;  // discs
+    double density = 0.8;
+    std::string material;  // explicit material name, or empty: from the density table
+};
+
+/// ChainMail limits in units of the lattice spacing (seed paper, Fig. 3 and 4).
+struct MaterialSpec {
+    std::string name;
+    double minDist = 0.6, maxDist = 1.6, maxShear = 0.5;
+    double eqMinDist = 0.95, eqMaxDist = 1.05, eqMaxShear = 0.05;
+};
+
+struct VitreousSpec {
+    double spacingMm = 0.25;
+    enum class Source { Procedural, Vdb, Image } source = Source::Procedural;
+    std::filesystem::path file;        // .vdb or gray image
+    std::string gridName = "density";  // in the .vdb
+    double coreDensity = 0.35, cortexDensity = 0.7, cortexThicknessMm = 1.2;
+    double hyaloidDensity = 0.9, hyaloidThicknessMm = 0.3;
+    std::vector<GelRegion> regions;
+    std::vector<MaterialSpec> materials;  // explicit, by name
+    MaterialSpec rigid{"rigid", 0.95, 1.05, 0.05, 0.99, 1.01, 0.01};
+    MaterialSpec soft{"soft", 0.5, 2.0, 0.8, 0.95, 1.05, 0.05};
+    double anchorBaseWidthMm = 2.0;   // vitreous base band around the ora serrata
+    double anchorDiscRadiusMm = 1.0;  // optic disc
+    int relaxIterations = 2;
+    // Transfer function: extinction per mm at density 1, scattering albedo, colour.
+    double extinctionPerMm = 0.12;
+    double albedo = 0.9;
+    Eigen::Vector3d color{0.92, 0.95, 1.0};
+    double specular = 0.5;
+};
+
+struct RenderSpec {
+    int width = 640, height = 480;
+    double stepVoxels = 1.0;
+    std::string gl = "osmesa";
+    double microscopeLight = 0.15;  // coaxial/ambient light strength
+    int shadowMapSize = 1024;
+};
+
+struct Scene {
+    std::filesystem::path file;  // where it was read from ("<built-in>" otherwise)
+    std::string title;
+    EyeSpec eye;
+    VitreousSpec vitreous;
+    std::vector<InstrumentSpec> instruments;
+    std::vector<CameraKey> camera;
+    RenderSpec render;
+    int frames = 48;
+    double fps = 24;
+    OutputPattern outputPattern;  // the frame files' names (output/pattern)
+};
+
+/// Reads and validates a scene file. Throws InputError naming the file and place.
+Scene loadScene(const std::filesystem::path& file);
+/// The scene `tools/vitreo render` renders when given none (scenes/default.json).
+std::filesystem::path defaultScenePath();
+
+/// Smooth (Catmull-Rom) interpolation of instrument poses and camera keys at a time.
+PoseKey poseAt(const std::vector<PoseKey>& keys, double timeS);
+CameraKey cameraAt(const std::vector<CameraKey>& keys, double timeS);
+
+}  // namespace vitreo

@@ -1,0 +1,23 @@
+// Where OpenVDB grids become the renderer's dense volumes (render/ knows no OpenVDB): the
+// densities of a grid's active bounding box, densely, and .vdb files read into them.
+#pragma once
+
+#include <openvdb/openvdb.h>
+
+#include <string>
+
+#include "render/Volume.h"
+
+namespace vitreo {
+
+/// Copies the active bounding box of `grid` into a dense block (inactive voxels read as the
+/// background value, clamped at 0). The grid's transform must be linear (no frustum);
+/// otherwise throws ValueError. An empty grid gives an empty VolumeData.
+render::VolumeData volumeFromGrid(const openvdb::FloatGrid& grid);
+
+/// Reads the float grid `gridName` (empty: the first float grid) of a .vdb file into a dense
+/// volume. Throws IoError when the file is missing, InputError naming the file when it is not a
+/// readable .vdb or holds no such float grid.
+render::VolumeData loadVdbVolume(const std::string& path, const std::string& gridName = "");
+
+}  // namespace vitreo
