@@ -11,8 +11,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 # RelWithDebInfo defaults to -O2; the ChainMail and image kernels want the vectoriser of -O3.
 # -g1 (line tables, no variables): what profilers (perf annotate, cachegrind) and backtraces
-# read. Full -g made the OpenVDB translation units take half as long again: GridTest.cpp
-# compiled in 112 s with -O3 -g, 81 s with -g1 and 62 s with no debug information.
+# read, at a fraction of the compile time that full -g costs the OpenVDB translation units.
 set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O3 -g1 -DNDEBUG")
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
@@ -23,10 +22,9 @@ option(VITREO_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitiz
 option(VITREO_TESTS "Build the GoogleTest suites (needs libgtest-dev)" ON)
 option(VITREO_BENCHMARKS "Build the Google Benchmark executables (needs libbenchmark-dev)" ON)
 # Unity builds for the libraries and test suites whose units share most of their headers
-# (OpenVDB, Eigen, OpenCV, nlohmann-json, GoogleTest: about 19 s of parsing per unit that
-# includes all of them). Measured on 2 cores: vitreo_app compiled in 306 s of CPU instead of
-# 477 s. Turn it off to rebuild single files while editing.
-option(VITREO_UNITY_BUILD "Compile vitreo_app, vitreo_render and their test suites as unity builds" ON)
+# (OpenVDB, Eigen, OpenCV, nlohmann-json, GoogleTest), which dominate their compile time: one
+# parse serves several files. Turn it off to rebuild single files while editing.
+option(VITREO_UNITY_BUILD "Compile the heavier libraries and test suites as unity builds" ON)
 set(VITREO_UNITY_BATCH 6)
 function(vitreo_unity target)
   if(VITREO_UNITY_BUILD)

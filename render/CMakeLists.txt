@@ -1,5 +1,26 @@
-# vitreo_render: the off-screen GLSL ray-caster (OSMesa or EGL). Knows nothing of ChainMail.
-file(GLOB VITREO_RENDER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+# vitreo_render: the off-screen GLSL ray-caster (OSMesa or EGL). Knows nothing of ChainMail
+# and needs no grid library: it takes dense VolumeData.
+set(VITREO_RENDER_SOURCES
+    Camera.cpp
+    GlContext.cpp
+    ImageIO.cpp  # image files: moving to tools/imaging
+    Mesh.cpp
+    Renderer.cpp
+    Volume.cpp
+    impl/FrameTargets.cpp
+    impl/GlObjects.cpp
+    impl/GpuLights.cpp
+    impl/GpuMeshCache.cpp
+    impl/GpuVolume.cpp
+    impl/LightVolumePass.cpp
+    impl/LightingInputs.cpp
+    impl/MaterialTextures.cpp
+    impl/MeshPass.cpp
+    impl/Readback.cpp
+    impl/ShaderProgram.cpp
+    impl/ShaderPrograms.cpp
+    impl/ShadowPass.cpp
+    impl/VolumePass.cpp)
 
 # shaders/*.{glsl,vert,frag,comp} -> a generated .cpp with the sources as string literals.
 file(GLOB VITREO_SHADER_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/shaders/*.glsl
@@ -16,6 +37,6 @@ add_custom_command(
 add_library(vitreo_render STATIC ${VITREO_RENDER_SOURCES} ${VITREO_EMBEDDED_SHADERS})
 vitreo_unity(vitreo_render)
 target_include_directories(vitreo_render PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(vitreo_render PUBLIC OpenVDB::openvdb Eigen3::Eigen ${OpenCV_LIBS}
+target_link_libraries(vitreo_render PUBLIC vitreo_error Eigen3::Eigen ${OpenCV_LIBS}
                                     PRIVATE PkgConfig::OSMesa OpenGL::EGL OpenGL::OpenGL
                                             assimp::assimp vitreo_warnings)

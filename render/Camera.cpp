@@ -20,13 +20,13 @@ Camera Camera::lookAt(const Eigen::Vector3f& eye, const Eigen::Vector3f& target,
 
 Eigen::Affine3f Camera::worldFromCamera() const {
     if (!eye.allFinite() || !target.allFinite() || !up.allFinite())
-        throw RenderError("camera: eye, target and up must be finite");
+        throw ValueError("camera: eye, target and up must be finite");
     const Eigen::Vector3f back = eye - target;
-    if (back.norm() <= 0.0f) throw RenderError("camera: eye and target coincide");
+    if (back.norm() <= 0.0f) throw ValueError("camera: eye and target coincide");
     const Eigen::Vector3f z = back.normalized();
     const Eigen::Vector3f x = up.cross(z);
     if (x.norm() < 1e-6f * up.norm() || up.norm() == 0.0f)
-        throw RenderError("camera: up is parallel to the view direction");
+        throw ValueError("camera: up is parallel to the view direction");
     Eigen::Affine3f worldFromCamera = Eigen::Affine3f::Identity();
     worldFromCamera.linear().col(0) = x.normalized();
     worldFromCamera.linear().col(1) = z.cross(x.normalized());
@@ -37,8 +37,8 @@ Eigen::Affine3f Camera::worldFromCamera() const {
 
 Eigen::Matrix4f Camera::clipFromCamera(float aspect) const {
     if (!(verticalFovDeg > 0.0f && verticalFovDeg < 180.0f))
-        throw RenderError("camera: vertical field of view must be in (0, 180) degrees");
-    if (!(nearMm > 0.0f && farMm > nearMm)) throw RenderError("camera: need 0 < near < far");
+        throw ValueError("camera: vertical field of view must be in (0, 180) degrees");
+    if (!(nearMm > 0.0f && farMm > nearMm)) throw ValueError("camera: need 0 < near < far");
     const float f = 1.0f / std::tan(0.5f * verticalFovDeg * std::numbers::pi_v<float> / 180.0f);
     Eigen::Matrix4f m = Eigen::Matrix4f::Zero();
     m(0, 0) = f / aspect;

@@ -16,7 +16,7 @@ struct Camera {
     static Camera lookAt(const Eigen::Vector3f& eye, const Eigen::Vector3f& target,
                          const Eigen::Vector3f& up, float verticalFovDeg);
 
-    /// Camera axes and position in the world; throws RenderError for a degenerate camera
+    /// Camera axes and position in the world; throws ValueError for a degenerate camera
     /// (eye == target, up parallel to the view direction, non-finite values).
     Eigen::Affine3f worldFromCamera() const;
     Eigen::Matrix4f clipFromCamera(float aspect) const;

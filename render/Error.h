@@ -1,22 +1,19 @@
-// Typed errors of vitreo_render.
+// The renderer's addition to the error family of core/Error.h.
 #pragma once
 
-#include <stdexcept>
+#include "core/Error.h"
 
 namespace vitreo::render {
 
-/// A GL failure: no context, a shader that does not compile (with the driver's log).
-class GlError : public std::runtime_error {
+/// A GL failure: no context, a shader that does not compile (with the driver's log), an
+/// incomplete framebuffer.
+class GlError : public Error {
 public:
-    using std::runtime_error::runtime_error;
-    ~GlError() override;
+    using Error::Error;
 };
 
-/// Bad input to the renderer: a missing or corrupt file, a zero-size image, NaN in a light.
-class RenderError : public std::runtime_error {
-public:
-    using std::runtime_error::runtime_error;
-    ~RenderError() override;
-};
+/// TEMPORARY: render/ImageIO.cpp still throws RenderError until it moves to tools/imaging;
+/// remove this alias with it. The renderer itself throws the family's types.
+using RenderError = InputError;
 
 }  // namespace vitreo::render

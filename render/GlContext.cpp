@@ -17,7 +17,7 @@ namespace vitreo::render {
 GlBackend parseGlBackend(const std::string& name) {
     if (name == "osmesa") return GlBackend::OSMesa;
     if (name == "egl") return GlBackend::EGL;
-    throw RenderError("unknown GL backend '" + name + "' (expected osmesa or egl)");
+    throw ValueError("unknown GL backend '" + name + "' (expected osmesa or egl)");
 }
 
 const char* toString(GlBackend backend) {

@@ -13,7 +13,7 @@ struct GlFunctions;
 
 enum class GlBackend { OSMesa, EGL };
 
-/// "osmesa" or "egl" -> GlBackend; throws RenderError for anything else.
+/// "osmesa" or "egl" -> GlBackend; throws ValueError for anything else.
 GlBackend parseGlBackend(const std::string& name);
 const char* toString(GlBackend backend);
 

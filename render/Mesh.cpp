@@ -1,51 +1,86 @@
-// Mesh loading through assimp, and the primitive meshes of the default scene and the tests.
+// Mesh identity, mesh loading through assimp, and the primitive meshes of the default scene
+// and the tests.
 #include "render/Mesh.h"
 
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
 #include <assimp/Importer.hpp>
+#include <atomic>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <new>
 #include <numbers>
 
 #include "render/Error.h"
 
 namespace vitreo::render {
 
+std::uint64_t impl::Generation::next() noexcept {
+    static std::atomic<std::uint64_t> counter{0};
+    return counter.fetch_add(1, std::memory_order_relaxed) + 1;
+}
+
+namespace {
+
+// The file through assimp (all parts pre-transformed into one space, triangulated, smooth
+// normals where it has none); assimp's failures become InputError with its reason.
+const aiScene* importScene(Assimp::Importer& importer, const std::string& path) {
+    const aiScene* scene = nullptr;
+    try {
+        scene = importer.ReadFile(path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices |
+                                            aiProcess_GenSmoothNormals |
+                                            aiProcess_PreTransformVertices | aiProcess_SortByPType);
+    } catch (const std::bad_alloc&) {
+        throw;
+    } catch (const std::exception& e) {
+        throw InputError(path + ": cannot read the mesh (" + e.what() + ")");
+    }
+    if (!scene || (scene->mFlags & AI_SCENE_FLAGS_INCOMPLETE) || scene->mNumMeshes == 0) {
+        const std::string why = importer.GetErrorString();
+        throw InputError(path + ": cannot read the mesh (" +
+                         (why.empty() ? std::string("the importer found no mesh in it") : why) +
+                         ")");
+    }
+    return scene;
+}
+
+// Appends the triangles of one part (the importer's vertices, normals and, when every part has
+// them, uvs).
+void appendPart(Mesh& out, const aiMesh& part, bool withUvs) {
+    const auto base = static_cast<uint32_t>(out.positions.size());
+    for (unsigned v = 0; v < part.mNumVertices; ++v) {
+        const aiVector3D& p = part.mVertices[v];
+        out.positions.emplace_back(p.x, p.y, p.z);
+        const aiVector3D n = part.HasNormals() ? part.mNormals[v] : aiVector3D(0, 0, 1);
+        out.normals.emplace_back(Eigen::Vector3f(n.x, n.y, n.z).normalized());
+        if (withUvs) out.uvs.emplace_back(part.mTextureCoords[0][v].x, part.mTextureCoords[0][v].y);
+    }
+    for (unsigned f = 0; f < part.mNumFaces; ++f) {
+        const aiFace& face = part.mFaces[f];
+        if (face.mNumIndices != 3) continue;
+        for (int k = 0; k < 3; ++k) out.indices.push_back(base + face.mIndices[k]);
+    }
+}
+
+}  // namespace
+
 Mesh loadMesh(const std::string& path) {
-    if (!std::filesystem::exists(path)) throw RenderError(path + ": no such mesh file");
+    if (!std::filesystem::exists(path)) throw IoError(path + ": no such mesh file");
+    if (!std::ifstream(path, std::ios::binary)) throw IoError(path + ": cannot open the mesh file");
     Assimp::Importer importer;
-    const aiScene* scene = importer.ReadFile(
-        path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_GenSmoothNormals |
-                  aiProcess_PreTransformVertices | aiProcess_SortByPType);
-    if (!scene || (scene->mFlags & AI_SCENE_FLAGS_INCOMPLETE) || scene->mNumMeshes == 0)
-        throw RenderError(path + ": cannot read the mesh (" + importer.GetErrorString() + ")");
-    Mesh out;
+    const aiScene* scene = importScene(importer, path);
     bool allUvs = true;
     for (unsigned m = 0; m < scene->mNumMeshes; ++m)
         allUvs = allUvs && scene->mMeshes[m]->HasTextureCoords(0);
-    for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
-        const aiMesh* mesh = scene->mMeshes[m];
-        if (!(mesh->mPrimitiveTypes & aiPrimitiveType_TRIANGLE)) continue;
-        const auto base = static_cast<uint32_t>(out.positions.size());
-        for (unsigned v = 0; v < mesh->mNumVertices; ++v) {
-            const aiVector3D& p = mesh->mVertices[v];
-            out.positions.emplace_back(p.x, p.y, p.z);
-            const aiVector3D n = mesh->HasNormals() ? mesh->mNormals[v] : aiVector3D(0, 0, 1);
-            out.normals.emplace_back(Eigen::Vector3f(n.x, n.y, n.z).normalized());
-            if (allUvs)
-                out.uvs.emplace_back(mesh->mTextureCoords[0][v].x, mesh->mTextureCoords[0][v].y);
-        }
-        for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
-            const aiFace& face = mesh->mFaces[f];
-            if (face.mNumIndices != 3) continue;
-            for (int k = 0; k < 3; ++k) out.indices.push_back(base + face.mIndices[k]);
-        }
-    }
-    if (out.indices.empty()) throw RenderError(path + ": the mesh has no triangles");
+    Mesh out;
+    for (unsigned m = 0; m < scene->mNumMeshes; ++m)
+        if (scene->mMeshes[m]->mPrimitiveTypes & aiPrimitiveType_TRIANGLE)
+            appendPart(out, *scene->mMeshes[m], allUvs);
+    if (out.indices.empty()) throw InputError(path + ": the mesh has no triangles");
     for (const Eigen::Vector3f& p : out.positions)
-        if (!p.allFinite()) throw RenderError(path + ": the mesh has non-finite vertices");
+        if (!p.allFinite()) throw InputError(path + ": the mesh has non-finite vertices");
     return out;
 }
 

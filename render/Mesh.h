@@ -9,6 +9,33 @@
 
 namespace vitreo::render {
 
+namespace impl {
+/// A number unique in the process, renewed whenever its owner is constructed, copied, moved
+/// (on both sides) or touched: two owners never share one, and an owner's number changes
+/// whenever its contents may have.
+class Generation {
+public:
+    Generation() noexcept : mValue(next()) {}
+    Generation(const Generation&) noexcept : mValue(next()) {}
+    Generation(Generation&& other) noexcept : mValue(next()) { other.renew(); }
+    Generation& operator=(const Generation&) noexcept {
+        renew();
+        return *this;
+    }
+    Generation& operator=(Generation&& other) noexcept {
+        renew();
+        other.renew();
+        return *this;
+    }
+    void renew() noexcept { mValue = next(); }
+    std::uint64_t value() const noexcept { return mValue; }
+
+private:
+    static std::uint64_t next() noexcept;
+    std::uint64_t mValue;
+};
+}  // namespace impl
+
 struct Mesh {
     std::vector<Eigen::Vector3f> positions;  // object space, mm
     std::vector<Eigen::Vector3f> normals;    // per vertex, unit
@@ -16,10 +43,21 @@ struct Mesh {
     std::vector<uint32_t> indices;           // triangles
 
     std::size_t triangleCount() const { return indices.size() / 3; }
+
+    /// The mesh's identity for the renderer's GPU copies (Renderer::setMeshes): new for every
+    /// mesh constructed, copied or moved, and after touch().
+    std::uint64_t generation() const { return mGeneration.value(); }
+    /// Call after changing the vectors of a mesh in place once a renderer has uploaded it, so
+    /// that the next setMeshes uploads it again.
+    void touch() { mGeneration.renew(); }
+
+private:
+    impl::Generation mGeneration;
 };
 
 /// Loads OBJ, PLY, STL, glTF, ... through assimp, all parts merged into one mesh (with smooth
-/// normals where the file has none). Throws RenderError naming the file.
+/// normals where the file has none). Throws IoError for a file that cannot be read and
+/// InputError, with the importer's reason, for one that holds no usable triangle mesh.
 Mesh loadMesh(const std::string& path);
 
 /// A UV sphere around the origin; normals point outwards.
@@ -44,7 +82,7 @@ struct SurfaceMaterial {
 };
 
 struct MeshInstance {
-    const Mesh* mesh = nullptr;  // must outlive the renderer's use of it (until setMeshes again)
+    const Mesh* mesh = nullptr;  // read by Renderer::setMeshes only (it draws a GPU copy)
     Eigen::Affine3f worldFromObject = Eigen::Affine3f::Identity();
     SurfaceMaterial material;
 };

@@ -52,7 +52,8 @@ struct FrameStats {
 class Renderer {
 public:
     /// Compiles the shaders (throws GlError naming the shader file with the driver's log) and
-    /// allocates the frame buffers. Throws RenderError for a zero or negative image size.
+    /// allocates the frame buffers. Throws ValueError for invalid settings (a zero or negative
+    /// image size, a non-positive step).
     Renderer(GlContext& context, RenderSettings settings);
     ~Renderer();
     Renderer(const Renderer&) = delete;
@@ -61,13 +62,19 @@ public:
     const RenderSettings& settings() const;
 
     /// Uploads the gel (R16F 3D texture plus its occupancy grid); nullptr or an empty volume
-    /// removes it. A volume of the same dims as the last one is updated in place.
+    /// removes it. A volume of the same dims as the last one is updated in place. Throws
+    /// ValueError for inconsistent data.
     void setVolume(const VolumeData* volume);
+    /// Throws ValueError for negative or non-finite coefficients.
     void setTransferFunction(const TransferFunction& transfer);
-    /// Replaces the meshes; uploads each distinct Mesh once (keyed by its address).
+    /// Replaces the meshes. Uploads each mesh not on the GPU yet once (by Mesh::generation(),
+    /// so a mesh changed in place needs Mesh::touch()) and frees the GPU copies of meshes the
+    /// new instances no longer use; the meshes need not outlive the call. Throws ValueError
+    /// for an invalid mesh or placement, IoError or InputError for a material's texture file,
+    /// leaving the meshes as they were.
     void setMeshes(std::vector<MeshInstance> instances);
 
-    /// Renders one frame: CV_8UC4 sRGB RGBA. Throws RenderError for invalid lights or camera.
+    /// Renders one frame: CV_8UC4 sRGB RGBA. Throws ValueError for invalid lights or camera.
     Image render(const Camera& camera, const Lights& lights);
     /// The same frame as CV_32FC4 linear RGBA (alpha = 1 - transmittance).
     Image renderLinear(const Camera& camera, const Lights& lights);

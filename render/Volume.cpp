@@ -1,4 +1,4 @@
-// VolumeData helpers that need no OpenVDB.
+// VolumeData: the mean voxel size and volumes of one constant density.
 #include "render/Volume.h"
 
 namespace vitreo::render {

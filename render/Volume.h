@@ -1,11 +1,10 @@
-// A dense block of density covering a grid's active voxels, ready to upload as a 3D texture.
-// Building one from an openvdb::FloatGrid lives in render/VolumeFromGrid.h, so that this header
-// (included by most of the renderer) stays free of OpenVDB.
+// The gel as the renderer takes it: a dense block of densities on a regular grid placed in the
+// world, ready to upload as a 3D texture. Where the densities come from (a simulation's sparse
+// grid, a file) is the caller's business: the renderer depends on no grid library.
 #pragma once
 
 #include <Eigen/Geometry>
 #include <cstddef>
-#include <string>
 #include <vector>
 
 namespace vitreo::render {
@@ -36,9 +35,5 @@ struct VolumeData {
     static VolumeData filled(const Eigen::Vector3i& dims, float value,
                              const Eigen::Affine3f& worldFromIndex);
 };
-
-/// Reads the float grid `gridName` (or the first float grid when empty) from a .vdb file.
-/// Throws RenderError naming the file when it is missing, corrupt or has no such grid.
-VolumeData loadVdbVolume(const std::string& path, const std::string& gridName = "");
 
 }  // namespace vitreo::render

@@ -52,8 +52,13 @@ void fill(int i) {
 }
 
 void main() {
-    // Constant light indices: see volume.frag.
-    if (uLight == 0) fill(0);
-    else if (uLight == 1) fill(1);
-    else fill(2);
+    // Constant light indices, so that every sampler-array lookup (uLightVolume[i],
+    // uShadowDepth[i]) names one fixed texture unit once fill() is inlined, rather than an
+    // index resolved per lookup.
+    if (uLight == 0)
+        fill(0);
+    else if (uLight == 1)
+        fill(1);
+    else
+        fill(2);
 }

@@ -44,8 +44,8 @@ float vesselMask(vec3 n, vec3 disc, vec3 fovea) {
         float target = base[v] + bend[v] * r + 0.05 * sin(r * 40.0 + float(v));
         float dphi = abs(mod(phi - target + 3.14159265, 6.2831853) - 3.14159265);
         float width = mix(0.012, 0.004, clamp(r / 1.2, 0.0, 1.0)) / max(sin(r), 0.05);
-        mask = max(mask, (1.0 - smoothstep(0.5 * width, width, dphi)) *
-                             step(0.07, r) * (1.0 - smoothstep(1.0, 1.4, r)));
+        mask = max(mask, (1.0 - smoothstep(0.5 * width, width, dphi)) * step(0.07, r) *
+                             (1.0 - smoothstep(1.0, 1.4, r)));
     }
     return mask;
 }
@@ -89,7 +89,7 @@ void main() {
     if (uHasTexture != 0) albedo *= texture(uTexture, vUv).rgb;
 
     vec3 color = albedo * uAmbient * (uAmbientCoaxial != 0 ? max(dot(n, v), 0.0) : 1.0);
-    // Constant light indices: see volume.frag.
+    // Constant light indices: see lightvolume.comp.
     if (uLightCount > 0) color += lightContribution(0, n, v, albedo);
     if (uLightCount > 1) color += lightContribution(1, n, v, albedo);
     if (uLightCount > 2) color += lightContribution(2, n, v, albedo);

@@ -3,8 +3,8 @@
 #include "volume_common.glsl"
 // The gel, front to back over the opaque meshes: emission-absorption with the lamps' single
 // scattering (Beer-Lambert per step: dT = exp(-sigma_t h), in-scatter albedo * L * T (1 - dT),
-// the form vdb_render integrates), gradient highlights (precomputed per light voxel), stopping at the opaque depth, early
-// ray termination and empty-space skipping over the occupancy grid.
+// the form vdb_render integrates), gradient highlights (precomputed per light voxel), stopping
+// at the opaque depth, early ray termination and empty-space skipping over the occupancy grid.
 uniform mat4 uWorldFromClip;
 uniform vec3 uEye;
 uniform mat3 uWorldRayFromNdc;  // camera axes scaled by tan(half fov)

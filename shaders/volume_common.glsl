@@ -2,21 +2,25 @@
 // Index space: voxel centres at integer (i, j, k), the texture spanning [-0.5, dims - 0.5].
 
 uniform int uHasVolume;
-uniform sampler3D uDensity;     // R16F, trilinear
-uniform sampler3D uOccupancy;   // R16F: max density of a block plus a one-voxel apron
+uniform sampler3D uDensity;    // R16F, trilinear
+uniform sampler3D uOccupancy;  // R32F: max density of a block plus a one-voxel apron
 uniform vec3 uDims;
-uniform float uOccBlock;        // block edge in voxels
+uniform float uOccBlock;  // block edge in voxels
 uniform mat4 uIndexFromWorld;
 uniform mat4 uWorldFromIndex;
-uniform vec3 uAbsorption;       // per mm per unit density
+uniform vec3 uAbsorption;  // per mm per unit density
 uniform vec3 uScattering;
 uniform float uCutoff;
 uniform sampler3D uLightVolume[MAX_LIGHTS];  // rgb: gel transmittance, a: mesh visibility
 
-vec3 texFromIndex(vec3 pIdx) { return (pIdx + 0.5) / uDims; }
+vec3 texFromIndex(vec3 pIdx) {
+    return (pIdx + 0.5) / uDims;
+}
 
 // textureLod: no implicit derivatives, which llvmpipe computes slowly in divergent loops.
-float densityAt(vec3 pIdx) { return textureLod(uDensity, texFromIndex(pIdx), 0.0).r; }
+float densityAt(vec3 pIdx) {
+    return textureLod(uDensity, texFromIndex(pIdx), 0.0).r;
+}
 
 uniform ivec3 uOccDims;
 

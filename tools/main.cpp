@@ -1,5 +1,6 @@
-// vitreo: the command-line program. Typed errors from every library are caught here, once,
-// and printed as one line with a non-zero exit code.
+// vitreo: the command-line program. The error family of core/Error.h is caught here, once,
+// and printed as one line: exit code 2 for a malformed command line, 1 for bad input, an
+// unreadable or unwritable file, a GL failure; 130 after an interrupt (the commands return it).
 #include <tbb/global_control.h>
 
 #include <cstdio>
@@ -9,10 +10,10 @@
 #include <memory>
 #include <string>
 
-#include "tools/common/Cli.h"
-#include "tools/commands/Commands.h"
 #include "core/Error.h"
 #include "tools/Version.h"
+#include "tools/commands/Commands.h"
+#include "tools/common/Cli.h"
 
 namespace {
 
@@ -63,11 +64,15 @@ int main(int argc, char** argv) {
     } catch (const vitreo::UsageError& e) {
         std::cerr << "vitreo: error: " << e.what() << " (see vitreo --help)\n";
         return 2;
+    } catch (const vitreo::Error& e) {
+        std::cerr << "vitreo: error: " << e.what() << "\n";
+        return 1;
     } catch (const std::bad_alloc&) {
         std::cerr << "vitreo: error: out of memory\n";
         return 1;
     } catch (const std::exception& e) {
-        std::cerr << "vitreo: error: " << e.what() << "\n";
+        // Not one of ours: a library let an exception through untranslated.
+        std::cerr << "vitreo: internal error: " << e.what() << "\n";
         return 1;
     }
 }

@@ -1,26 +1,23 @@
 // Bad input gives a clear error (or, for an empty grid, the meshes alone).
 #include <filesystem>
 #include <fstream>
+#include <optional>
+#include <type_traits>
+#include <utility>
+#include <vector>
 
 #include "render/Error.h"
-#include "render/ImageIO.h"
 #include "render/impl/ShaderProgram.h"
 #include "tests/render/RenderTestUtil.h"
 
-// assimp's STL importer and OpenVDB's file reader leak a few objects when they reject a corrupt
-// file (the error paths tested here); tests/lsan.supp covers Mesa, these are for this suite.
+// assimp's STL importer leaks a few objects when it rejects a corrupt file (the error paths
+// tested here); tests/lsan.supp covers Mesa, this is for this suite.
 extern "C" const char* __lsan_default_suppressions() {
-    return "leak:libassimp\nleak:libopenvdb\n";
+    return "leak:libassimp\n";
 }
 
 namespace vitreo::render {
 namespace {
-
-std::string scratch(const std::string& name) {
-    const std::string dir = std::string(VITREO_BINARY_DIR) + "/test-output";
-    std::filesystem::create_directories(dir);
-    return dir + "/" + name;
-}
 
 void writeFile(const std::string& path, const std::string& text) {
     std::ofstream(path, std::ios::binary) << text;
@@ -59,36 +56,65 @@ TEST(BadInput, EmptyGridRendersTheMeshesAlone) {
     EXPECT_GT(alone.at<cv::Vec4b>(24, 32)[0], 0);  // the quad is lit
 }
 
-TEST(BadInput, MissingVdbNamesTheFile) {
-    const std::string path = scratch("no-such-file.vdb");
-    const std::string msg = errorOf([&] { loadVdbVolume(path); });
-    EXPECT_NE(msg.find(path), std::string::npos) << msg;
-    EXPECT_THROW(loadVdbVolume(path), RenderError);
-}
-
-TEST(BadInput, CorruptVdbNamesTheFile) {
-    const std::string path = scratch("corrupt.vdb");
-    writeFile(path, "this is not an OpenVDB file, just some bytes \x01\x02\x03");
-    EXPECT_THROW(loadVdbVolume(path), RenderError);
-    const std::string msg = errorOf([&] { loadVdbVolume(path); });
-    EXPECT_NE(msg.find(path), std::string::npos) << msg;
-}
-
 TEST(BadInput, MissingOrCorruptMeshNamesTheFile) {
-    const std::string missing = scratch("no-such-mesh.obj");
-    EXPECT_THROW(loadMesh(missing), RenderError);
+    const std::string missing = test::outputPath("no-such-mesh.obj");
+    EXPECT_THROW(loadMesh(missing), IoError);
     EXPECT_NE(errorOf([&] { loadMesh(missing); }).find(missing), std::string::npos);
-    const std::string corrupt = scratch("corrupt.stl");
+    const std::string corrupt = test::outputPath("corrupt.stl");
     writeFile(corrupt, "solid broken\n facet normal 0 0 1\n  outer loop\n   vertex 0 0\n");
-    EXPECT_THROW(loadMesh(corrupt), RenderError);
+    EXPECT_THROW(loadMesh(corrupt), InputError);
     EXPECT_NE(errorOf([&] { loadMesh(corrupt); }).find(corrupt), std::string::npos);
+}
+
+// assimp reads a text file named .obj as an OBJ without meshes and gives no error message of
+// its own; the error still says what is wrong.
+TEST(BadInput, TextFileAsMeshSaysWhy) {
+    for (const char* name : {"notes.obj", "notes.txt", "notes.ply"}) {
+        const std::string path = test::outputPath(name);
+        writeFile(path, "just some notes, not a mesh\n");
+        EXPECT_THROW(loadMesh(path), InputError) << name;
+        const std::string msg = errorOf([&] { loadMesh(path); });
+        EXPECT_NE(msg.find(path), std::string::npos) << msg;
+        EXPECT_EQ(msg.find("()"), std::string::npos) << msg;
+    }
+}
+
+std::vector<MeshInstance> quadWithTexture(const Mesh& quad, std::optional<std::string> path) {
+    std::vector<MeshInstance> out(1);
+    out[0].mesh = &quad;
+    out[0].material.baseColor = {0.1f, 0.9f, 0.1f};
+    out[0].material.texturePath = std::move(path);
+    return out;
+}
+
+TEST(BadInput, MissingOrCorruptTextureNamesTheFileAndKeepsTheMeshes) {
+    RenderSettings rs;
+    rs.width = 32;
+    rs.height = 24;
+    Renderer r(test::sharedContext(), rs);
+    const Mesh quad = makeQuad(10.0f);
+    r.setMeshes(quadWithTexture(quad, std::nullopt));
+    Lights lights;
+    lights.ambient.intensity = 1.0f;
+    const Camera cam = Camera::lookAt({0, 0, 12}, {0, 0, 0}, {0, 1, 0}, 40.0f);
+    const Image before = r.render(cam, lights);
+    const std::string missing = test::outputPath("no-such-texture.png"),
+                      corrupt = test::outputPath("corrupt.png");
+    writeFile(corrupt, "not a PNG");
+    EXPECT_THROW(r.setMeshes(quadWithTexture(quad, missing)), IoError);
+    EXPECT_NE(errorOf([&] { r.setMeshes(quadWithTexture(quad, missing)); }).find(missing),
+              std::string::npos);
+    EXPECT_THROW(r.setMeshes(quadWithTexture(quad, corrupt)), InputError);
+    EXPECT_NE(errorOf([&] { r.setMeshes(quadWithTexture(quad, corrupt)); }).find(corrupt),
+              std::string::npos);
+    EXPECT_EQ(cv::norm(before, r.render(cam, lights), cv::NORM_INF), 0.0);
 }
 
 TEST(BadInput, ZeroSizeImage) {
     RenderSettings rs;
     rs.width = 0;
     rs.height = 48;
-    EXPECT_THROW(Renderer(test::sharedContext(), rs), RenderError);
+    EXPECT_THROW(Renderer(test::sharedContext(), rs), ValueError);
     rs.width = 64;
     rs.height = 0;
     EXPECT_NE(errorOf([&] { Renderer(test::sharedContext(), rs); }).find("64x0"),
@@ -105,13 +131,13 @@ TEST(BadInput, NanInALight) {
     SpotLight lamp;
     lamp.position = {0, std::nanf(""), 8};
     lights.spots.push_back(lamp);
-    EXPECT_THROW(r.render(cam, lights), RenderError);
+    EXPECT_THROW(r.render(cam, lights), ValueError);
     EXPECT_NE(errorOf([&] { r.render(cam, lights); }).find("NaN"), std::string::npos);
     lights.spots.clear();
     DirectionalLight sun;
     sun.colour.x() = std::numeric_limits<float>::infinity();
     lights.directionals.push_back(sun);
-    EXPECT_THROW(r.render(cam, lights), RenderError);
+    EXPECT_THROW(r.render(cam, lights), ValueError);
 }
 
 TEST(BadInput, DegenerateCamera) {
@@ -120,9 +146,9 @@ TEST(BadInput, DegenerateCamera) {
     rs.height = 24;
     Renderer r(test::sharedContext(), rs);
     EXPECT_THROW(r.render(Camera::lookAt({0, 0, 1}, {0, 0, 1}, {0, 1, 0}, 40.0f), Lights{}),
-                 RenderError);
+                 ValueError);
     EXPECT_THROW(r.render(Camera::lookAt({0, 0, 1}, {0, 0, 0}, {0, 0, 1}, 40.0f), Lights{}),
-                 RenderError);
+                 ValueError);
 }
 
 TEST(BadInput, ShaderCompileErrorNamesTheFileWithTheDriverLog) {
@@ -135,6 +161,7 @@ TEST(BadInput, ShaderCompileErrorNamesTheFileWithTheDriverLog) {
     EXPECT_NE(msg.find("undefinedThing"), std::string::npos) << msg;
     EXPECT_THROW(impl::ShaderProgram(ctx.gl(), {{GL_FRAGMENT_SHADER, "x.frag", "nonsense"}}),
                  GlError);
+    static_assert(std::is_base_of_v<Error, GlError>, "GlError belongs to the error family");
     const std::vector<std::pair<GLenum, std::string>> missing{{GL_VERTEX_SHADER, "no-such.vert"}};
     EXPECT_THROW(impl::ShaderProgram(ctx.gl(), missing), GlError);
 }
@@ -142,25 +169,7 @@ TEST(BadInput, ShaderCompileErrorNamesTheFileWithTheDriverLog) {
 TEST(BadInput, UnknownBackendName) {
     EXPECT_EQ(parseGlBackend("osmesa"), GlBackend::OSMesa);
     EXPECT_EQ(parseGlBackend("egl"), GlBackend::EGL);
-    EXPECT_THROW(parseGlBackend("vulkan"), RenderError);
-}
-
-TEST(ImageIO, WritesPng8And16AndExrAtomically) {
-    cv::Mat linear(8, 12, CV_32FC4, cv::Scalar(0.5f, 0.25f, 0.0f, 1.0f));
-    const std::string png = scratch("io8.png"), png16 = scratch("io16.png"),
-                      exr = scratch("io.exr");
-    writeImage(png, linearToSrgb8(linear));
-    writeImage(png16, linear, true);
-    writeImage(exr, linear);
-    const cv::Mat a = readImageRgba(png);
-    EXPECT_EQ(a.type(), CV_8UC4);
-    EXPECT_EQ(a.at<cv::Vec4b>(0, 0), cv::Vec4b(188, 137, 0, 255));  // sRGB of 0.5, 0.25
-    EXPECT_EQ(readImageRgba(png16).type(), CV_16UC4);
-    EXPECT_TRUE(std::filesystem::exists(exr));
-    for (const auto& e : std::filesystem::directory_iterator(scratch("")))
-        EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
-    EXPECT_THROW(writeImage(scratch("no-such-folder/x.png"), a), RenderError);
-    EXPECT_THROW(writeImage(scratch("x.bmp"), a), RenderError);
+    EXPECT_THROW(parseGlBackend("vulkan"), ValueError);
 }
 
 }  // namespace

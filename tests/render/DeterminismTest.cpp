@@ -1,11 +1,11 @@
 // Identical bytes across runs and across llvmpipe thread counts; OSMesa vs EGL within 1/255.
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <string>
 
-#include "render/ImageIO.h"
 #include "tests/render/RenderTestScene.h"
 #include "tests/render/RenderTestUtil.h"
 
@@ -42,7 +42,7 @@ std::string readBytes(const std::string& path) {
 TEST(Determinism, IdenticalBytesAcrossRuns) {
     const Image a = renderScene(test::sharedContext());
     const Image b = renderScene(test::sharedContext());
-    writeImage(outputDir() + "/full_scene_96x72.png", a);  // for a look
+    test::writePng(outputDir() + "/full_scene_96x72.png", a);  // for a look
     ASSERT_EQ(a.total() * a.elemSize(), b.total() * b.elemSize());
     EXPECT_EQ(0, std::memcmp(a.data, b.data, a.total() * a.elemSize()));
 }
@@ -53,7 +53,7 @@ TEST(Determinism, DISABLED_WriteFrame) {
     const char* out = std::getenv("VITREO_DETERMINISM_OUT");
     ASSERT_NE(out, nullptr);
     auto ctx = createGlContext(GlBackend::OSMesa);
-    writeImage(out, renderScene(*ctx));
+    ASSERT_TRUE(test::writePng(out, renderScene(*ctx)));
 }
 
 TEST(Determinism, IdenticalBytesAcrossThreadCounts) {

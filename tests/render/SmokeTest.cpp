@@ -1,7 +1,6 @@
 // The minimal path: a context, a ray-marched sphere of gel, a PNG.
 #include <filesystem>
 
-#include "render/ImageIO.h"
 #include "tests/render/RenderTestUtil.h"
 
 namespace vitreo::render {
@@ -36,7 +35,7 @@ TEST(Smoke, SphereOfGelToPng) {
     EXPECT_EQ(test::alphaAt(img, 0, 0), 0.0f);
     const std::string path = std::string(VITREO_BINARY_DIR) + "/test-output/smoke_sphere.png";
     std::filesystem::create_directories(std::filesystem::path(path).parent_path());
-    writeImage(path, img);
+    ASSERT_TRUE(test::writePng(path, img));
     EXPECT_TRUE(std::filesystem::exists(path));
 }
 

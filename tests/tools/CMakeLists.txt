@@ -9,8 +9,10 @@ function(vitreo_tools_suite name lib)
 endfunction()
 
 vitreo_tools_suite(vitreo_tests_common vitreo_common common/CliTest.cpp)
-vitreo_tools_suite(vitreo_tests_imaging vitreo_imaging imaging/DiffTest.cpp)
-vitreo_tools_suite(vitreo_tests_scene vitreo_scene scene/SceneTest.cpp)
+vitreo_tools_suite(vitreo_tests_imaging vitreo_imaging imaging/DiffTest.cpp imaging/DiffIdiffTest.cpp
+                   imaging/DiffHtmlTest.cpp imaging/ImageFileTest.cpp)
+vitreo_tools_suite(vitreo_tests_scene vitreo_scene scene/SceneTest.cpp scene/OutputPatternTest.cpp
+                   scene/VdbInputTest.cpp)
 vitreo_tools_suite(vitreo_tests_studies vitreo_studies studies/ShadowStudyTest.cpp
                    studies/Deform2dTest.cpp)
 vitreo_tools_suite(vitreo_tests_commands vitreo_commands commands/RenderCommandTest.cpp

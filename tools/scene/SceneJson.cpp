@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "core/Error.h"
+#include "tools/common/ReadFile.h"
 
 namespace vitreo {
 
@@ -46,16 +47,31 @@ nlohmann::json parseJsonText(const std::string& text, const std::string& fileNam
             what = what.substr(colon + 2);
         throw InputError(fileName + ":" + std::to_string(line) + ":" + std::to_string(column) +
                          ": invalid JSON: " + what);
+    } catch (const nlohmann::json::exception& e) {
+        // Found while parsing but carrying no position (a number such as 1e400 that overflows
+        // a double): the message quotes the token, which places it.
+        std::string what = e.what();
+        if (auto bracket = what.find("] "); bracket != std::string::npos)
+            what = what.substr(bracket + 2);
+        std::string place;
+        const auto q0 = what.find('\''), q1 = what.rfind('\'');
+        if (q0 != std::string::npos && q1 > q0) {
+            const std::size_t at = text.find(what.substr(q0 + 1, q1 - q0 - 1));
+            if (at != std::string::npos) {
+                auto [line, column] = lineColumn(text, at);
+                place = ":" + std::to_string(line) + ":" + std::to_string(column);
+            }
+        }
+        throw InputError(fileName + place + ": invalid JSON: " + what +
+                         (e.id == 406 ? " (expected a number a double can hold)" : ""));
     }
 }
 
 nlohmann::json parseJsonFile(const std::filesystem::path& file) {
-    std::ifstream in(file, std::ios::binary);
-    if (!in) throw IoError(file.string() + ": cannot open file");
-    std::ostringstream text;
-    text << in.rdbuf();
-    if (in.bad()) throw IoError(file.string() + ": read error");
-    return parseJsonText(text.str(), file.string());
+    // Scene files are kilobytes; the cap turns a wrong argument (a device, a huge file) into
+    // an error instead of a long read.
+    constexpr std::uintmax_t kMaxJsonBytes = std::uintmax_t(64) << 20;
+    return parseJsonText(readFileText(file, kMaxJsonBytes), file.string());
 }
 
 JsonObject::JsonObject(const nlohmann::json& value, std::string file, std::string pointer)

@@ -81,7 +81,7 @@ struct Vitrectomy::State {
         openvdb::Int32Grid::Ptr explicitMaterial = rest.material->deepCopy();
         for (auto it = explicitMaterial->beginValueOn(); it; ++it) it.setValue(kRampLevels + *it);
         lattice = core::latticeFromGrid(*rest.density, table, explicitMaterial.get());
-        // Anchors: the vitreous base and the optic disc hold the gel (eye.md).
+        // Anchors: the vitreous base and the optic disc hold the gel (scenes/README.md).
         auto pinnedAcc = rest.pinned->getConstAccessor();
         for (size_t e = 0; e < lattice.size(); ++e) {
             const core::Coord3& c = lattice.restCoord(e);

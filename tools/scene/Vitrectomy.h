@@ -1,4 +1,4 @@
-// The vitrectomy loop of a scene, frame by frame (issue 5): move the instruments along their
+// The vitrectomy loop of a scene, frame by frame: move the instruments along their
 // keyframed paths; gel inside a shaft is pushed out to its surface (those elements sponsor an
 // Enhanced ChainMail solve); the vitrector's suction pulls gel toward its port and cuts away
 // what reaches it; elastic relaxation; the deformed grid goes to the renderer.

@@ -5,8 +5,8 @@
 #include <filesystem>
 #include <fstream>
 
-#include "tools/Error.h"
-#include "tools/Scene.h"
+#include "core/Error.h"
+#include "tools/scene/Scene.h"
 
 namespace fs = std::filesystem;
 using vitreo::InputError;
@@ -111,4 +111,35 @@ TEST(Scene, PosesInterpolateThroughKeysAndFollowThePort) {
     // Between keys the path is smooth: no jump larger than the keys' spacing.
     const vitreo::PoseKey a = vitreo::poseAt(v.keys, 0.35), b = vitreo::poseAt(v.keys, 0.36);
     EXPECT_LT((a.tipMm - b.tipMm).norm(), 0.1);
+}
+
+TEST(Scene, BadOutputPatternNamesTheJsonPath) {
+    for (const char* pattern : {"%n%04d.png", "frame_%s.png", "frame_%04d.bmp", "a/%04d.png"}) {
+        SCOPED_TRACE(pattern);
+        const std::string e =
+            errorOf(std::string(kHead) + R"("output": { "pattern": ")" + pattern + R"(" } })");
+        EXPECT_NE(e.find("bad.json: /output/pattern: "), std::string::npos) << e;
+        EXPECT_NE(e.find("expected a file name with one %04d-style field"), std::string::npos) << e;
+    }
+    const fs::path file = fs::path(VITREO_BINARY_DIR) / "test-scenes" / "pattern-ok.json";
+    fs::create_directories(file.parent_path());
+    std::ofstream(file) << kHead << R"("output": { "pattern": "shot_%03d.exr" } })";
+    const vitreo::Scene s = vitreo::loadScene(file);
+    EXPECT_EQ(s.outputPattern.fileName(4), "shot_004.exr");
+    EXPECT_TRUE(s.outputPattern.linear());
+}
+
+TEST(Scene, UpParallelToTheViewIsRefusedWhereItIsWritten) {
+    const std::string e = errorOf(std::string(kHead) + R"("camera": { "keyframes": [
+        { "position_mm": [0, 0, 40], "target_mm": [0, 0, -8], "up": [0, 0, 1] } ] } })");
+    EXPECT_NE(e.find("/camera/keyframes/0/up: expected an up vector not parallel"),
+              std::string::npos)
+        << e;
+}
+
+TEST(Scene, NumberOverflowIsPlacedAndExplained) {
+    const std::string e = errorOf(std::string(kHead) + "\n  \"timeline\": { \"fps\": 1e400 } }");
+    EXPECT_NE(e.find("bad.json:2:"), std::string::npos) << e;
+    EXPECT_NE(e.find("1e400"), std::string::npos) << e;
+    EXPECT_EQ(e.find("json.exception"), std::string::npos) << e;
 }

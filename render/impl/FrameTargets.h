@@ -1,0 +1,31 @@
+// The GL objects a frame draws into and samples besides the scene's own data: the opaque,
+// gel and encode framebuffers, one shadow map per light slot, the samplers, and 1-texel
+// placeholders for inputs a frame does not have.
+#pragma once
+
+#include "render/impl/GlFunctions.h"
+#include "render/impl/TextureUnits.h"
+
+namespace vitreo::render {
+struct RenderSettings;
+}
+
+namespace vitreo::render::impl {
+
+struct FrameTargets {
+    GLuint emptyVao = 0;  // the full-screen triangle's (vertices come from gl_VertexID)
+    GLuint opaqueFbo = 0, opaqueColor = 0, opaqueDepth = 0;
+    GLuint volumeFbo = 0, volumeColor = 0, volumeSamples = 0;
+    GLuint encodeFbo = 0, encodeColor = 0;
+    GLuint shadowFbo[kMaxLights] = {}, shadowDepth[kMaxLights] = {};
+    GLuint samplerRaw = 0, samplerCompare = 0;
+    GLuint dummy3d = 0, dummyDepth = 0, dummy2d = 0;
+};
+
+/// Allocates the targets for settings.width x settings.height frames and shadow maps of
+/// settings.shadowMapSize. Throws GlError when a framebuffer is incomplete.
+FrameTargets createFrameTargets(const GlFunctions& gl, const RenderSettings& settings);
+
+void destroyFrameTargets(const GlFunctions& gl, FrameTargets& targets);
+
+}  // namespace vitreo::render::impl

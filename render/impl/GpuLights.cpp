@@ -1,0 +1,78 @@
+// Validating the lights and converting them into the shaders' terms.
+#include "render/impl/GpuLights.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <string>
+
+#include "render/Error.h"
+
+namespace vitreo::render::impl {
+
+namespace {
+
+void checkFinite(bool ok, const std::string& what) {
+    if (!ok) throw ValueError("lights: " + what + " must be finite (got NaN or infinity)");
+}
+
+GpuLight spotLight(const SpotLight& l) {
+    checkFinite(l.position.allFinite(), "spot light position");
+    checkFinite(l.direction.allFinite(), "spot light direction");
+    checkFinite(l.colour.allFinite() && std::isfinite(l.intensity),
+                "spot light colour and intensity");
+    checkFinite(std::isfinite(l.coneAngleDeg) && std::isfinite(l.falloff) &&
+                    std::isfinite(l.sourceRadiusMm),
+                "spot light cone angle, falloff and source radius");
+    if (l.direction.norm() == 0.0f) throw ValueError("lights: spot light direction is zero");
+    if (!(l.coneAngleDeg > 0.0f && l.coneAngleDeg < 180.0f))
+        throw ValueError("lights: spot cone angle must be in (0, 180) degrees");
+    if (l.falloff < 0.0f || l.falloff > 1.0f || l.sourceRadiusMm < 0.0f || l.intensity < 0.0f)
+        throw ValueError("lights: spot falloff must be in [0, 1], radius and intensity >= 0");
+    GpuLight g;
+    g.type = 0;
+    g.position = l.position;
+    g.direction = l.direction.normalized();
+    g.radiance = l.colour * l.intensity;
+    const float half = 0.5f * l.coneAngleDeg * std::numbers::pi_v<float> / 180.0f;
+    g.cosOuter = std::cos(half);
+    g.cosInner = std::max(std::cos(half * (1.0f - l.falloff)), g.cosOuter + 1e-6f);
+    g.sourceRadius = l.sourceRadiusMm;
+    g.wantsShadow = l.castsShadows;
+    // The shadow frustum: the cone with a margin (PCSS taps reach past its edge), short of
+    // the 90 degrees where a perspective projection breaks down.
+    g.tanHalfFov = std::tan(std::min(half * 1.1f + 0.02f, 1.45f));
+    return g;
+}
+
+GpuLight directionalLight(const DirectionalLight& l) {
+    checkFinite(l.directionToLight.allFinite(), "directional light direction");
+    checkFinite(l.colour.allFinite() && std::isfinite(l.intensity),
+                "directional light colour and intensity");
+    if (l.directionToLight.norm() == 0.0f)
+        throw ValueError("lights: directional light direction is zero");
+    GpuLight g;
+    g.type = 1;
+    g.direction = l.directionToLight.normalized();
+    g.radiance = l.colour * l.intensity;
+    g.wantsShadow = l.castsShadows;
+    return g;
+}
+
+}  // namespace
+
+std::vector<GpuLight> gpuLights(const Lights& lights) {
+    if (lights.spots.size() > std::size_t(Lights::kMaxSpotLights) ||
+        lights.directionals.size() > std::size_t(Lights::kMaxDirectionalLights))
+        throw ValueError("lights: at most " + std::to_string(Lights::kMaxSpotLights) +
+                         " spot and " + std::to_string(Lights::kMaxDirectionalLights) +
+                         " directional lights");
+    std::vector<GpuLight> out;
+    for (const SpotLight& l : lights.spots) out.push_back(spotLight(l));
+    for (const DirectionalLight& l : lights.directionals) out.push_back(directionalLight(l));
+    checkFinite(lights.ambient.colour.allFinite() && std::isfinite(lights.ambient.intensity),
+                "ambient light");
+    return out;
+}
+
+}  // namespace vitreo::render::impl

@@ -1,0 +1,27 @@
+// The lights as the shaders take them (shaders/lights.glsl): validated, normalised, with the
+// shadow frustum that the shadow pass fills in.
+#pragma once
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "render/Light.h"
+
+namespace vitreo::render::impl {
+
+struct GpuLight {
+    int type = 0;  // 0 spot, 1 directional (LIGHT_SPOT, LIGHT_DIRECTIONAL)
+    Eigen::Vector3f position = Eigen::Vector3f::Zero(), direction = Eigen::Vector3f::UnitZ();
+    Eigen::Vector3f radiance = Eigen::Vector3f::Zero();
+    float cosOuter = 0, cosInner = 1, sourceRadius = 0;
+    bool wantsShadow = false, shadowed = false;
+    Eigen::Matrix4f shadowClipFromWorld = Eigen::Matrix4f::Identity();
+    Eigen::Vector3f shadowOrigin = Eigen::Vector3f::Zero();
+    float shadowFar = 1, tanHalfFov = 1;
+};
+
+/// The spots, then the directional lights. Throws ValueError for too many lights, a NaN or
+/// infinity anywhere (the ambient light included), a zero direction or an out-of-range cone.
+std::vector<GpuLight> gpuLights(const Lights& lights);
+
+}  // namespace vitreo::render::impl

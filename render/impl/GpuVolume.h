@@ -1,0 +1,35 @@
+// The gel on the GPU: its density texture, the occupancy grid for empty-space skipping, and
+// the per-frame light volumes (one per light slot) with the in-scatter and highlight volumes.
+#pragma once
+
+#include <Eigen/Geometry>
+
+#include "render/impl/GlFunctions.h"
+#include "render/impl/TextureUnits.h"
+
+namespace vitreo::render {
+struct VolumeData;
+}
+
+namespace vitreo::render::impl {
+
+struct GpuVolume {
+    bool present = false;
+    GLuint density = 0, occupancy = 0;
+    GLuint lightVolume[kMaxLights] = {};
+    GLuint inScatter = 0;  // the lamps' light scattered towards the eye, per light voxel
+    GLuint highlight = 0;  // the lamps' light reflected off gel surfaces towards the eye
+    Eigen::Vector3i dims = Eigen::Vector3i::Zero(), occupancyDims = Eigen::Vector3i::Ones();
+    Eigen::Vector3i lightVolumeDims = Eigen::Vector3i::Zero();
+    Eigen::Affine3f worldFromIndex = Eigen::Affine3f::Identity();
+
+    /// Uploads a non-empty `volume` (in place when its dims are those of the last one), with
+    /// occupancy blocks of `occupancyBlock` voxels and light volumes of at most
+    /// `lightVolumeMaxDim` voxels along an axis. Throws ValueError for inconsistent data or
+    /// dims beyond the GL limit, before anything changes.
+    void upload(const GlFunctions& gl, const VolumeData& volume, int occupancyBlock,
+                int lightVolumeMaxDim);
+    void release(const GlFunctions& gl);
+};
+
+}  // namespace vitreo::render::impl

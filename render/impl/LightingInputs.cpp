@@ -1,0 +1,66 @@
+// Binding the shared lighting inputs and setting their uniforms.
+#include "render/impl/LightingInputs.h"
+
+#include <algorithm>
+#include <string>
+
+#include "render/impl/GlObjects.h"
+
+namespace vitreo::render::impl {
+
+void bindLightingTextures(const Frame& f) {
+    const GlFunctions& gl = f.gl;
+    const FrameTargets& t = f.targets;
+    const GpuVolume& v = f.volume;
+    bindTexture(gl, kUnitDensity, GL_TEXTURE_3D, v.present ? v.density : t.dummy3d);
+    bindTexture(gl, kUnitOccupancy, GL_TEXTURE_3D, v.present ? v.occupancy : t.dummy3d);
+    for (int i = 0; i < kMaxLights; ++i) {
+        const bool sh = i < int(f.lights.size()) && f.lights[i].shadowed;
+        bindTexture(gl, kUnitShadowDepth + i, GL_TEXTURE_2D, sh ? t.shadowDepth[i] : t.dummyDepth);
+        gl.BindSampler(kUnitShadowDepth + i, t.samplerRaw);
+        bindTexture(gl, kUnitShadowCompare + i, GL_TEXTURE_2D,
+                    sh ? t.shadowDepth[i] : t.dummyDepth);
+        gl.BindSampler(kUnitShadowCompare + i, t.samplerCompare);
+        bindTexture(gl, kUnitLightVolume + i, GL_TEXTURE_3D,
+                    v.present ? v.lightVolume[i] : t.dummy3d);
+    }
+    bindTexture(gl, kUnitInScatter, GL_TEXTURE_3D, v.present ? v.inScatter : t.dummy3d);
+    bindTexture(gl, kUnitHighlight, GL_TEXTURE_3D, v.present ? v.highlight : t.dummy3d);
+}
+
+void setLightingUniforms(ShaderProgram& p, const Frame& f) {
+    const RenderSettings& rs = f.settings;
+    const TransferFunction& tf = f.transfer;
+    const GpuVolume& v = f.volume;
+    p.use();
+    p.set("uLightCount", int(f.lights.size()));
+    for (std::size_t i = 0; i < f.lights.size(); ++i) {
+        const GpuLight& l = f.lights[i];
+        const std::string k = "[" + std::to_string(i) + "]";
+        p.set("uLightType" + k, l.type);
+        p.set("uLightPos" + k, l.position);
+        p.set("uLightDir" + k, l.direction);
+        p.set("uLightRadiance" + k, l.radiance);
+        p.set("uLightCosOuter" + k, l.cosOuter);
+        p.set("uLightCosInner" + k, l.cosInner);
+        p.set("uLightSourceRadius" + k, l.sourceRadius);
+        p.set("uLightShadowed" + k, l.shadowed ? 1 : 0);
+        p.set("uShadowClipFromWorld" + k, l.shadowClipFromWorld);
+        p.set("uShadowOrigin" + k, l.shadowOrigin);
+        p.set("uShadowFar" + k, l.shadowFar);
+        p.set("uShadowTanHalfFov" + k, l.tanHalfFov);
+        p.set("uShadowTexel" + k, 1.0f / float(rs.shadowMapSize));
+    }
+    p.set("uHasVolume", v.present ? 1 : 0);
+    p.set("uDims", v.dims.cast<float>().eval());
+    p.set("uOccBlock", float(rs.occupancyBlock));
+    f.gl.Uniform3i(p.location("uOccDims"), v.occupancyDims.x(), v.occupancyDims.y(),
+                   v.occupancyDims.z());
+    p.set("uIndexFromWorld", f.indexFromWorld);
+    p.set("uWorldFromIndex", Eigen::Matrix4f(v.worldFromIndex.matrix()));
+    p.set("uAbsorption", tf.absorption);
+    p.set("uScattering", tf.scattering);
+    p.set("uCutoff", std::max(tf.densityCutoff, 1e-30f));
+}
+
+}  // namespace vitreo::render::impl

@@ -1,0 +1,53 @@
+// Drawing the opaque meshes.
+#include "render/impl/MeshPass.h"
+
+#include <algorithm>
+
+#include "render/impl/GlObjects.h"
+#include "render/impl/LightingInputs.h"
+
+namespace vitreo::render::impl {
+
+namespace {
+
+void drawMeshes(const Frame& f) {
+    const GlFunctions& gl = f.gl;
+    ShaderProgram& p = *f.programs.mesh;
+    setLightingUniforms(p, f);
+    p.set("uClipFromWorld", f.clipFromWorld);
+    p.set("uEye", f.camera.eye);
+    p.set("uAmbient", Eigen::Vector3f(f.ambient.colour * f.ambient.intensity));
+    p.set("uAmbientCoaxial", f.ambient.coaxial ? 1 : 0);
+    for (const MeshDraw& d : f.meshes) {
+        const SurfaceMaterial& m = d.material;
+        p.set("uWorldFromObject", Eigen::Matrix4f(d.worldFromObject.matrix()));
+        p.set("uNormalWorldFromObject",
+              Eigen::Matrix3f(d.worldFromObject.linear().inverse().transpose()));
+        p.set("uBaseColor", m.baseColor);
+        p.set("uSpecular", m.specular);
+        p.set("uShininess", std::max(m.shininess, 1.0f));
+        p.set("uFundus", m.proceduralFundus ? 1 : 0);
+        p.set("uFundusAxis", m.fundusAxis);
+        const bool tex = m.texturePath.has_value();
+        p.set("uHasTexture", tex ? 1 : 0);
+        bindTexture(gl, kUnitMaterial, GL_TEXTURE_2D, tex ? d.texture : f.targets.dummy2d);
+        gl.BindVertexArray(d.mesh->vao);
+        gl.DrawElements(GL_TRIANGLES, d.mesh->indexCount, GL_UNSIGNED_INT, nullptr);
+    }
+}
+
+}  // namespace
+
+void renderMeshes(const Frame& f) {
+    const GlFunctions& gl = f.gl;
+    const RenderSettings& rs = f.settings;
+    gl.BindFramebuffer(GL_FRAMEBUFFER, f.targets.opaqueFbo);
+    gl.Viewport(0, 0, rs.width, rs.height);
+    gl.ClearColor(rs.background.x(), rs.background.y(), rs.background.z(), rs.background.w());
+    gl.ClearDepth(1.0);
+    gl.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    if (!f.meshes.empty()) drawMeshes(f);
+    gl.Finish();
+}
+
+}  // namespace vitreo::render::impl

@@ -1,0 +1,61 @@
+// Compiling the renderer's programs from the embedded shaders/ files.
+#include "render/impl/ShaderPrograms.h"
+
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "render/impl/TextureUnits.h"
+
+namespace vitreo::render::impl {
+
+namespace {
+
+using Stages = std::vector<std::pair<GLenum, std::string>>;
+
+void bindSamplerUnits(ShaderProgram& p) {
+    p.use();
+    p.set("uDensity", kUnitDensity);
+    p.set("uOccupancy", kUnitOccupancy);
+    p.set("uOpaqueColor", kUnitOpaqueColor);
+    p.set("uOpaqueDepth", kUnitOpaqueDepth);
+    p.set("uTexture", kUnitMaterial);
+    p.set("uLinear", kUnitLinear);
+    p.set("uInScatter", kUnitInScatter);
+    p.set("uHighlight", kUnitHighlight);
+    for (int i = 0; i < kMaxLights; ++i) {
+        const std::string k = "[" + std::to_string(i) + "]";
+        p.set("uShadowDepth" + k, kUnitShadowDepth + i);
+        p.set("uShadowCompare" + k, kUnitShadowCompare + i);
+        p.set("uLightVolume" + k, kUnitLightVolume + i);
+    }
+}
+
+}  // namespace
+
+ShaderPrograms::ShaderPrograms(const GlFunctions& gl) {
+    const std::string defines = "#define MAX_LIGHTS " + std::to_string(kMaxLights) + "\n";
+    mesh = std::make_unique<ShaderProgram>(
+        gl, Stages{{GL_VERTEX_SHADER, "mesh.vert"}, {GL_FRAGMENT_SHADER, "mesh.frag"}}, defines);
+    shadow = std::make_unique<ShaderProgram>(
+        gl, Stages{{GL_VERTEX_SHADER, "shadow.vert"}, {GL_FRAGMENT_SHADER, "shadow.frag"}},
+        defines);
+    const Stages volumeStages{{GL_VERTEX_SHADER, "fullscreen.vert"},
+                              {GL_FRAGMENT_SHADER, "volume.frag"}};
+    volume =
+        std::make_unique<ShaderProgram>(gl, volumeStages, defines + "#define GEL_HIGHLIGHTS 0\n");
+    volumeHighlight =
+        std::make_unique<ShaderProgram>(gl, volumeStages, defines + "#define GEL_HIGHLIGHTS 1\n");
+    encode = std::make_unique<ShaderProgram>(
+        gl, Stages{{GL_VERTEX_SHADER, "fullscreen.vert"}, {GL_FRAGMENT_SHADER, "encode.frag"}},
+        defines);
+    lightVolume = std::make_unique<ShaderProgram>(
+        gl, Stages{{GL_COMPUTE_SHADER, "lightvolume.comp"}}, defines);
+    inScatter =
+        std::make_unique<ShaderProgram>(gl, Stages{{GL_COMPUTE_SHADER, "inscatter.comp"}}, defines);
+    for (ShaderProgram* p : {mesh.get(), volume.get(), volumeHighlight.get(), encode.get(),
+                             lightVolume.get(), inScatter.get()})
+        bindSamplerUnits(*p);
+}
+
+}  // namespace vitreo::render::impl

@@ -1,0 +1,24 @@
+// The renderer's GLSL programs, compiled once per Renderer, with their samplers on the units
+// of render/impl/TextureUnits.h.
+#pragma once
+
+#include <memory>
+
+#include "render/impl/ShaderProgram.h"
+
+namespace vitreo::render::impl {
+
+struct ShaderPrograms {
+    /// Compiles every program; throws GlError naming the shader file with the driver's log.
+    explicit ShaderPrograms(const GlFunctions& gl);
+
+    std::unique_ptr<ShaderProgram> mesh;    // mesh.vert + mesh.frag
+    std::unique_ptr<ShaderProgram> shadow;  // shadow.vert + shadow.frag
+    /// fullscreen.vert + volume.frag, without and with the gel's gradient highlights.
+    std::unique_ptr<ShaderProgram> volume, volumeHighlight;
+    std::unique_ptr<ShaderProgram> encode;       // fullscreen.vert + encode.frag
+    std::unique_ptr<ShaderProgram> lightVolume;  // lightvolume.comp
+    std::unique_ptr<ShaderProgram> inScatter;    // inscatter.comp
+};
+
+}  // namespace vitreo::render::impl
