@@ -62,7 +62,7 @@ struct SolveOptions {
     /// Solve x, y, z concurrently, bit-identical to one thread. With two or three threads the
     /// other two axes run side by side, then the axis with the most to do is shared by both
     /// threads, split in two halves (when all its sponsors move the same way: see
-    /// ChainMail.cpp).
+    /// core/SplitSolve.cpp).
     bool parallelAxes = true;
     /// Lattices with fewer elements are not split (a thread's start costs more than the work).
     size_t splitMinElements = size_t{1} << 16;
@@ -178,14 +178,6 @@ AxisStats solveAxis(Order order, const AxisProblem& problem, AxisScratch& scratc
 AxisStats solveAxisTraced(const AxisProblem& problem, AxisScratch& scratch,
                           std::vector<uint64_t>& trace);
 
-namespace detail {
-/// Which way a split solve's cut should move for the next one, given the seconds the halves
-/// below and above it worked (`busy`) and the block layers they hold: -1 (one layer down, to
-/// shrink the lower half), +1 (up) or 0. It moves when the gap exceeds what a layer of the
-/// busier half costs, so that the move narrows the gap.
-int cutShiftWanted(const std::array<double, 2>& busy, const std::array<int, 2>& layers);
-}  // namespace detail
-
 // ---- The solver that owns scratch buffers between solves.
 
 class ChainMailSolver {
@@ -211,7 +203,17 @@ public:
     int splitCutShift() const { return splitShift_; }
 
 private:
-    /// The axis to split between two threads (and owner_ set for it), or -1.
+    /// Throws ValueError, before anything is modified, for the input solve() rejects.
+    void checkInput(const Lattice& lattice, std::span<const Sponsor> sponsors);
+    /// Solves the three axes: in turn, side by side, or with one split between two threads.
+    void solveAxes(const Lattice& lattice, const std::array<AxisProblem, 3>& problems,
+                   std::span<const uint32_t> ids, const std::array<std::vector<float>, 3>& targets,
+                   std::array<AxisStats, 3>& axisStats);
+    /// Axis `split` shared by two threads, after the other two (see core/SplitSolve.cpp).
+    void solveWithSplit(int split, const std::array<AxisProblem, 3>& problems,
+                        std::array<AxisStats, 3>& axisStats);
+    /// The axis to split between two threads (and owner_ set for it), or -1
+    /// (core/SplitCut.cpp).
     int splitAxis(const Lattice& lattice, std::span<const uint32_t> ids,
                   const std::array<std::vector<float>, 3>& targets);
 

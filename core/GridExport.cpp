@@ -1,9 +1,14 @@
 #include "core/GridExport.h"
 
+#include <openvdb/Exceptions.h>
 #include <openvdb/io/File.h>
 
 #include <array>
 #include <cmath>
+#include <ios>
+#include <string>
+
+#include "core/Error.h"
 
 namespace vitreo::core {
 
@@ -145,7 +150,16 @@ openvdb::math::Transform::Ptr transformOf(const Lattice& lattice) {
     for (int r = 0; r < 4; ++r) {
         for (int c = 0; c < 4; ++c) mat(r, c) = m[r * 4 + c];
     }
-    return openvdb::math::Transform::createLinearTransform(mat);
+    // OpenVDB's affine map rejects a matrix whose last column is not (0, 0, 0, 1) and a
+    // (nearly) singular one (ArithmeticError); Lattice::fromBlocks checks only finiteness.
+    try {
+        return openvdb::math::Transform::createLinearTransform(mat);
+    } catch (const openvdb::Exception& e) {
+        throw ValueError(
+            std::string("the lattice's index-to-world transform is not an invertible affine "
+                        "map (OpenVDB: ") +
+            e.what() + ")");
+    }
 }
 
 openvdb::FloatGrid::Ptr exportDensity(const Lattice& lattice, const DensityExportOptions& options) {
@@ -262,9 +276,17 @@ void writeVdb(const Lattice& lattice, const std::string& path,
     grids.push_back(exportDensity(lattice, options));
     grids.push_back(exportDisplacement(lattice));
     grids.push_back(exportMaterial(lattice));
-    openvdb::io::File file(path);
-    file.write(grids);
-    file.close();
+    // OpenVDB reports a file it cannot open or write as openvdb::IoError, the stream below it
+    // as std::ios_base::failure.
+    try {
+        openvdb::io::File file(path);
+        file.write(grids);
+        file.close();
+    } catch (const openvdb::Exception& e) {
+        throw IoError(path + ": cannot write the .vdb file (OpenVDB: " + e.what() + ")");
+    } catch (const std::ios_base::failure& e) {
+        throw IoError(path + ": cannot write the .vdb file (" + e.what() + ")");
+    }
 }
 
 double gridMass(const openvdb::FloatGrid& grid) {

@@ -20,7 +20,8 @@ struct DensityExportOptions {
     bool conserveMass = true;
 };
 
-/// The lattice's index-to-world transform as an OpenVDB transform.
+/// The lattice's index-to-world transform as an OpenVDB transform. Throws ValueError when it
+/// is not an invertible affine map (so do the exports below, which use it).
 openvdb::math::Transform::Ptr transformOf(const Lattice& lattice);
 
 /// Rasterises every deformed element cell into a FloatGrid named "density" with the lattice's
@@ -40,7 +41,8 @@ openvdb::Vec3fGrid::Ptr exportDisplacement(const Lattice& lattice);
 openvdb::Int32Grid::Ptr exportMaterial(const Lattice& lattice);
 
 /// Writes density, displacement and material grids to `path` (readable by vdb_print).
-/// Throws std::runtime_error (OpenVDB's IoError) when the file cannot be written.
+/// Throws IoError, naming `path`, when the file cannot be written, and ValueError for a
+/// transform transformOf rejects (nothing written then).
 void writeVdb(const Lattice& lattice, const std::string& path,
               const DensityExportOptions& options = {});
 

@@ -1,11 +1,9 @@
 // VITREO_KERNEL: a hot solver loop compiled twice, for the x86-64 baseline every build runs on
-// and for x86-64-v3 (AVX2, BMI1/2, LZCNT, MOVBE: Intel Haswell, AMD Excavator and later); the
-// dynamic loader picks one per machine (target_clones, an ifunc), so a build stays portable.
-// Measured on a 2-core Skylake-SP (vitreo_bench_core enhanced): the v3 clone of the solve runs
-// 4.8 % fewer instructions (cachegrind: three-operand VEX forms, BMI2 shifts) and was 7 to 14 %
-// faster over interleaved rounds while the machine was quiet (within the noise while busy).
-// Both clones compute the same floats: the kernels only add and compare, and ChainMail.cpp is
-// compiled with -ffp-contract=off, so no clone fuses a multiply-add (ChainMail test
+// and for x86-64-v3 (AVX2, BMI1/2, LZCNT, MOVBE); the dynamic loader picks one per processor
+// (target_clones, an ifunc), so a build stays portable. The v3 clone executes fewer
+// instructions per move (three-operand VEX forms, BMI2 shifts). Both clones compute the same
+// floats: the kernels only add and compare, and vitreo_core is compiled with
+// -ffp-contract=off (core/CMakeLists.txt), so no clone fuses a multiply-add (ChainMail test
 // SameBytesFromEveryKernelBuild). Left out under AddressSanitizer, which must see every call,
 // and where VITREO_NO_KERNEL_CLONES is defined.
 #pragma once

@@ -48,8 +48,7 @@ class Lattice {
 public:
     static constexpr int32_t kNone = -1;
     /// Element indices are int32_t in the neighbour table (-1: no link) and 32-bit payloads in
-    /// the solver queues; 2^29 elements (about 30 GiB of lattice and solver state) is more
-    /// than these machines hold.
+    /// the solver queues; 2^29 elements is about 30 GiB of lattice and solver state.
     static constexpr size_t kMaxElements = size_t{1} << 29;
 
     Lattice() = default;

@@ -24,10 +24,10 @@ namespace vitreo::core::detail {
 /// popped key, digit = that digit of the key. Level 0 buckets therefore each hold one key
 /// value, and an item only ever moves to a lower level (at most twice in its life), where a
 /// base-2 radix heap moves it up to 32 times: a ChainMail wave front's keys differ in about 20
-/// low bits, so most items are queued at level 1 and redistributed once. Bit maps per level
-/// (with a word summary) find the lowest non-empty bucket with two bit scans. Measured on a
-/// real solve's operations (vitreo_bench_core queue_radix): base 2048 is 12 % faster than
-/// base 256, which queues such keys a level higher.
+/// low bits, so most items are queued at level 1 and redistributed once (base 256 would queue
+/// them a level higher, and move each once more). Bit maps per level (with a word summary)
+/// find the lowest non-empty bucket with two bit scans. vitreo_bench_core queue_radix
+/// (tests/core/bench_core.cpp) times the queue alone on a real solve's operations.
 ///
 /// Keys pushed below the last popped key (possible only through float rounding or an invalid
 /// start state) are raised to it, so they are popped next. Each bucket is a stack of fixed-size
@@ -76,9 +76,8 @@ public:
     uint32_t floorKey() const { return last_; }
 
     // push() and pop() are a few instructions on their common paths (a chunk with room, the
-    // current bucket not empty) and are inlined into the solver's loop; chunk changes and
-    // refills are out of line. Measured: the calls' register saves were a third of the
-    // queue's time (vitreo_bench_core enhanced, perf).
+    // current bucket not empty) and are inlined into the solver's loop, where a call would
+    // cost more than the work in register saves; chunk changes and refills are out of line.
     [[gnu::always_inline]] void push(uint32_t key, uint32_t payload) {
         key = std::max(key, last_);
         append(bucketOf(key), (uint64_t{key} << 32) | payload);
@@ -100,9 +99,8 @@ public:
     // A loop with no call in it: tryPop() and pushReserved() never call out, so a solver's
     // loop over them keeps its pointers and limits in registers (a call anywhere in a loop
     // makes GCC keep them on the stack: the x86-64 ABI preserves no XMM register across one,
-    // and only six general ones). Measured with pop() and push(): 5 reloads per neighbour
-    // visited; with these, 4% fewer instructions per solve (cachegrind, vitreo_bench_core
-    // enhanced_3axis_serial). The loop runs
+    // and only six general ones), which pop() and push(), with their out-of-line slow paths,
+    // would cost: reloads on every neighbour visited. The loop runs
     //     for (;;) { while (q.tryPop(item)) { ... q.pushReserved(k, p); ... } q.prepare();
     //                if (q.empty()) break; }
 
@@ -341,9 +339,14 @@ public:
     size_t size() const { return heap_.size(); }
     uint32_t upcoming(uint32_t) const { return UINT32_MAX; }  // not known without popping
     size_t peak() const { return peak_; }
-    void push(uint32_t key, uint32_t payload) {
-        heap_.push((uint64_t{key} << 32) | payload);
-        peak_ = std::max(peak_, heap_.size());
+    /// std::priority_queue::push, inlined into the solver's loop like RadixQueue::push
+    /// whatever the size of the unit that holds the loop (a call there costs the loop its
+    /// registers: see RadixQueue).
+    [[gnu::always_inline]] void push(uint32_t key, uint32_t payload) {
+        std::vector<uint64_t>& c = container();
+        c.push_back((uint64_t{key} << 32) | payload);
+        std::push_heap(c.begin(), c.end(), std::greater<uint64_t>());
+        peak_ = std::max(peak_, c.size());
     }
     uint64_t pop() {
         const uint64_t item = heap_.top();

@@ -4,9 +4,8 @@
 // every translation unit that uses them. Include this header instead of <openvdb/openvdb.h>.
 //
 // Why: a Grid's and a Tree's members are templates that each user would otherwise instantiate
-// and optimise again, virtual functions and I/O included. Measured with g++ 12 -O3 -g1: a unit
-// that creates a FloatGrid took 33 s, 14 s with these declarations (11 s is parsing
-// openvdb.h); one that writes a FloatGrid and a Vec3fGrid to a file, 66 s against 13 s.
+// and optimise again, virtual functions and I/O included: with these declarations a unit that
+// uses the grids mostly pays for parsing openvdb.h.
 // Only Grid and Tree are declared: OpenVDB's node classes do not compile as whole explicit
 // instantiations (LeafNode::str, RootNode's const NodeStruct), and they are what the users'
 // inlined accessors need anyway.

@@ -10,6 +10,7 @@
 
 #include "core/Error.h"
 #include "core/Relaxation.h"
+#include "core/impl/SplitCut.h"
 #include "tests/core/TestLattices.h"
 
 namespace vitreo::core {
@@ -443,7 +444,7 @@ TEST(ChainMail, SplitSolveMatchesOneThreadBitForBit) {
 // The cut between the halves follows their timings: a layer moves when the gap between the
 // halves' busy seconds exceeds what one layer of the busier half costs, never below one layer.
 TEST(ChainMail, SplitCutMovesTowardTheBusierHalfWhenTheGapExceedsALayer) {
-    using detail::cutShiftWanted;
+    using impl::cutShiftWanted;
     EXPECT_EQ(cutShiftWanted({0.040, 0.030}, {8, 8}), -1);  // gap 10 ms > a lower layer, 5 ms
     EXPECT_EQ(cutShiftWanted({0.030, 0.040}, {8, 8}), 1);
     EXPECT_EQ(cutShiftWanted({0.033, 0.030}, {8, 8}), 0);  // 3 ms < 4.1 ms: a move would overshoot
@@ -596,11 +597,11 @@ TEST(ChainMail, BadInputThrowsAndLeavesTheLatticeAlone) {
     EXPECT_NO_THROW(solver.solve(again, fine));
 }
 
-// The solver's kernels run as an x86-64-v3 clone or a baseline one, whichever the machine
+// The solver's kernels run as an x86-64-v3 clone or a baseline one, whichever the processor
 // takes (core/KernelTarget.h), and the sanitizer build has no clones at all. Every one must
-// give the same bytes: these digests (FNV-1a of the positions) were taken from the baseline
-// code, so a clone, a compiler or a flag (a fused multiply-add, -ffast-math) that changes a
-// single bit of a solve fails here on whatever machine runs the suite.
+// give the same bytes: these digests (FNV-1a of the positions) are the baseline clone's, so a
+// clone, a compiler or a flag (a fused multiply-add, -ffast-math) that changes a single bit of
+// a solve fails here on whatever processor runs the suite.
 uint64_t digest(const Lattice& l) {
     const std::vector<float> v = snapshot(l);
     uint64_t h = 0xcbf29ce484222325u;

@@ -2,8 +2,10 @@
 #include <gtest/gtest.h>
 #include <openvdb/io/File.h>
 
+#include <array>
 #include <cmath>
 #include <filesystem>
+#include <string>
 
 #include "core/ChainMail.h"
 #include "core/Error.h"
@@ -181,7 +183,71 @@ TEST(GridExport, WritesAVdbFileWithThreeGrids) {
     auto disp = openvdb::gridPtrCast<openvdb::Vec3fGrid>((*grids)[1]);
     ASSERT_TRUE(disp);
     EXPECT_NEAR(disp->tree().getValue({5, 2, 2}).x(), 0.1f, 1e-6f);
-    EXPECT_THROW(writeVdb(l, "/nonexistent-dir/x.vdb"), std::exception);
+    EXPECT_THROW(writeVdb(l, "/nonexistent-dir/x.vdb"), IoError);
+}
+
+/// The message of what `fn` throws as E, or "" (a failure) when it throws nothing.
+template <class E, class Fn>
+std::string messageOf(Fn&& fn) {
+    try {
+        fn();
+    } catch (const E& e) {
+        return e.what();
+    }
+    ADD_FAILURE() << "nothing thrown";
+    return "";
+}
+
+// OpenVDB reports a file it cannot write with its own exception (openvdb::IoError); core
+// translates it into the family's IoError, which names the file.
+TEST(GridExport, UnwritableFileThrowsIoErrorNamingIt) {
+    openvdb::initialize();
+    Lattice l = latticeFromGrid(*box(4, 4, 4, 1.0f), limitTable());
+    const std::string missingFolder = "/nonexistent-dir/x.vdb";
+    EXPECT_NE(messageOf<IoError>([&] { writeVdb(l, missingFolder); }).find(missingFolder),
+              std::string::npos);
+    // A folder where the file should be.
+    const std::filesystem::path dir = std::filesystem::path(VITREO_BINARY_DIR) / "test-output";
+    std::filesystem::create_directories(dir);
+    EXPECT_NE(messageOf<IoError>([&] { writeVdb(l, dir.string()); }).find(dir.string()),
+              std::string::npos);
+}
+
+// Lattice::fromBlocks takes any finite matrix; OpenVDB's transform (openvdb::ArithmeticError)
+// wants an invertible affine one. The exports throw ValueError for the others, and writeVdb
+// writes nothing.
+TEST(GridExport, TransformThatIsNotAnInvertibleAffineMapThrowsValueError) {
+    VoxelBlock block;
+    block.mask[0] = 0b11;               // voxels (0, 0, 0) and (0, 0, 1)
+    std::array<double, 16> singular{};  // no linear part
+    singular[15] = 1;
+    std::array<double, 16> projective{1, 0, 0, 0.5, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+    const std::filesystem::path dir = std::filesystem::path(VITREO_BINARY_DIR) / "test-output";
+    std::filesystem::create_directories(dir);
+    const std::filesystem::path path = dir / "core_bad_transform.vdb";
+    for (const auto& m : {singular, projective}) {
+        std::filesystem::remove(path);
+        const Lattice l = Lattice::fromBlocks({block}, {1.0f, 1.0f}, {0, 0}, limitTable(), m);
+        EXPECT_NE(messageOf<ValueError>([&] { transformOf(l); }).find("affine"), std::string::npos);
+        EXPECT_THROW(exportDensity(l), ValueError);
+        EXPECT_THROW(exportDisplacement(l), ValueError);
+        EXPECT_THROW(exportMaterial(l), ValueError);
+        EXPECT_THROW(writeVdb(l, path.string()), ValueError);
+        EXPECT_FALSE(std::filesystem::exists(path));
+    }
+}
+
+// A density grid whose transform is not linear (a frustum) is refused, by name, before any
+// voxel is read.
+TEST(GridImport, NonLinearTransformThrowsValueErrorNamingTheGrid) {
+    auto density = box(4, 4, 4, 0.5f);
+    density->setTransform(openvdb::math::Transform::createFrustumTransform(
+        openvdb::BBoxd(openvdb::Vec3d(0), openvdb::Vec3d(8)), 0.5, 4.0));
+    ASSERT_FALSE(density->transform().isLinear());
+    const std::string what =
+        messageOf<ValueError>([&] { latticeFromGrid(*density, limitTable()); });
+    EXPECT_NE(what.find("'density'"), std::string::npos) << what;
+    EXPECT_NE(what.find("non-linear"), std::string::npos) << what;
 }
 
 }  // namespace

@@ -80,8 +80,8 @@ TEST(Relaxation, ReleasedLatticeReturnsTowardRest) {
     const double start = elasticEnergy(l);
     // Nothing is held. Relaxation keeps every hard limit (a move that would push a link past
     // one is rejected), so the stiff inclusion, whose links sit at their hard limits after the
-    // grab, can only creep back: 200 sweeps remove over 90 % of the energy (measured: 94.7 %)
-    // and break no link.
+    // grab, can only creep back: 200 sweeps still remove over 90 % of the energy, and break
+    // no link.
     relax(l, {.iterations = 200});
     EXPECT_LT(elasticEnergy(l), 0.1 * start);
     EXPECT_EQ(checkLinks(l).violated, 0u);
@@ -95,7 +95,20 @@ TEST(Relaxation, NoDirectionalBias) {
         const float x = 10.0f + (i - 10) * 0.75f;  // compressed to 0.75, inside [0.7, 1.4]
         l.setPosition(l.find({i, 0, 0}), {x, 0.0f, 0.0f});
     }
+    // Each of the 20 links lies 0.2 below its equilibrium interval [0.95, 1.05]: 0.8 voxel^2.
+    const double before = elasticEnergy(l);
+    ASSERT_NEAR(before, 0.8, 1e-5);
     relax(l, {.iterations = 7});
+    // Symmetry alone holds for a relax() that moves nothing: the chain must also have moved
+    // toward equilibrium by what the sweeps of core/Relaxation.h give, worked by hand. Inside,
+    // the pushes from both sides cancel; an end element has one link and moves out by
+    // step * excess = 0.5 * 0.2 in the first sweep, and the wave spreads inward: after seven
+    // sweeps each end has moved out 0.2933 voxel and the energy is down to 0.6326 voxel^2.
+    const float leftEnd = l.position(l.find({0, 0, 0}))[0];
+    const float rightEnd = l.position(l.find({20, 0, 0}))[0];
+    EXPECT_NEAR(2.5f - leftEnd, 0.2933f, 1e-4f);
+    EXPECT_NEAR(rightEnd - 17.5f, 0.2933f, 1e-4f);
+    EXPECT_NEAR(elasticEnergy(l), 0.6326, 1e-4);
     for (int i = 0; i <= 10; ++i) {
         const float left = 10.0f - l.position(l.find({10 - i, 0, 0}))[0];
         const float right = l.position(l.find({10 + i, 0, 0}))[0] - 10.0f;

@@ -1,4 +1,4 @@
-// The core API end to end, as the scene glue uses it (kept in sync with the report's example).
+// The core API end to end, as the scene glue (tools/scene) uses it.
 #include <gtest/gtest.h>
 #include "core/VdbGrids.h"
 

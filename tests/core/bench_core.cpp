@@ -73,8 +73,8 @@ std::vector<Sponsor> moved(const Lattice& l, const std::vector<uint32_t>& face, 
     return s;
 }
 
-/// The issue's workload: the face moved 30 voxels along x, then y, then z (three solves,
-/// each from the state the previous one left), on one core.
+/// The workload: the face moved 30 voxels along x, then y, then z (three solves, each from
+/// the state the previous one left), on one core.
 void runInTurn(benchmark::State& state, Order order) {
     Lattice lattice = sceneLattice();
     const std::vector<uint32_t> face = grabbedFace(lattice);
@@ -125,8 +125,8 @@ void classic(benchmark::State& s) {
 }
 
 /// All three axes at once: the face moved (30, 30, 30); the axes solved one after another
-/// (serial) or concurrently (parallel: on two cores, one axis split between both threads, then
-/// the other two side by side). Same result bit for bit; split_solves counts the split axes,
+/// (serial) or concurrently (parallel: on two cores, two axes side by side, then the third
+/// split between both threads). Same result bit for bit; split_solves counts the split axes,
 /// max_moves_per_element the elements a split half moved again.
 void runThreeAxes(benchmark::State& state, bool parallel) {
     Lattice lattice = sceneLattice();
@@ -228,8 +228,8 @@ void queue_heap(benchmark::State& s) {
     replayQueue<detail::HeapQueue>(s);
 }
 
-/// Issue 8's 2D case: a 1000 x 1000 gray image (a rigid diagonal "hair" in soft surroundings),
-/// one element dragged (3, 1) pixels per frame for 30 frames; time per frame.
+/// The paper's 2D case (Lattice::fromImage): a 1000 x 1000 gray image (a rigid diagonal "hair" in
+/// soft surroundings), one element dragged (3, 1) pixels per frame for 30 frames; time per frame.
 void image_1000_frame(benchmark::State& state) {
     constexpr int kW = 1000;
     std::vector<float> gray(size_t{kW} * kW, 1.0f);
@@ -263,8 +263,7 @@ void image_1000_frame(benchmark::State& state) {
 
 }  // namespace
 
-// One core: rates per CPU second of the benchmark thread (the machine is shared; wall time
-// is reported beside it).
+// One core: rates per CPU second of the benchmark thread (wall time is reported beside it).
 BENCHMARK(enhanced)->Unit(benchmark::kMillisecond);
 BENCHMARK(enhanced_heap)->Unit(benchmark::kMillisecond);
 BENCHMARK(classic)->Unit(benchmark::kMillisecond);
@@ -276,9 +275,9 @@ BENCHMARK(enhanced_3axis_parallel)->Unit(benchmark::kMillisecond)->UseRealTime()
 BENCHMARK(image_1000_frame)->Unit(benchmark::kMillisecond);
 
 // Google Benchmark's main, with each benchmark timed for at least 2 s unless the command line
-// says otherwise (--benchmark_min_time): on a shared 2-core machine a busy stretch lasts
-// seconds, and the default 0.5 s gives `enhanced_heap` a single iteration, so one run's ratios
-// swung by a third. The flag, not MinTime() per benchmark, keeps the names scripts read.
+// says otherwise (--benchmark_min_time): the default 0.5 s gives `enhanced_heap` a single
+// iteration, too few to average out a stretch of other work on the same cores. The flag, not
+// MinTime() per benchmark, keeps the names scripts read.
 int main(int argc, char** argv) {
     std::vector<char*> args(argv, argv + argc);
     std::string minTime = "--benchmark_min_time=2";

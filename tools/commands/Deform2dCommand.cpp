@@ -1,42 +1,29 @@
-// `vitreo deform2d`: the paper's 2D demonstration (Schill et al. 1999, section 4 and Fig. 6).
-// A gray image becomes a 2D ChainMail lattice whose gray values set the material through a
-// lookup table (black rigid, white soft); one element is grabbed and dragged along a path, and
-// each frame is the image warped by the deformed lattice. --compare runs Gibson's classic order
-// (first moved, first processed) beside the enhanced one (largest violation first) and marks
-// the links the classic order leaves violated: the tears the paper reports for inhomogeneous
-// material.
+// `vitreo deform2d`: the seed paper's 2D demonstration (Schill et al. 1999, section 4 and
+// Fig. 6), modelled in tools/studies/Deform2d.h. This file reads the options and the image,
+// checks everything before the output folder is touched, and writes the frames and report.json.
 #include <tbb/global_control.h>
-#include <time.h>
 
-#include <algorithm>
 #include <array>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
-#include <memory>
-#include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
 #include <optional>
-#include <span>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "core/ChainMail.h"
 #include "core/Error.h"
-#include "core/Lattice.h"
-#include "core/Material.h"
-#include "core/Relaxation.h"
-#include "tools/AtomicFile.h"
-#include "tools/Cli.h"
-#include "tools/Commands.h"
-#include "tools/Error.h"
-#include "tools/ImageWarp.h"
-#include "tools/Progress.h"
+#include "tools/commands/Commands.h"
+#include "tools/common/AtomicFile.h"
+#include "tools/common/Cli.h"
+#include "tools/common/Progress.h"
+#include "tools/common/ReadFile.h"
+#include "tools/studies/Deform2d.h"
+#include "tools/studies/DemoImage.h"
+#include "tools/studies/MaterialLut.h"
 
 namespace vitreo {
 
@@ -44,180 +31,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-using Point = std::array<float, 2>;  // image pixel coordinates, pixel centres at integers
-
-constexpr size_t kMaxElements = size_t{1} << 24;
-constexpr float kLinkTolerance = 1e-4f;  // voxels; core::checkLinks' default
-constexpr float kRelaxStep = 0.5f;       // strictly decreasing energy (core/Relaxation.h)
-
-// ---- Materials: gray value -> ChainMail limits.
-
-struct Limits {
-    float minDist, maxDist, maxShear;
-};
-
-core::Material materialOf(const Limits& l) {
-    return core::Material::isotropic(l.minDist, l.maxDist, l.maxShear);
-}
-
-Limits parseLimits(const ArgParser& p, const std::string& name) {
-    const std::string text = p.get(name);
-    const std::vector<double> v = ArgParser::toDoubles(text, name, 3);
-    const Limits l{float(v[0]), float(v[1]), float(v[2])};
-    try {
-        materialOf(l).validate();
-    } catch (const core::ValueError& e) {
-        throw UsageError(name + " " + text + ": " + e.what() +
-                         " (need 0 <= MIN <= 1 <= MAX and SHEAR >= 0)");
-    }
-    return l;
-}
-
-struct LutRow {
-    int gray;
-    Limits limits;
-};
-
-// A --lut file: one row "GRAY MIN MAX SHEAR" per line (blanks or commas between the fields,
-// '#' starts a comment), GRAY an integer 0..255 strictly increasing from row to row. Gray
-// levels between two rows interpolate every limit linearly; below the first / above the last
-// row they take that row's limits.
-std::vector<LutRow> readLut(const fs::path& file) {
-    std::ifstream in(file);
-    if (!in) throw IoError(file.string() + ": cannot read the lookup table");
-    std::vector<LutRow> rows;
-    std::string line;
-    for (int number = 1; std::getline(in, line); ++number) {
-        const std::string where = file.string() + ":" + std::to_string(number) + ": ";
-        if (const size_t hash = line.find('#'); hash != std::string::npos) line.resize(hash);
-        std::replace(line.begin(), line.end(), ',', ' ');
-        std::istringstream fields(line);
-        std::vector<std::string> f;
-        for (std::string s; fields >> s;) f.push_back(s);
-        if (f.empty()) continue;
-        if (f.size() != 4)
-            throw InputError(where + "expected 4 fields GRAY MIN MAX SHEAR, got " +
-                             std::to_string(f.size()));
-        LutRow row{};
-        std::array<double, 4> v{};
-        for (size_t k = 0; k < 4; ++k) {
-            try {
-                v[k] = ArgParser::toDouble(f[k], "field", -1e30, 1e30);
-            } catch (const UsageError&) {
-                throw InputError(where + "field " + std::to_string(k + 1) + " '" + f[k] +
-                                 "' is not a finite number");
-            }
-        }
-        if (v[0] != std::floor(v[0]) || v[0] < 0 || v[0] > 255)
-            throw InputError(where + "GRAY must be an integer in [0, 255], got " + f[0]);
-        row.gray = int(v[0]);
-        row.limits = {float(v[1]), float(v[2]), float(v[3])};
-        if (!rows.empty() && row.gray <= rows.back().gray)
-            throw InputError(where + "GRAY " + f[0] + " does not increase (previous row " +
-                             std::to_string(rows.back().gray) + ")");
-        try {
-            materialOf(row.limits).validate();
-        } catch (const core::ValueError& e) {
-            throw InputError(where + e.what());
-        }
-        rows.push_back(row);
-    }
-    if (rows.empty()) throw InputError(file.string() + ": the lookup table has no rows");
-    return rows;
-}
-
-// One material per gray level 0..255, interpolated between the rows.
-core::MaterialTable tableFromLut(const std::vector<LutRow>& rows) {
-    core::MaterialTable table;
-    for (int g = 0; g < 256; ++g) {
-        size_t k = 0;
-        while (k + 1 < rows.size() && rows[k + 1].gray <= g) ++k;
-        core::Material m = materialOf(rows[k].limits);
-        if (g > rows[k].gray && k + 1 < rows.size()) {
-            const float t = float(g - rows[k].gray) / float(rows[k + 1].gray - rows[k].gray);
-            m = core::lerp(m, materialOf(rows[k + 1].limits), t);
-        }
-        table.add(m);
-    }
-    return table;
-}
-
-// ---- The lattice: one element per pixel, or per cell x cell block (mean gray).
-
-std::vector<float> blockMeans(const cv::Mat& gray8, int cell, int cols, int rows) {
-    std::vector<float> out(static_cast<size_t>(cols) * rows);
-    for (int j = 0; j < rows; ++j) {
-        for (int i = 0; i < cols; ++i) {
-            double sum = 0;
-            int count = 0;
-            for (int y = j * cell; y < std::min((j + 1) * cell, gray8.rows); ++y) {
-                const uint8_t* r = gray8.ptr<uint8_t>(y);
-                for (int x = i * cell; x < std::min((i + 1) * cell, gray8.cols); ++x, ++count)
-                    sum += r[x];
-            }
-            out[static_cast<size_t>(j) * cols + i] = float(sum / count / 255.0);
-        }
-    }
-    return out;
-}
-
-// The lattice of a lookup-table file: the block layout of core::Lattice::fromImage (8x8 pixel
-// blocks, one voxel thick; word x & 7, bit (y & 7) * 8), material index = gray level.
-core::Lattice latticeFromTable(const std::vector<float>& gray, int cols, int rows,
-                               core::MaterialTable table) {
-    std::vector<core::VoxelBlock> blocks;
-    std::vector<float> density;
-    std::vector<uint16_t> material;
-    for (int bx = 0; bx < cols; bx += 8) {
-        for (int by = 0; by < rows; by += 8) {
-            core::VoxelBlock block;
-            block.origin = {bx, by, 0};
-            for (int x = bx; x < std::min(bx + 8, cols); ++x) {
-                for (int y = by; y < std::min(by + 8, rows); ++y) {
-                    block.mask[x & 7] |= uint64_t{1} << ((y & 7) << 3);
-                    const float v = gray[static_cast<size_t>(y) * cols + x];
-                    density.push_back(v);
-                    material.push_back(static_cast<uint16_t>(std::lround(v * 255.0f)));
-                }
-            }
-            blocks.push_back(block);
-        }
-    }
-    return core::Lattice::fromBlocks(std::move(blocks), std::move(density), std::move(material),
-                                     std::move(table),
-                                     {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1});
-}
-
-// ---- The demonstration image.
-
-// A rigid structure in soft surroundings, like the hair at the left border of the paper's
-// Fig. 6: five black strands near the left edge, a half-stiff gray inclusion, on a light soft
-// background with a faint grid that shows the deformation. Scales with the size.
-cv::Mat makeDemoImage(int width, int height) {
-    cv::Mat img(height, width, CV_8UC1, cv::Scalar(238));
-    const double s = std::min(width, height) / 200.0;
-    const int spacing = std::max(4, int(std::lround(10 * s)));
-    for (int x = spacing / 2; x < width; x += spacing)
-        cv::line(img, {x, 0}, {x, height - 1}, cv::Scalar(212), 1);
-    for (int y = spacing / 2; y < height; y += spacing)
-        cv::line(img, {0, y}, {width - 1, y}, cv::Scalar(212), 1);
-    const int thickness = std::max(1, int(std::lround(3 * s)));
-    for (int k = 0; k < 5; ++k) {
-        std::vector<cv::Point> strand;
-        for (int y = -10; y <= height + 10; ++y) {
-            const double x = (14 + 11 * k) * s +
-                             7 * s * std::sin(2 * M_PI * y / (80 * s) + 1.3 * k) +
-                             0.08 * k * (y - height / 2.0);
-            strand.emplace_back(int(std::lround(x)), y);
-        }
-        cv::polylines(img, strand, false, cv::Scalar(0), thickness, cv::LINE_8);
-    }
-    cv::circle(img, {int(0.66 * width), int(0.28 * height)}, int(std::lround(16 * s)),
-               cv::Scalar(110), cv::FILLED, cv::LINE_8);
-    return img;
-}
-
-// ---- Output files.
+// ---- Image files. The frames are gray (one channel) or colour (BGR) in the format of the
+// path's extension, so they are encoded here rather than as the renderer's RGBA images.
 
 void writeImageFile(const fs::path& path, const cv::Mat& image) {
     std::string ext = path.extension().string();
@@ -230,21 +45,13 @@ void writeImageFile(const fs::path& path, const cv::Mat& image) {
         ok = false;
     }
     if (!ok) throw IoError(path.string() + ": cannot encode an image as '" + ext + "'");
-    writeAtomically(path, [&](const fs::path& tmp) {
-        std::ofstream out(tmp, std::ios::binary);
-        out.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
-        out.close();
-        if (!out) throw IoError(path.string() + ": cannot write");
-    });
+    writeBytesAtomically(path, bytes);
 }
 
 cv::Mat readGray(const fs::path& file) {
     std::error_code ec;
     if (!fs::is_regular_file(file, ec)) throw IoError(file.string() + ": no such image file");
-    std::ifstream in(file, std::ios::binary);
-    std::vector<uchar> bytes((std::istreambuf_iterator<char>(in)),
-                             std::istreambuf_iterator<char>());
-    if (!in && !in.eof()) throw IoError(file.string() + ": cannot read");
+    const std::vector<unsigned char> bytes = readFileBytes(file);
     cv::Mat gray;
     try {
         if (!bytes.empty()) gray = cv::imdecode(bytes, cv::IMREAD_GRAYSCALE);
@@ -258,7 +65,20 @@ cv::Mat readGray(const fs::path& file) {
 
 // ---- Command-line values.
 
-Point parsePoint(const std::string& text, const std::string& what) {
+MaterialLimits parseLimits(const ArgParser& p, const std::string& name) {
+    const std::string text = p.get(name);
+    const std::vector<double> v = ArgParser::toDoubles(text, name, 3);
+    const MaterialLimits l{float(v[0]), float(v[1]), float(v[2])};
+    try {
+        materialOf(l).validate();
+    } catch (const ValueError& e) {
+        throw UsageError(name + " " + text + ": " + e.what() +
+                         " (need 0 <= MIN <= 1 <= MAX and SHEAR >= 0)");
+    }
+    return l;
+}
+
+ImagePoint parsePoint(const std::string& text, const std::string& what) {
     const std::vector<double> v = ArgParser::toDoubles(text, what, 2);
     for (double c : v)
         if (std::fabs(c) > 1e6)
@@ -266,8 +86,8 @@ Point parsePoint(const std::string& text, const std::string& what) {
     return {float(v[0]), float(v[1])};
 }
 
-std::vector<Point> parsePath(const std::string& text) {
-    std::vector<Point> out;
+std::vector<ImagePoint> parsePath(const std::string& text) {
+    std::vector<ImagePoint> out;
     size_t start = 0;
     while (true) {
         const size_t semi = text.find(';', start);
@@ -278,83 +98,6 @@ std::vector<Point> parsePath(const std::string& text) {
     return out;
 }
 
-// Frame k of n on the polyline, at arc length (k + 1) / n of its length.
-std::vector<Point> sampleDrag(const std::vector<Point>& polyline, int frames) {
-    std::vector<double> length{0};
-    for (size_t k = 1; k < polyline.size(); ++k)
-        length.push_back(length.back() + std::hypot(double(polyline[k][0]) - polyline[k - 1][0],
-                                                    double(polyline[k][1]) - polyline[k - 1][1]));
-    std::vector<Point> out;
-    size_t seg = 1;
-    for (int f = 0; f < frames; ++f) {
-        const double s = length.back() * (f + 1) / frames;
-        while (seg + 1 < polyline.size() && length[seg] < s) ++seg;
-        if (polyline.size() < 2 || length.back() == 0) {
-            out.push_back(polyline.back());
-            continue;
-        }
-        const double span = length[seg] - length[seg - 1];
-        const double t = span > 0 ? std::clamp((s - length[seg - 1]) / span, 0.0, 1.0) : 1.0;
-        const Point& a = polyline[seg - 1];
-        const Point& b = polyline[seg];
-        out.push_back({float(a[0] + t * (b[0] - a[0])), float(a[1] + t * (b[1] - a[1]))});
-    }
-    if (!out.empty()) out.back() = polyline.back();  // end exactly where asked
-    return out;
-}
-
-// CPU time of the whole process (all threads), ms: with --threads 1 the ChainMail time on one
-// core, unaffected by other processes competing for it.
-double cpuMs() {
-    timespec ts{};
-    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-    return double(ts.tv_sec) * 1e3 + double(ts.tv_nsec) * 1e-6;
-}
-
-double msSince(std::chrono::steady_clock::time_point t) {
-    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
-}
-
-// Mean displacement of the elements from rest, in pixels, and the same after removing the mean
-// (a translation): the second measures how far the lattice is from its rest *shape*.
-std::pair<double, double> meanDisplacement(const core::Lattice& lattice, int cell) {
-    const size_t n = lattice.size();
-    std::array<double, 2> mean{0, 0};
-    std::vector<std::array<float, 2>> d(n);
-    lattice.forEachElement([&](size_t e, const core::Coord3& r) {
-        d[e] = {lattice.positions(0)[e] - float(r[0]), lattice.positions(1)[e] - float(r[1])};
-        mean[0] += d[e][0];
-        mean[1] += d[e][1];
-    });
-    mean = {mean[0] / double(n), mean[1] / double(n)};
-    double all = 0, shape = 0;
-    for (const auto& v : d) {
-        all += std::hypot(v[0], v[1]);
-        shape += std::hypot(v[0] - mean[0], v[1] - mean[1]);
-    }
-    return {cell * all / double(n), cell * shape / double(n)};
-}
-
-double median(std::vector<double> v) {
-    if (v.empty()) return 0;
-    std::sort(v.begin(), v.end());
-    const size_t m = v.size() / 2;
-    return v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
-}
-
-// ---- One simulated mode (classic or enhanced) with its own lattice.
-
-struct Run {
-    std::string mode;
-    core::Lattice lattice;
-    core::ChainMailSolver solver;
-    nlohmann::json frames = nlohmann::json::array();
-    std::vector<double> solveMs, solveCpuMs;
-    uint64_t violatedMax = 0;
-    cv::Mat warped;
-    std::vector<std::pair<uint32_t, uint32_t>> violated;
-};
-
 core::Order parseMode(const std::string& mode) {
     if (mode == "enhanced") return core::Order::Enhanced;
     if (mode == "heap") return core::Order::EnhancedHeap;
@@ -362,44 +105,7 @@ core::Order parseMode(const std::string& mode) {
     throw UsageError("--mode: expected enhanced, heap or classic, got '" + mode + "'");
 }
 
-const cv::Scalar kRed(0, 0, 255), kGreen(0, 200, 0);
-
-// The warped gray image as colour, with the violated links in red and the grabbed element as a
-// green ring.
-cv::Mat markedPanel(const Run& run, const ImageLatticeMap& map, Point offset, uint32_t grabbed,
-                    bool showGrab) {
-    cv::Mat panel;
-    cv::cvtColor(run.warped, panel, cv::COLOR_GRAY2BGR);
-    constexpr int kShift = 4;  // sub-pixel line end points, 1/16 pixel
-    const auto fixed = [&](const Point& p) {
-        return cv::Point(int(std::lround((p[0] + offset[0]) * 16)),
-                         int(std::lround((p[1] + offset[1]) * 16)));
-    };
-    if (!run.violated.empty()) {
-        // Half-transparent, so the torn image stays visible under the marks.
-        cv::Mat marks = panel.clone();
-        for (const auto& [a, b] : run.violated)
-            cv::line(marks, fixed(map.imagePosition(run.lattice, a)),
-                     fixed(map.imagePosition(run.lattice, b)), kRed, 1, cv::LINE_8, kShift);
-        cv::addWeighted(marks, 0.6, panel, 0.4, 0.0, panel);
-    }
-    if (showGrab)
-        cv::circle(panel, fixed(map.imagePosition(run.lattice, grabbed)), 4 * 16, kGreen, 1,
-                   cv::LINE_AA, kShift);
-    return panel;
-}
-
-}  // namespace
-
-int runDeform2d(const Args& args) {
-    ArgParser p(
-        "vitreo deform2d",
-        "The paper's 2D demonstration (Schill et al. 1999, Fig. 6): a gray image becomes a\n"
-        "ChainMail lattice, one element per pixel (or per --cell block), its material set by\n"
-        "the gray value (black rigid, white soft). The element at --grab is dragged along the\n"
-        "path to --to over --frames frames; each frame is the image warped by the deformed\n"
-        "lattice, written as DIR/frame_0000.png ..., with DIR/report.json (per mode: for every\n"
-        "frame the elements moved, the violated links and the ChainMail time in ms).");
+void declareOptions(ArgParser& p) {
     p.positional("IMAGE", "input image (any format OpenCV reads; converted to gray)", false)
         .option({"--grab"}, "X,Y", "pixel whose element is grabbed (inside the image)")
         .option({"--to"}, "X,Y", "where the grabbed pixel is dragged to (may lie outside)")
@@ -441,251 +147,199 @@ int runDeform2d(const Args& args) {
                 "write the demonstration image (black strands in soft surroundings) to PATH and "
                 "exit")
         .option({"--size"}, "WxH", "size of the --make-demo image", "200x200")
-        .flag({"--quiet"}, "print nothing but errors")
-        .epilog(
-            "Each frame moves the grabbed element to its next point on the path (the sponsor),\n"
-            "solves ChainMail from the previous frame's state, then runs --relax sweeps. Link\n"
-            "limits are the average of both elements' limits (core/Material.h). A link is\n"
-            "violated when an offset lies outside its hard limits by more than 1e-4 lattice\n"
-            "units. Relaxation moves offsets toward their equilibrium intervals without\n"
-            "enforcing the hard limits, so with --relax even enhanced frames may show some.\n"
-            "report.json is a JSON array with one object per mode (two with --compare,\n"
-            "classic first): {\"mode\", ..., \"frames\": [{\"frame\", \"moved\",\n"
-            "\"violated_links\", \"ms\", ...}]}; ms is the wall time of the ChainMail solve,\n"
-            "cpu_ms its process CPU time (the one-core time with --threads 1).\n\n"
-            "examples:\n"
-            "  vitreo deform2d scenes/images/hair_demo.png --grab 95,110 --to 155,110 \\\n"
-            "      --compare --margin 20 -o out/deform2d\n"
-            "  vitreo deform2d photo.jpg --cell 2 --grab 300,200 --path '340,180;380,200' \\\n"
-            "      --to 400,260 --lut my.lut --relax 5 --release 20 -o out/photo\n"
-            "a --lut file (linear between rows, so these 3 rows make gray 0..64 rigid):\n"
-            "  # gray  min  max  shear\n"
-            "  0       1    1    0\n"
-            "  64      1    1    0\n"
-            "  255     0.6  1.8  0.6");
-    if (!p.parse(args)) return 0;
+        .flag({"--quiet"}, "print nothing but errors");
+}
 
-    if (p.has("--make-demo")) {
-        const auto [w, h] = ArgParser::toSize(p.get("--size"), "--size");
-        const fs::path out = p.get("--make-demo");
-        if (out.has_parent_path()) prepareOutputFolder(out.parent_path());
-        writeImageFile(out, makeDemoImage(w, h));
-        if (!p.has("--quiet"))
-            std::cerr << "vitreo deform2d: wrote the " << w << "x" << h << " demo image "
-                      << out.string() << "\n";
-        return 0;
-    }
+constexpr const char* kEpilog =
+    "Each frame moves the grabbed element to its next point on the path (the sponsor),\n"
+    "solves ChainMail from the previous frame's state, then runs --relax sweeps. Link\n"
+    "limits are the average of both elements' limits (core/Material.h). A link is\n"
+    "violated when an offset lies outside its hard limits by more than 1e-4 lattice\n"
+    "units. Relaxation moves offsets toward their equilibrium intervals without\n"
+    "enforcing the hard limits, so with --relax even enhanced frames may show some.\n"
+    "report.json is a JSON array with one object per mode (two with --compare,\n"
+    "classic first): {\"mode\", ..., \"frames\": [{\"frame\", \"moved\",\n"
+    "\"violated_links\", \"ms\", ...}]}; ms is the wall time of the ChainMail solve,\n"
+    "cpu_ms its process CPU time (the one-core time with --threads 1).\n\n"
+    "examples:\n"
+    "  vitreo deform2d scenes/images/hair_demo.png --grab 95,110 --to 155,110 \\\n"
+    "      --compare --margin 20 -o out/deform2d\n"
+    "  vitreo deform2d photo.jpg --cell 2 --grab 300,200 --path '340,180;380,200' \\\n"
+    "      --to 400,260 --lut my.lut --relax 5 --release 20 -o out/photo\n"
+    "a --lut file (linear between rows, so these 3 rows make gray 0..64 rigid):\n"
+    "  # gray  min  max  shear\n"
+    "  0       1    1    0\n"
+    "  64      1    1    0\n"
+    "  255     0.6  1.8  0.6";
 
-    // Everything is checked before the output folder is touched.
+int writeDemoImage(const ArgParser& p) {
+    const auto [w, h] = ArgParser::toSize(p.get("--size"), "--size");
+    const fs::path out = p.get("--make-demo");
+    if (out.has_parent_path()) prepareOutputFolder(out.parent_path());
+    writeImageFile(out, makeDemoImage(w, h));
+    if (!p.has("--quiet"))
+        std::cerr << "vitreo deform2d: wrote the " << w << "x" << h << " demo image "
+                  << out.string() << "\n";
+    return 0;
+}
+
+// Everything of the command line but the image, checked.
+struct Deform2dOptions {
+    fs::path imageFile, outDir;
+    Deform2dSettings settings;
+    GrayMaterials materials;
+    std::string lutFile;  // with --lut FILE
+    std::string modeName;
+    int frames = 0, threads = 0;
+    bool compare = false, quiet = false;
+    std::vector<ImagePoint> polyline;
+};
+
+// The frame counts, relaxation, lattice and output numbers.
+void readNumbers(const ArgParser& p, Deform2dOptions& o) {
+    Deform2dSettings& s = o.settings;
+    o.frames = int(p.getInt("--frames", 1, 100000));
+    s.relaxSweeps = int(p.getInt("--relax", 0, 10000));
+    s.releaseFrames = int(p.getInt("--release", 0, 100000));
+    if (s.releaseFrames > 0 && s.relaxSweeps == 0)
+        throw UsageError("--release " + p.get("--release") +
+                         ": needs --relax N >= 1 sweeps per frame");
+    s.cell = int(p.getInt("--cell", 1, 4096));
+    s.margin = int(p.getInt("--margin", 0, 4096));
+    s.background = int(p.getInt("--background", 0, 255));
+    o.threads = int(p.getInt("--threads", 0, 1024));
+}
+
+// The propagation order(s) and the gray -> material table.
+void readModel(const ArgParser& p, Deform2dOptions& o) {
+    o.compare = p.has("--compare");
+    if (o.compare && p.has("--mode"))
+        throw UsageError("--compare runs both classic and enhanced; drop --mode");
+    o.modeName = p.get("--mode");
+    const core::Order order = parseMode(o.modeName);
+    if (o.compare)
+        o.settings.modes = {{"classic", core::Order::Classic}, {"enhanced", core::Order::Enhanced}};
+    else
+        o.settings.modes = {{o.modeName, order}};
+    o.materials.linear = p.get("--lut") == "linear";
+    if (!o.materials.linear && (p.has("--rigid") || p.has("--soft")))
+        throw UsageError("--rigid / --soft set the linear table; a --lut file sets its own");
+    if (!o.materials.linear) o.lutFile = p.get("--lut");
+    o.materials.rigid = parseLimits(p, "--rigid");
+    o.materials.soft = parseLimits(p, "--soft");
+}
+
+Deform2dOptions readOptions(const ArgParser& p) {
     if (!p.has("IMAGE")) throw UsageError("vitreo deform2d: missing IMAGE");
     if (!p.has("-o")) throw UsageError("vitreo deform2d: missing -o DIR");
     if (!p.has("--grab")) throw UsageError("vitreo deform2d: missing --grab X,Y");
     if (!p.has("--to") && !p.has("--path"))
         throw UsageError("vitreo deform2d: missing --to X,Y (or --path)");
-    const int frames = int(p.getInt("--frames", 1, 100000));
-    const int relaxSweeps = int(p.getInt("--relax", 0, 10000));
-    const int releaseFrames = int(p.getInt("--release", 0, 100000));
-    if (releaseFrames > 0 && relaxSweeps == 0)
-        throw UsageError("--release " + p.get("--release") +
-                         ": needs --relax N >= 1 sweeps per frame");
-    const int cell = int(p.getInt("--cell", 1, 4096));
-    const int margin = int(p.getInt("--margin", 0, 4096));
-    const int background = int(p.getInt("--background", 0, 255));
-    const int threads = int(p.getInt("--threads", 0, 1024));
-    const bool compare = p.has("--compare");
-    if (compare && p.has("--mode"))
-        throw UsageError("--compare runs both classic and enhanced; drop --mode");
-    const core::Order order = parseMode(p.get("--mode"));
-    const bool linear = p.get("--lut") == "linear";
-    if (!linear && (p.has("--rigid") || p.has("--soft")))
-        throw UsageError("--rigid / --soft set the linear table; a --lut file sets its own");
-    const Limits rigid = parseLimits(p, "--rigid");
-    const Limits soft = parseLimits(p, "--soft");
-    const Point grab = parsePoint(p.get("--grab"), "--grab");
-    std::vector<Point> polyline{grab};
+    Deform2dOptions o;
+    readNumbers(p, o);
+    readModel(p, o);
+    o.settings.grab = parsePoint(p.get("--grab"), "--grab");
+    o.polyline = {o.settings.grab};
     if (p.has("--path"))
-        for (const Point& q : parsePath(p.get("--path"))) polyline.push_back(q);
-    if (p.has("--to")) polyline.push_back(parsePoint(p.get("--to"), "--to"));
-    const fs::path imageFile = p.get("IMAGE");
-    const fs::path outDir = p.get("-o");
-    const bool quiet = p.has("--quiet");
+        for (const ImagePoint& q : parsePath(p.get("--path"))) o.polyline.push_back(q);
+    if (p.has("--to")) o.polyline.push_back(parsePoint(p.get("--to"), "--to"));
+    o.settings.mark = o.compare || p.has("--mark");
+    o.imageFile = p.get("IMAGE");
+    o.outDir = p.get("-o");
+    o.quiet = p.has("--quiet");
+    return o;
+}
 
-    std::optional<tbb::global_control> threadLimit;
-    if (threads > 0) threadLimit.emplace(tbb::global_control::max_allowed_parallelism, threads);
-
-    const cv::Mat gray = readGray(imageFile);
-    const int width = gray.cols, height = gray.rows;
+// The checks that need the image: the grab inside it, the lattice not too large.
+void checkImage(const ArgParser& p, const Deform2dOptions& o, const cv::Mat& gray) {
+    const int width = gray.cols, height = gray.rows, cell = o.settings.cell;
+    const ImagePoint& grab = o.settings.grab;
     if (!(grab[0] >= 0 && grab[0] <= width - 1 && grab[1] >= 0 && grab[1] <= height - 1)) {
         std::ostringstream msg;
         msg << "--grab " << p.get("--grab") << ": outside the " << width << "x" << height
-            << " image " << imageFile.string() << " (x in [0, " << width - 1 << "], y in [0, "
+            << " image " << o.imageFile.string() << " (x in [0, " << width - 1 << "], y in [0, "
             << height - 1 << "])";
         throw UsageError(msg.str());
     }
     const int cols = (width + cell - 1) / cell, rows = (height + cell - 1) / cell;
-    if (size_t(cols) * size_t(rows) > kMaxElements)
-        throw UsageError(imageFile.string() + " is " + std::to_string(width) + "x" +
-                         std::to_string(height) + ": more than " + std::to_string(kMaxElements) +
-                         " elements; use a larger --cell");
-    const std::vector<float> values = blockMeans(gray, cell, cols, rows);
-    core::Lattice lattice =
-        linear ? core::Lattice::fromImage(
-                     values, cols, rows,
-                     core::MaterialTable::linearRamp(materialOf(rigid), materialOf(soft), 256))
-               : latticeFromTable(values, cols, rows, tableFromLut(readLut(p.get("--lut"))));
-    const ImageLatticeMap map(lattice, width, height, cell);
-    const int gi = int(std::lround(grab[0])) / cell, gj = int(std::lround(grab[1])) / cell;
-    const uint32_t grabbed = map.element(gi, gj);
-    const std::vector<Point> drag = sampleDrag(polyline, frames);
+    if (size_t(cols) * size_t(rows) > kMaxDeform2dElements)
+        throw UsageError(o.imageFile.string() + " is " + std::to_string(width) + "x" +
+                         std::to_string(height) + ": more than " +
+                         std::to_string(kMaxDeform2dElements) + " elements; use a larger --cell");
+}
 
-    std::vector<std::unique_ptr<Run>> runs;
-    const auto addRun = [&](core::Order o, const std::string& name) {
-        auto run = std::make_unique<Run>();
-        run->mode = name;
-        run->lattice = lattice;
-        core::SolveOptions options;
-        options.order = o;
-        run->solver.setOptions(options);
-        runs.push_back(std::move(run));
-    };
-    if (compare) {
-        addRun(core::Order::Classic, "classic");
-        addRun(core::Order::Enhanced, "enhanced");
-    } else {
-        addRun(order, p.get("--mode"));
-    }
-    lattice = core::Lattice();  // each run holds its own copy
-
-    prepareOutputFolder(outDir);
-    removeStaleTemporaries(outDir);
-    installInterruptHandler();
-    if (!quiet)
-        std::cerr << "vitreo deform2d: " << imageFile.string() << " (" << width << "x" << height
-                  << ", " << cols * rows << " elements) "
-                  << (compare ? "classic vs enhanced" : p.get("--mode")) << ", " << frames << " + "
-                  << releaseFrames << " frames -> " << outDir.string() << "/\n";
-
-    const Point offset{float(margin), float(margin)};
-    const cv::Size canvas(width + 2 * margin, height + 2 * margin);
-    const bool mark = compare || p.has("--mark");
-    const int total = frames + releaseFrames;
-    const std::array<uint32_t, 1> held{grabbed};
-    Progress progress("deform2d", total, quiet);
+// Runs the frames, writing each; returns how many were written (fewer when interrupted).
+int writeFrames(Deform2d& demo, const fs::path& outDir, bool quiet) {
+    Progress progress("deform2d", demo.frameCount(), quiet);
     int written = 0;
-    for (int f = 0; f < total && !interrupted(); ++f) {
-        const bool dragging = f < frames;
-        for (auto& run : runs) {
-            nlohmann::json entry{{"frame", f}, {"phase", dragging ? "drag" : "release"}};
-            double ms = 0, cpu = 0, relaxMs = 0;
-            uint64_t moved = 0;
-            if (dragging) {
-                const Point target{map.restImagePosition(gi, gj)[0] + drag[f][0] - grab[0],
-                                   map.restImagePosition(gi, gj)[1] + drag[f][1] - grab[1]};
-                const core::Sponsor sponsor{grabbed, map.latticePosition(gi, gj, target)};
-                const auto t0 = std::chrono::steady_clock::now();
-                const double c0 = cpuMs();
-                moved = run->solver.solve(run->lattice, {&sponsor, 1}).elementsTouched;
-                ms = msSince(t0);
-                cpu = cpuMs() - c0;
-                entry["target"] = {drag[f][0], drag[f][1]};
-            }
-            if (relaxSweeps > 0) {
-                const auto t0 = std::chrono::steady_clock::now();
-                core::RelaxOptions options;
-                options.iterations = relaxSweeps;
-                options.step = kRelaxStep;
-                core::relax(
-                    run->lattice, options,
-                    dragging ? std::span<const uint32_t>(held) : std::span<const uint32_t>());
-                relaxMs = msSince(t0);
-            }
-            const core::LinkCheck check = core::checkLinks(run->lattice, kLinkTolerance);
-            run->violated = violatedLinks(run->lattice, kLinkTolerance);
-            const auto t0 = std::chrono::steady_clock::now();
-            const double c0 = cpuMs();
-            run->warped = cv::Mat(canvas, CV_8UC1, cv::Scalar(background));
-            warpImage(gray, map.mesh(run->lattice, offset), run->warped);
-            const double warpMs = msSince(t0), warpCpuMs = cpuMs() - c0;
-            entry["moved"] = moved;
-            entry["violated_links"] = run->violated.size();
-            entry["max_excess"] = std::max(0.0f, check.maxExcess);
-            entry["ms"] = ms;
-            entry["cpu_ms"] = cpu;
-            entry["relax_ms"] = relaxMs;
-            entry["warp_ms"] = warpMs;
-            entry["warp_cpu_ms"] = warpCpuMs;
-            entry["energy"] = core::elasticEnergy(run->lattice);
-            const auto [meanDisp, shapeDisp] = meanDisplacement(run->lattice, cell);
-            entry["mean_displacement"] = meanDisp;
-            entry["shape_displacement"] = shapeDisp;
-            run->frames.push_back(std::move(entry));
-            if (dragging) {
-                run->solveMs.push_back(ms);
-                run->solveCpuMs.push_back(cpu);
-            }
-            run->violatedMax = std::max<uint64_t>(run->violatedMax, run->violated.size());
-        }
-
-        cv::Mat frame;
-        if (!compare && !mark) {
-            frame = runs[0]->warped;
-        } else if (!compare) {
-            frame = markedPanel(*runs[0], map, offset, grabbed, dragging);
-        } else {
-            // Header with the labels, then classic | gap | enhanced.
-            constexpr int kHeader = 20, kGap = 8;
-            frame = cv::Mat(canvas.height + kHeader, 2 * canvas.width + kGap, CV_8UC3,
-                            cv::Scalar(32, 32, 32));
-            for (size_t r = 0; r < runs.size(); ++r) {
-                const int x = int(r) * (canvas.width + kGap);
-                markedPanel(*runs[r], map, offset, grabbed, dragging)
-                    .copyTo(frame(cv::Rect(x, kHeader, canvas.width, canvas.height)));
-                const std::string label =
-                    runs[r]->mode + ": " + std::to_string(runs[r]->violated.size()) + " violated";
-                cv::putText(frame, label, {x + 3, kHeader - 6}, cv::FONT_HERSHEY_SIMPLEX, 0.4,
-                            runs[r]->violated.empty() ? cv::Scalar(230, 230, 230) : kRed, 1,
-                            cv::LINE_AA);
-            }
-        }
+    for (int f = 0; f < demo.frameCount() && !interrupted(); ++f) {
+        const cv::Mat frame = demo.step(f);
         char name[32];
         std::snprintf(name, sizeof name, "frame_%04d.png", f);
         writeImageFile(outDir / name, frame);
         ++written;
+        const Deform2dRunStatus last = demo.status().back();
         char detail[96];
-        std::snprintf(detail, sizeof detail, "%s %.1f ms, %zu violated", runs.back()->mode.c_str(),
-                      runs.back()->frames.back()["ms"].get<double>(), runs.back()->violated.size());
+        std::snprintf(detail, sizeof detail, "%s %.1f ms, %zu violated", last.mode.c_str(),
+                      last.lastMs, last.violated);
         progress.step(f + 1, detail);
     }
     progress.finish();
+    return written;
+}
 
-    nlohmann::json report = nlohmann::json::array();
-    for (const auto& run : runs) {
-        report.push_back({{"mode", run->mode},
-                          {"image", imageFile.string()},
-                          {"width", width},
-                          {"height", height},
-                          {"cell", cell},
-                          {"elements", run->lattice.size()},
-                          {"grab", {grab[0], grab[1]}},
-                          {"relax", relaxSweeps},
-                          {"ms_median", median(run->solveMs)},
-                          {"cpu_ms_median", median(run->solveCpuMs)},
-                          {"violated_links_max", run->violatedMax},
-                          {"frames", run->frames}});
-    }
-    writeTextAtomically(outDir / "report.json", report.dump(2) + "\n");
+}  // namespace
+
+int runDeform2d(const Args& args) {
+    ArgParser p(
+        "vitreo deform2d",
+        "The paper's 2D demonstration (Schill et al. 1999, Fig. 6): a gray image becomes a\n"
+        "ChainMail lattice, one element per pixel (or per --cell block), its material set by\n"
+        "the gray value (black rigid, white soft). The element at --grab is dragged along the\n"
+        "path to --to over --frames frames; each frame is the image warped by the deformed\n"
+        "lattice, written as DIR/frame_0000.png ..., with DIR/report.json (per mode: for every\n"
+        "frame the elements moved, the violated links and the ChainMail time in ms).");
+    declareOptions(p);
+    p.epilog(kEpilog);
+    if (!p.parse(args)) return 0;
+    if (p.has("--make-demo")) return writeDemoImage(p);
+
+    // Everything is checked before the output folder is touched.
+    Deform2dOptions o = readOptions(p);
+    std::optional<tbb::global_control> threadLimit;
+    if (o.threads > 0) threadLimit.emplace(tbb::global_control::max_allowed_parallelism, o.threads);
+    cv::Mat gray = readGray(o.imageFile);
+    checkImage(p, o, gray);
+    if (!o.materials.linear) o.materials.lut = readLut(o.lutFile);
+    core::Lattice lattice = latticeFromGray(gray, o.settings.cell, o.materials);
+    const std::size_t elements = lattice.size();
+    o.settings.drag = sampleDrag(o.polyline, o.frames);
+    const int width = gray.cols, height = gray.rows;
+    Deform2d demo(std::move(gray), std::move(lattice), o.settings);
+
+    prepareOutputFolder(o.outDir);
+    removeStaleTemporaries(o.outDir);
+    installInterruptHandler();
+    if (!o.quiet)
+        std::cerr << "vitreo deform2d: " << o.imageFile.string() << " (" << width << "x" << height
+                  << ", " << elements << " elements) "
+                  << (o.compare ? "classic vs enhanced" : o.modeName) << ", " << o.frames << " + "
+                  << o.settings.releaseFrames << " frames -> " << o.outDir.string() << "/\n";
+
+    const int written = writeFrames(demo, o.outDir, o.quiet);
+    writeTextAtomically(o.outDir / "report.json", demo.report(o.imageFile.string()).dump(2) + "\n");
     if (interrupted()) {
         std::cerr << "vitreo deform2d: interrupted after " << written
                   << " frames; report.json covers them\n";
         return 130;
     }
-    if (!quiet) {
-        std::cerr << "vitreo deform2d: wrote " << written << " frames to " << outDir.string()
+    if (!o.quiet) {
+        std::cerr << "vitreo deform2d: wrote " << written << " frames to " << o.outDir.string()
                   << "/";
-        for (const auto& run : runs)
+        for (const Deform2dRunStatus& run : demo.status())
             std::fprintf(stderr, "; %s: median %.2f ms/frame, at most %llu violated links",
-                         run->mode.c_str(), median(run->solveMs),
-                         static_cast<unsigned long long>(run->violatedMax));
+                         run.mode.c_str(), run.medianMs,
+                         static_cast<unsigned long long>(run.violatedMax));
         std::cerr << "\n";
     }
     return 0;

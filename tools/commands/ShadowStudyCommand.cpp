@@ -1,6 +1,6 @@
 // `vitreo shadow-study`: sweeps scene parameters, renders each configuration four ways (with
 // everything; instruments without shadows; instruments hidden; and with the lamp off), measures
-// the shadow depth cue from the pixels and predicts it by geometry (tools/ShadowStudy.h).
+// the shadow depth cue from the pixels and predicts it by geometry (tools/studies/ShadowStudy.h).
 //
 // Configurations are independent: --jobs N runs them in N worker processes (this program
 // re-executed through /proc/self/exe with a hidden option naming the configurations), each
@@ -17,7 +17,6 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <fstream>
 #include <iostream>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -25,17 +24,20 @@
 #include <sstream>
 #include <thread>
 
-#include "render/ImageIO.h"
-#include "tools/AtomicFile.h"
-#include "tools/Cli.h"
-#include "tools/Commands.h"
-#include "tools/Error.h"
-#include "tools/Plot.h"
-#include "tools/Progress.h"
-#include "tools/SceneRenderer.h"
-#include "tools/ShadowStudy.h"
-#include "tools/Vitrectomy.h"
-#include "tools/VitreousField.h"
+#include "core/Error.h"
+#include "tools/commands/Commands.h"
+#include "tools/common/AtomicFile.h"
+#include "tools/common/Cli.h"
+#include "tools/common/Hash.h"
+#include "tools/common/Progress.h"
+#include "tools/common/ReadFile.h"
+#include "tools/common/Timing.h"
+#include "tools/imaging/ImageFile.h"
+#include "tools/imaging/Plot.h"
+#include "tools/scene/SceneRenderer.h"
+#include "tools/scene/Vitrectomy.h"
+#include "tools/scene/VitreousField.h"
+#include "tools/studies/ShadowStudy.h"
 
 extern char** environ;
 
@@ -52,20 +54,6 @@ std::string configName(int index, const char* ext) {
     char buf[64];
     std::snprintf(buf, sizeof buf, "config_%04d.%s", index, ext);
     return buf;
-}
-
-// FNV-1a: a stable fingerprint of the scene file, so that rows of an edited scene are redone.
-uint64_t fingerprint(const std::string& text) {
-    uint64_t h = 1469598103934665603ull;
-    for (unsigned char c : text) h = (h ^ c) * 1099511628211ull;
-    return h;
-}
-
-std::string readText(const fs::path& file) {
-    std::ifstream in(file, std::ios::binary);
-    std::stringstream s;
-    s << in.rdbuf();
-    return s.str();
 }
 
 struct StudyOptions {
@@ -90,11 +78,11 @@ std::optional<StudyRow> readRow(const fs::path& file, const std::string& key) {
     std::error_code ec;
     if (!fs::exists(file, ec)) return std::nullopt;
     try {
-        StudyRow row = rowFromJson(nlohmann::json::parse(readText(file)));
+        StudyRow row = rowFromJson(nlohmann::json::parse(readFileText(file)));
         if (row.key != key) return std::nullopt;
         return row;
     } catch (const std::exception&) {
-        return std::nullopt;  // a damaged row is rendered again
+        return std::nullopt;  // a damaged or unreadable row is rendered again
     }
 }
 
@@ -157,16 +145,15 @@ void renderConfigs(const StudySetup& setup, const std::vector<StudyConfig>& todo
             row.penumbraPxFormula =
                 predictor.penumbraFormulaPx(0.5 * (row.measured.edge10 + row.measured.edge90));
         }
-        render::writeImage((o.outDir / "renders" / configName(c.index, "png")).string(),
-                           images.full);
+        writeImage(o.outDir / "renders" / configName(c.index, "png"), images.full);
         writeTextAtomically(o.outDir / "rows" / configName(c.index, "json"),
                             toJson(row).dump(1) + "\n");
     }
 }
 
-// Starts `count` workers over `todo` (round robin) and waits for them, showing progress.
-void runWorkers(const Args& args, const std::vector<StudyConfig>& todo, int count,
-                const StudyOptions& o, const std::vector<StudyConfig>& all) {
+// Starts `count` workers over `todo` (round robin): this program again, with the hidden option
+// naming each worker's configurations.
+std::vector<pid_t> startWorkers(const Args& args, const std::vector<StudyConfig>& todo, int count) {
     std::vector<pid_t> pids;
     for (int w = 0; w < count; ++w) {
         std::string list;
@@ -188,32 +175,51 @@ void runWorkers(const Args& args, const std::vector<StudyConfig>& todo, int coun
         }
         pids.push_back(pid);
     }
+    return pids;
+}
+
+// Collects the workers that have exited into `status` (exit code, 128 + signal); returns how
+// many still run.
+std::size_t reapWorkers(const std::vector<pid_t>& pids, std::vector<int>& status) {
+    std::size_t running = 0;
+    for (std::size_t i = 0; i < pids.size(); ++i) {
+        if (status[i] != -1) continue;
+        int st = 0;
+        if (waitpid(pids[i], &st, WNOHANG) == pids[i])
+            status[i] = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+        else
+            ++running;
+    }
+    return running;
+}
+
+int rowsWritten(const std::vector<StudyConfig>& todo, const StudyOptions& o) {
+    int done = 0;
+    std::error_code ec;
+    for (const StudyConfig& c : todo)
+        done += fs::exists(o.outDir / "rows" / configName(c.index, "json"), ec) ? 1 : 0;
+    return done;
+}
+
+// Starts `count` workers over `todo` and waits for them, showing progress.
+void runWorkers(const Args& args, const std::vector<StudyConfig>& todo, int count,
+                const StudyOptions& o) {
+    const std::vector<pid_t> pids = startWorkers(args, todo, count);
     Progress progress("shadow-study", int(todo.size()), o.quiet);
     std::vector<int> status(pids.size(), -1);
     std::size_t running = pids.size();
     int lastDone = -1;
     while (running > 0) {
-        for (std::size_t i = 0; i < pids.size(); ++i) {
-            if (status[i] != -1) continue;
-            int st = 0;
-            if (waitpid(pids[i], &st, WNOHANG) == pids[i]) {
-                status[i] = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
-                --running;
-            }
-        }
+        running = reapWorkers(pids, status);
         if (interrupted()) {
             for (std::size_t i = 0; i < pids.size(); ++i)
                 if (status[i] == -1) kill(pids[i], SIGTERM);
         }
-        int done = 0;
-        std::error_code ec;
-        for (const StudyConfig& c : todo)
-            done += fs::exists(o.outDir / "rows" / configName(c.index, "json"), ec) ? 1 : 0;
+        const int done = rowsWritten(todo, o);
         if (done != lastDone) progress.step(done), lastDone = done;
         if (running > 0) std::this_thread::sleep_for(std::chrono::milliseconds(100));
     }
     progress.finish();
-    (void)all;
     if (interrupted()) return;
     for (std::size_t i = 0; i < pids.size(); ++i)
         if (status[i] != 0)
@@ -286,7 +292,7 @@ cv::Mat studyPlot(const std::vector<StudyRow>& rows, const std::vector<Sweep>& s
 }
 
 cv::Mat markedTile(const fs::path& renderFile, const StudyRow& row) {
-    cv::Mat rgba = render::readImageRgba(renderFile.string());
+    cv::Mat rgba = readImageRgba(renderFile);
     cv::Mat img;
     cv::cvtColor(rgba, img, cv::COLOR_RGBA2BGR);
     const ShadowMeasurement& m = row.measured;
@@ -320,60 +326,7 @@ cv::Mat markedTile(const fs::path& renderFile, const StudyRow& row) {
 void writeBgr(const fs::path& file, const cv::Mat& bgr) {
     cv::Mat rgba;
     cv::cvtColor(bgr, rgba, cv::COLOR_BGR2RGBA);
-    render::writeImage(file.string(), rgba);
-}
-
-// Checks of the "done when" on the rows, for summary.json.
-nlohmann::json checks(const std::vector<StudyRow>& rows, const std::vector<Sweep>& sweeps) {
-    nlohmann::json out;
-    int agree = 0, measured = 0;
-    double worst = 0;
-    for (const StudyRow& r : rows) {
-        if (!r.measured.ok || !std::isfinite(r.predicted.gapPx)) continue;
-        ++measured;
-        const double tolPx = std::max(2.0, 0.05 / r.mmPerPx);
-        const double err = std::abs(r.measured.gapPx - r.predicted.gapPx);
-        worst = std::max(worst, err);
-        agree += err <= tolPx ? 1 : 0;
-    }
-    out["measured_rows"] = measured;
-    out["gap_within_tolerance"] = agree;
-    out["gap_max_abs_error_px"] = worst;
-    out["gap_tolerance"] = "max(2 px, 0.05 mm)";
-    // Along tip_height (when it is swept): zero at contact, monotonic growth, wider penumbra.
-    const auto it = std::find_if(sweeps.begin(), sweeps.end(),
-                                 [](const Sweep& s) { return s.param == StudyParam::TipHeight; });
-    if (it != sweeps.end()) {
-        bool gapMonotonic = true, penumbraMonotonic = true, zeroAtContact = true;
-        std::map<std::string, std::vector<const StudyRow*>> lines;
-        for (const StudyRow& r : rows) {
-            std::string k;
-            for (int p = 0; p < kStudyParamCount; ++p)
-                if (StudyParam(p) != StudyParam::TipHeight)
-                    k += std::to_string(r.config.values[std::size_t(p)]) + "|";
-            lines[k].push_back(&r);
-        }
-        for (auto& [k, line] : lines) {
-            std::sort(line.begin(), line.end(), [](const StudyRow* a, const StudyRow* b) {
-                return at(a->config.values, StudyParam::TipHeight) <
-                       at(b->config.values, StudyParam::TipHeight);
-            });
-            for (std::size_t i = 0; i < line.size(); ++i) {
-                const StudyRow& r = *line[i];
-                if (!r.measured.ok) continue;
-                if (at(r.config.values, StudyParam::TipHeight) == 0 && r.measured.gapPx > 1.0)
-                    zeroAtContact = false;
-                if (i == 0 || !line[i - 1]->measured.ok) continue;
-                const StudyRow& q = *line[i - 1];
-                if (r.measured.gapPx < q.measured.gapPx) gapMonotonic = false;
-                if (r.measured.penumbraPx < q.measured.penumbraPx) penumbraMonotonic = false;
-            }
-        }
-        out["gap_zero_at_contact"] = zeroAtContact;
-        out["gap_non_decreasing_with_tip_height"] = gapMonotonic;
-        out["penumbra_non_decreasing_with_tip_height"] = penumbraMonotonic;
-    }
-    return out;
+    writeImage(file, rgba);
 }
 
 void writeOutputs(const StudyOptions& o, const StudySetup& setup, const std::vector<Sweep>& sweeps,
@@ -432,25 +385,25 @@ void writeOutputs(const StudyOptions& o, const StudySetup& setup, const std::vec
         {"configurations", rows.size()},
         {"sweeps", sweepJson},
         {"defaults", defaults},
-        {"checks", checks(rows, sweeps)},
+        {"checks", studyChecks(rows, sweeps)},
         {"outputs", {"study.csv", "study.png", "contact_sheet.png", "renders/", "rows/"}},
         {"rows", rowsJson}};
     writeTextAtomically(o.outDir / "summary.json", summary.dump(2) + "\n");
 }
 
-}  // namespace
+// Everything the study needs from the command line and the scene, checked before anything
+// renders.
+struct StudyPlan {
+    StudyOptions options;
+    StudySetup setup;
+    int jobs = 1;
+    std::vector<Sweep> sweeps;
+    std::vector<StudyConfig> configs;
+    std::string size;  // "WxH"
+};
 
-int runShadowStudy(const Args& allArgs) {
-    // The hidden worker option is taken out before parsing; the rest is passed on to workers.
-    Args args;
-    std::optional<std::string> workerList;
-    for (std::size_t i = 0; i < allArgs.size(); ++i) {
-        if (allArgs[i] == kWorkerOption && i + 1 < allArgs.size()) {
-            workerList = allArgs[++i];
-        } else {
-            args.push_back(allArgs[i]);
-        }
-    }
+// Parses `args` (without the worker option) into `plan`; false when --help was asked for.
+bool parseStudy(const Args& args, StudyPlan& plan) {
     ArgParser p("vitreo shadow-study",
                 "Sweep scene parameters and measure the shadow depth cue (the gap between the "
                 "vitrector's tip and\nthe tip of its shadow, the penumbra, the contrast) in "
@@ -473,9 +426,9 @@ int runShadowStudy(const Args& allArgs) {
             "18-30), density (scale of the gel's extinction).\n\nexample:\n  vitreo "
             "shadow-study --sweep tip_height=0:5:0.5 --sweep source_size=0.2,0.8 -o study "
             "--jobs 2");
-    if (!p.parse(args)) return 0;
+    if (!p.parse(args)) return false;
 
-    StudyOptions o;
+    StudyOptions& o = plan.options;
     o.sceneFile = p.has("SCENE") ? fs::path(p.get("SCENE"))
                                  : defaultScenePath().parent_path() / "shadow_study.json";
     Scene scene = loadScene(o.sceneFile);
@@ -484,30 +437,73 @@ int runShadowStudy(const Args& allArgs) {
     o.backend = render::parseGlBackend(p.has("--gl") ? p.get("--gl") : scene.render.gl);
     o.outDir = p.get("-o");
     o.quiet = p.has("--quiet");
-    const int jobs = int(p.getInt("--jobs", 1, 64));
-    const StudySetup setup = makeStudySetup(std::move(scene));
-    std::vector<Sweep> sweeps;
-    for (const std::string& s : p.getAll("--sweep")) sweeps.push_back(parseSweep(s));
-    const std::vector<StudyConfig> configs = expandSweeps(setup, sweeps);
+    plan.jobs = int(p.getInt("--jobs", 1, 64));
+    plan.setup = makeStudySetup(std::move(scene));
+    for (const std::string& s : p.getAll("--sweep")) plan.sweeps.push_back(parseSweep(s));
+    plan.configs = expandSweeps(plan.setup, plan.sweeps);
     // Every configuration is checked before anything renders.
-    for (const StudyConfig& c : configs) validateConfig(setup, c, o.width, o.height);
+    for (const StudyConfig& c : plan.configs) validateConfig(plan.setup, c, o.width, o.height);
     char size[32];
     std::snprintf(size, sizeof size, "%dx%d", o.width, o.height);
-    o.keyBase = std::to_string(fingerprint(readText(o.sceneFile))) + "|" + size;
-    installInterruptHandler();
+    plan.size = size;
+    // The scene's fingerprint: rows of an edited scene are redone.
+    o.keyBase = std::to_string(fnv1a(readFileText(o.sceneFile))) + "|" + plan.size;
+    return true;
+}
 
-    if (workerList) {
-        prepareOutputFolder(o.outDir / "rows");
-        prepareOutputFolder(o.outDir / "renders");
-        std::vector<StudyConfig> todo;
-        std::stringstream in(*workerList);
-        for (std::string item; std::getline(in, item, ',');) {
-            const long i = ArgParser::toInt(item, kWorkerOption, 0, long(configs.size()) - 1);
-            todo.push_back(configs[std::size_t(i)]);
-        }
-        renderConfigs(setup, todo, o);
-        return interrupted() ? 130 : 0;
+// A worker process: renders the configurations of the hidden option's list.
+int runAsWorker(const StudyPlan& plan, const std::string& list) {
+    const StudyOptions& o = plan.options;
+    prepareOutputFolder(o.outDir / "rows");
+    prepareOutputFolder(o.outDir / "renders");
+    std::vector<StudyConfig> todo;
+    std::stringstream in(list);
+    for (std::string item; std::getline(in, item, ',');) {
+        const long i = ArgParser::toInt(item, kWorkerOption, 0, long(plan.configs.size()) - 1);
+        todo.push_back(plan.configs[std::size_t(i)]);
     }
+    renderConfigs(plan.setup, todo, o);
+    return interrupted() ? 130 : 0;
+}
+
+// The hidden worker option is taken out before parsing (its list returned); the rest, in
+// `args`, is passed on to workers.
+std::optional<std::string> takeWorkerOption(const Args& allArgs, Args& args) {
+    std::optional<std::string> workerList;
+    for (std::size_t i = 0; i < allArgs.size(); ++i) {
+        if (allArgs[i] == kWorkerOption && i + 1 < allArgs.size()) {
+            workerList = allArgs[++i];
+        } else {
+            args.push_back(allArgs[i]);
+        }
+    }
+    return workerList;
+}
+
+// The rows of every configuration, all rendered by now.
+std::vector<StudyRow> readRows(const std::vector<StudyConfig>& configs, const StudyOptions& o) {
+    std::vector<StudyRow> rows;
+    for (const StudyConfig& c : configs) {
+        const fs::path file = o.outDir / "rows" / configName(c.index, "json");
+        auto row = readRow(file, rowKey(o, c));
+        if (!row) throw IoError(file.string() + ": missing after rendering");
+        rows.push_back(std::move(*row));
+    }
+    return rows;
+}
+
+}  // namespace
+
+int runShadowStudy(const Args& allArgs) {
+    Args args;
+    const std::optional<std::string> workerList = takeWorkerOption(allArgs, args);
+    StudyPlan plan;
+    if (!parseStudy(args, plan)) return 0;
+    const StudySetup& setup = plan.setup;
+    const StudyOptions& o = plan.options;
+    const std::vector<StudyConfig>& configs = plan.configs;
+    installInterruptHandler();
+    if (workerList) return runAsWorker(plan, *workerList);
 
     prepareOutputFolder(o.outDir);
     prepareOutputFolder(o.outDir / "rows");
@@ -520,32 +516,24 @@ int runShadowStudy(const Args& allArgs) {
             todo.push_back(c);
     if (!o.quiet)
         std::cerr << "vitreo shadow-study: " << o.sceneFile.string() << ", " << configs.size()
-                  << " configurations (" << configs.size() - todo.size() << " done) at " << size
-                  << ", " << jobs << " job" << (jobs > 1 ? "s" : "") << " -> " << o.outDir.string()
-                  << "/\n";
-    const auto t0 = std::chrono::steady_clock::now();
-    const int workers = std::min<int>(jobs, int(todo.size()));
+                  << " configurations (" << configs.size() - todo.size() << " done) at "
+                  << plan.size << ", " << plan.jobs << " job" << (plan.jobs > 1 ? "s" : "")
+                  << " -> " << o.outDir.string() << "/\n";
+    const auto t0 = SteadyClock::now();
+    const int workers = std::min<int>(plan.jobs, int(todo.size()));
     if (workers == 1) {
         renderConfigs(setup, todo, o);
     } else if (workers > 1) {
-        runWorkers(args, todo, workers, o, configs);
+        runWorkers(args, todo, workers, o);
     }
     if (interrupted()) {
         std::cerr << "vitreo shadow-study: interrupted; the rows written are complete, rerun to "
                      "finish\n";
         return 130;
     }
-    std::vector<StudyRow> rows;
-    for (const StudyConfig& c : configs) {
-        auto row = readRow(o.outDir / "rows" / configName(c.index, "json"), rowKey(o, c));
-        if (!row)
-            throw IoError((o.outDir / "rows" / configName(c.index, "json")).string() +
-                          ": missing after rendering");
-        rows.push_back(std::move(*row));
-    }
-    writeOutputs(o, setup, sweeps, rows);
-    const double seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const std::vector<StudyRow> rows = readRows(configs, o);
+    writeOutputs(o, setup, plan.sweeps, rows);
+    const double seconds = msSince(t0) / 1000.0;
     if (!o.quiet) {
         int ok = 0;
         for (const StudyRow& r : rows) ok += r.measured.ok ? 1 : 0;

@@ -1,5 +1,6 @@
 #include "tools/scene/Scene.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 

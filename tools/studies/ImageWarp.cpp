@@ -1,10 +1,10 @@
-#include "tools/ImageWarp.h"
+#include "tools/studies/ImageWarp.h"
 
 #include <algorithm>
 #include <cmath>
-#include <stdexcept>
 #include <string>
 
+#include "core/Error.h"
 #include "core/Material.h"
 
 namespace vitreo {
@@ -79,13 +79,12 @@ bool drawTriangle(const Point& p0, const Point& p1, const Point& p2, const Point
 
 WarpStats warpImage(const cv::Mat& source, const WarpMesh& mesh, cv::Mat& out, cv::Mat* coverage) {
     if (source.type() != CV_8UC1 || source.empty() || out.type() != CV_8UC1)
-        throw std::invalid_argument("warpImage: source and output must be non-empty 8-bit gray");
+        throw ValueError("warpImage: source and output must be non-empty 8-bit gray");
     const size_t vertices = static_cast<size_t>(mesh.cols) * static_cast<size_t>(mesh.rows);
     if (mesh.cols < 0 || mesh.rows < 0 || mesh.src.size() != vertices ||
         mesh.dst.size() != vertices)
-        throw std::invalid_argument("warpImage: mesh arrays do not match its " +
-                                    std::to_string(mesh.cols) + " x " + std::to_string(mesh.rows) +
-                                    " vertices");
+        throw ValueError("warpImage: mesh arrays do not match its " + std::to_string(mesh.cols) +
+                         " x " + std::to_string(mesh.rows) + " vertices");
     if (coverage) *coverage = cv::Mat::zeros(out.size(), CV_8UC1);
     const Sampler sample{source};
     WarpStats stats;
@@ -112,7 +111,7 @@ ImageLatticeMap::ImageLatticeMap(const core::Lattice& lattice, int imageWidth, i
                                  int cell)
     : width_(imageWidth), height_(imageHeight), cell_(cell) {
     if (imageWidth <= 0 || imageHeight <= 0 || cell <= 0)
-        throw std::invalid_argument("ImageLatticeMap: bad image size or cell");
+        throw ValueError("ImageLatticeMap: bad image size or cell");
     cols_ = (imageWidth + cell - 1) / cell;
     rows_ = (imageHeight + cell - 1) / cell;
     elements_.resize(static_cast<size_t>(cols_) * rows_);
@@ -120,15 +119,14 @@ ImageLatticeMap::ImageLatticeMap(const core::Lattice& lattice, int imageWidth, i
         for (int i = 0; i < cols_; ++i) {
             const int32_t e = lattice.find({i, j, 0});
             if (e < 0)
-                throw std::invalid_argument("ImageLatticeMap: the lattice has no element (" +
-                                            std::to_string(i) + ", " + std::to_string(j) + ")");
+                throw ValueError("ImageLatticeMap: the lattice has no element (" +
+                                 std::to_string(i) + ", " + std::to_string(j) + ")");
             elements_[static_cast<size_t>(j) * cols_ + i] = static_cast<uint32_t>(e);
         }
     }
     if (lattice.size() != elements_.size())
-        throw std::invalid_argument("ImageLatticeMap: the lattice has " +
-                                    std::to_string(lattice.size()) + " elements, the image " +
-                                    std::to_string(elements_.size()));
+        throw ValueError("ImageLatticeMap: the lattice has " + std::to_string(lattice.size()) +
+                         " elements, the image " + std::to_string(elements_.size()));
     cellOf_.resize(elements_.size());
     for (size_t c = 0; c < elements_.size(); ++c) cellOf_[elements_[c]] = uint32_t(c);
     // A block's centre; the last block of a row or column may be partial.

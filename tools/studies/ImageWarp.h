@@ -50,7 +50,7 @@ WarpStats warpImage(const cv::Mat& source, const WarpMesh& mesh, cv::Mat& out,
 class ImageLatticeMap {
 public:
     /// `lattice` must hold exactly the elements (i, j, 0), 0 <= i < ceil(width / cell),
-    /// 0 <= j < ceil(height / cell); throws std::invalid_argument otherwise.
+    /// 0 <= j < ceil(height / cell); throws ValueError otherwise.
     ImageLatticeMap(const core::Lattice& lattice, int imageWidth, int imageHeight, int cell);
 
     int cols() const { return cols_; }  ///< elements per row

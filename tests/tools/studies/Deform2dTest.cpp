@@ -1,12 +1,10 @@
-// `vitreo deform2d` (issue 8, the paper's 2D demonstration): the lattice-to-image warp as a unit
+// `vitreo deform2d` (the seed paper's 2D demonstration): the lattice-to-image warp as a unit
 // (rest state, translation, no holes) and the command run as a subprocess (enhanced leaves no
 // violated links where classic does, equal frames on uniform material, relaxation after
 // release, the lookup-table file, bad input).
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
 #include <cmath>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -19,51 +17,32 @@
 #include "core/ChainMail.h"
 #include "core/Lattice.h"
 #include "core/Material.h"
-#include "tools/ImageWarp.h"
+#include "tests/tools/RunVitreo.h"
+#include "tools/studies/ImageWarp.h"
 
 namespace fs = std::filesystem;
 using vitreo::ImageLatticeMap;
 
 namespace {
 
+using vitreo::readFileText;
+using vitreo::test::RunResult;
+
 fs::path testDir(const std::string& name) {
-    const fs::path dir = fs::path(VITREO_BINARY_DIR) / "test-output" / "deform2d" / name;
-    fs::remove_all(dir);
+    const fs::path dir = vitreo::test::testOutputDir("deform2d/" + name);
     fs::create_directories(dir);
     return dir;
 }
 
-struct Result {
-    int code = -1;
-    std::string err;
-};
-
-// Runs the real program; arguments are single-quoted for the shell.
-Result runVitreo(const std::vector<std::string>& args, const fs::path& dir) {
-    std::string cmd = std::string("'") + VITREO_EXE + "' deform2d";
-    for (const std::string& a : args) cmd += " '" + a + "'";
-    const fs::path errFile = dir / "stderr.txt";
-    cmd += " --quiet 2> '" + errFile.string() + "'";
-    const int status = std::system(cmd.c_str());
-    Result r;
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    std::ifstream in(errFile);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    r.err = ss.str();
-    return r;
+// `vitreo deform2d ARGS... --quiet`.
+RunResult deform2d(std::vector<std::string> args) {
+    args.insert(args.begin(), "deform2d");
+    args.push_back("--quiet");
+    return vitreo::test::runVitreo(args);
 }
 
 nlohmann::json readReport(const fs::path& dir) {
-    std::ifstream in(dir / "report.json");
-    return nlohmann::json::parse(in);
-}
-
-std::string fileBytes(const fs::path& file) {
-    std::ifstream in(file, std::ios::binary);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
+    return nlohmann::json::parse(readFileText(dir / "report.json"));
 }
 
 std::string deformFrameName(int f) {
@@ -218,12 +197,11 @@ TEST(Deform2dWarp, ViolatedLinksAgreeWithCheckLinks) {
 TEST(Deform2dCommand, EnhancedLeavesNoViolatedLinksClassicDoes) {
     const fs::path dir = testDir("compare");
     const fs::path image = dir / "demo.png";
-    ASSERT_EQ(runVitreo({"--make-demo", image.string(), "--size", "80x80"}, dir).code, 0);
+    ASSERT_EQ(deform2d({"--make-demo", image.string(), "--size", "80x80"}).exitCode, 0);
     const fs::path out = dir / "out";
-    const Result r = runVitreo({image.string(), "--grab", "45,40", "--to", "75,44", "--frames", "6",
-                                "--compare", "-o", out.string()},
-                               dir);
-    ASSERT_EQ(r.code, 0) << r.err;
+    const RunResult r = deform2d({image.string(), "--grab", "45,40", "--to", "75,44", "--frames",
+                                  "6", "--compare", "-o", out.string()});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
     const nlohmann::json report = readReport(out);
     ASSERT_EQ(report.size(), 2u);
     EXPECT_EQ(report[0]["mode"], "classic");
@@ -251,16 +229,15 @@ TEST(Deform2dCommand, UniformImageGivesTheSameFramesInBothModes) {
     ASSERT_TRUE(cv::imwrite(image.string(), cv::Mat(40, 48, CV_8UC1, cv::Scalar(200))));
     std::vector<nlohmann::json> reports;
     for (const std::string mode : {"classic", "enhanced"}) {
-        const Result r =
-            runVitreo({image.string(), "--grab", "20,18", "--path", "26,20;32,26", "--to", "36,30",
-                       "--frames", "5", "--mode", mode, "-o", (dir / mode).string()},
-                      dir);
-        ASSERT_EQ(r.code, 0) << r.err;
+        const RunResult r =
+            deform2d({image.string(), "--grab", "20,18", "--path", "26,20;32,26", "--to", "36,30",
+                      "--frames", "5", "--mode", mode, "-o", (dir / mode).string()});
+        ASSERT_EQ(r.exitCode, 0) << r.err;
         reports.push_back(readReport(dir / mode));
     }
     for (int f = 0; f < 5; ++f) {
-        EXPECT_TRUE(fileBytes(dir / "classic" / deformFrameName(f)) ==
-                    fileBytes(dir / "enhanced" / deformFrameName(f)))
+        EXPECT_TRUE(readFileText(dir / "classic" / deformFrameName(f)) ==
+                    readFileText(dir / "enhanced" / deformFrameName(f)))
             << "frame " << f;
         EXPECT_EQ(reports[0][0]["frames"][f]["moved"], reports[1][0]["frames"][f]["moved"]);
         EXPECT_EQ(reports[0][0]["frames"][f]["violated_links"], 0);
@@ -278,11 +255,10 @@ TEST(Deform2dCommand, RigidImageIsTranslatedByTheDrag) {
     const cv::Mat src = texture(24, 18);
     ASSERT_TRUE(cv::imwrite(image.string(), src));
     // Both ends of the ramp rigid: the whole image moves as one block.
-    const Result r =
-        runVitreo({image.string(), "--grab", "12,9", "--to", "15,11", "--frames", "2", "--soft",
-                   "1,1,0", "--background", "0", "-o", (dir / "out").string()},
-                  dir);
-    ASSERT_EQ(r.code, 0) << r.err;
+    const RunResult r =
+        deform2d({image.string(), "--grab", "12,9", "--to", "15,11", "--frames", "2", "--soft",
+                  "1,1,0", "--background", "0", "-o", (dir / "out").string()});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
     const cv::Mat out =
         cv::imread((dir / "out" / deformFrameName(1)).string(), cv::IMREAD_UNCHANGED);
     ASSERT_EQ(out.size(), src.size());
@@ -296,11 +272,11 @@ TEST(Deform2dCommand, RigidImageIsTranslatedByTheDrag) {
 TEST(Deform2dCommand, RelaxationMovesBackTowardRestAfterRelease) {
     const fs::path dir = testDir("relax");
     const fs::path image = dir / "demo.png";
-    ASSERT_EQ(runVitreo({"--make-demo", image.string(), "--size", "48x48"}, dir).code, 0);
-    const Result r = runVitreo({image.string(), "--grab", "30,24", "--to", "42,24", "--frames", "4",
-                                "--relax", "10", "--release", "10", "-o", (dir / "out").string()},
-                               dir);
-    ASSERT_EQ(r.code, 0) << r.err;
+    ASSERT_EQ(deform2d({"--make-demo", image.string(), "--size", "48x48"}).exitCode, 0);
+    const RunResult r =
+        deform2d({image.string(), "--grab", "30,24", "--to", "42,24", "--frames", "4", "--relax",
+                  "10", "--release", "10", "-o", (dir / "out").string()});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
     const nlohmann::json frames = readReport(dir / "out")[0]["frames"];
     ASSERT_EQ(frames.size(), 14u);
     const double atRelease = frames[3]["energy"];
@@ -326,7 +302,7 @@ TEST(Deform2dCommand, RelaxationMovesBackTowardRestAfterRelease) {
 TEST(Deform2dCommand, LookupTableFileEqualToTheLinearDefaultGivesTheSameFrames) {
     const fs::path dir = testDir("lut");
     const fs::path image = dir / "demo.png";
-    ASSERT_EQ(runVitreo({"--make-demo", image.string(), "--size", "40x36"}, dir).code, 0);
+    ASSERT_EQ(deform2d({"--make-demo", image.string(), "--size", "40x36"}).exitCode, 0);
     {
         std::ofstream lut(dir / "linear.lut");
         lut << "# gray min max shear\n0, 1, 1, 0\n\n255 0.6 1.8 0.6  # white (the --soft "
@@ -339,25 +315,24 @@ TEST(Deform2dCommand, LookupTableFileEqualToTheLinearDefaultGivesTheSameFrames) 
         a.insert(a.end(), extra.begin(), extra.end());
         a.push_back("-o");
         a.push_back((dir / name).string());
-        return runVitreo(a, dir);
+        return deform2d(a);
     };
-    ASSERT_EQ(withOut({}, "linear").code, 0);
-    const Result r = withOut({"--lut", (dir / "linear.lut").string()}, "file");
-    ASSERT_EQ(r.code, 0) << r.err;
+    ASSERT_EQ(withOut({}, "linear").exitCode, 0);
+    const RunResult r = withOut({"--lut", (dir / "linear.lut").string()}, "file");
+    ASSERT_EQ(r.exitCode, 0) << r.err;
     for (int f = 0; f < 3; ++f)
-        EXPECT_TRUE(fileBytes(dir / "linear" / deformFrameName(f)) ==
-                    fileBytes(dir / "file" / deformFrameName(f)))
+        EXPECT_TRUE(readFileText(dir / "linear" / deformFrameName(f)) ==
+                    readFileText(dir / "file" / deformFrameName(f)))
             << "frame " << f;
 }
 
 TEST(Deform2dCommand, CellBlocksDragTheImage) {
     const fs::path dir = testDir("cell");
     const fs::path image = dir / "demo.png";
-    ASSERT_EQ(runVitreo({"--make-demo", image.string(), "--size", "61x50"}, dir).code, 0);
-    const Result r = runVitreo({image.string(), "--grab", "40,25", "--to", "52,25", "--frames", "3",
-                                "--cell", "4", "-o", (dir / "out").string()},
-                               dir);
-    ASSERT_EQ(r.code, 0) << r.err;
+    ASSERT_EQ(deform2d({"--make-demo", image.string(), "--size", "61x50"}).exitCode, 0);
+    const RunResult r = deform2d({image.string(), "--grab", "40,25", "--to", "52,25", "--frames",
+                                  "3", "--cell", "4", "-o", (dir / "out").string()});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
     const nlohmann::json run = readReport(dir / "out")[0];
     EXPECT_EQ(run["elements"], 16 * 13);
     EXPECT_EQ(run["frames"][2]["violated_links"], 0);
@@ -399,10 +374,10 @@ TEST(Deform2dCommand, BadInputIsOneClearErrorAndWritesNothing) {
         std::vector<std::string> args = c.args;
         args.push_back("-o");
         args.push_back(out.string());
-        const Result r = runVitreo(args, dir);
+        const RunResult r = deform2d(args);
         std::string joined;
         for (const auto& a : c.args) joined += a + " ";
-        EXPECT_EQ(r.code, c.code) << joined << "\n" << r.err;
+        EXPECT_EQ(r.exitCode, c.code) << joined << "\n" << r.err;
         EXPECT_NE(r.err.find(c.says), std::string::npos) << joined << "\n" << r.err;
         EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << joined << "\n" << r.err;
         EXPECT_EQ(r.err.rfind("vitreo: error: ", 0), 0u) << r.err;
@@ -414,7 +389,7 @@ TEST(Deform2dCommand, BadInputIsOneClearErrorAndWritesNothing) {
 TEST(Deform2dCommand, ShippedDemoImageIsTheGeneratedOne) {
     const fs::path dir = testDir("demo");
     const fs::path image = dir / "hair_demo.png";
-    ASSERT_EQ(runVitreo({"--make-demo", image.string()}, dir).code, 0);
+    ASSERT_EQ(deform2d({"--make-demo", image.string()}).exitCode, 0);
     const cv::Mat made = cv::imread(image.string(), cv::IMREAD_UNCHANGED);
     const cv::Mat shipped =
         cv::imread((fs::path(VITREO_SOURCE_DIR) / "scenes" / "images" / "hair_demo.png").string(),

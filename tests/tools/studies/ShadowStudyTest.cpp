@@ -1,22 +1,21 @@
 // shadow-study: sweeps parse or fail with one clear line; configurations move the scene as the
-// parameters say; the geometry agrees with eye.md's formulas; and on a small rendered sweep the
-// gap measured from the pixels agrees with the prediction, is zero at contact and grows with
-// the tip's height, the penumbra widens with height and source size, and --jobs and resuming
-// give identical bytes.
+// parameters say; the geometry agrees with the formulas of scenes/README.md; and on a small
+// rendered sweep the gap measured from the pixels agrees with the prediction, is zero at contact
+// and grows with the tip's height, the penumbra widens with height and source size, and --jobs
+// and resuming give identical bytes.
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <sstream>
 
+#include "core/Error.h"
 #include "render/Mesh.h"
-#include "tools/Error.h"
-#include "tools/Scene.h"
-#include "tools/ShadowStudy.h"
-#include "tools/Vitrectomy.h"
+#include "tests/tools/RunVitreo.h"
+#include "tools/scene/Scene.h"
+#include "tools/scene/Vitrectomy.h"
+#include "tools/studies/ShadowStudy.h"
 
 namespace fs = std::filesystem;
 using namespace vitreo;
@@ -55,16 +54,9 @@ std::string validationErrorOf(const StudySetup& s, StudyParam p, double v) {
     return "no error";
 }
 
-std::string readFile(const fs::path& f) {
-    std::ifstream in(f, std::ios::binary);
-    std::stringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
-
 // study.csv as one map per row (column name -> text).
 std::vector<std::map<std::string, std::string>> readCsv(const fs::path& f) {
-    std::ifstream in(f);
+    std::istringstream in(readFileText(f));
     std::string line;
     std::getline(in, line);
     std::vector<std::string> names;
@@ -93,9 +85,7 @@ double num(const std::map<std::string, std::string>& row, const std::string& nam
 }
 
 int run(const std::string& args) {
-    const std::string cmd = std::string(VITREO_EXE) + " shadow-study " + args;
-    const int rc = std::system(cmd.c_str());
-    return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+    return test::runVitreoLine("shadow-study " + args).exitCode;
 }
 
 }  // namespace
@@ -221,7 +211,7 @@ TEST(ShadowStudy, PixelsRoundTripThroughTheRetina) {
     EXPECT_LT(proj.project({2, 1, -11.2})->y(), 120.0);
 }
 
-TEST(ShadowStudy, PredictionFollowsEyeMdGeometry) {
+TEST(ShadowStudy, PredictionFollowsTheShadowGeometry) {
     const StudySetup s = setup();
     const render::Mesh mesh = render::loadMesh(s.scene.instruments[s.vitrector].mesh.string());
     const CameraKey k = s.scene.camera.front();
@@ -237,7 +227,8 @@ TEST(ShadowStudy, PredictionFollowsEyeMdGeometry) {
         applyConfig(s, c, scene);
         const ShadowPredictor predictor(s, scene, mesh, proj, 16);
         const ShadowPrediction p = predictor.predict();
-        // eye.md, flat retina: g = d h / (H - h) for the lamp's horizontal offset d and height H.
+        // scenes/README.md, flat retina: g = d h / (H - h) for the lamp's horizontal offset d and
+        // height H.
         const Eigen::Vector3d lamp = posesAt(scene, 0)[s.lightPipe].tipMm;
         const double H = (lamp - s.pole).dot(s.normal);
         const double d = (lamp - s.pole - H * s.normal).norm();
@@ -259,10 +250,9 @@ TEST(ShadowStudy, PredictionFollowsEyeMdGeometry) {
     EXPECT_GT(last, 100);  // 5 mm up: a gap of about 4 mm at 47 px/mm
 }
 
-// The "done when" on a small rendered sweep (a few renders at 320x240).
+// What the study should show, on a small rendered sweep (a few renders at 320x240).
 TEST(ShadowStudy, MeasuredCueAgreesWithGeometry) {
-    const fs::path dir = fs::path(VITREO_BINARY_DIR) / "test-shadow-study";
-    fs::remove_all(dir);
+    const fs::path dir = test::testOutputDir("shadow-study");
     const std::string sweep =
         "--sweep tip_height=0,0.25,1,2,3.5,5 --sweep source_size=0.2,0.8 --size 320x240 --quiet ";
     ASSERT_EQ(run(sweep + "--jobs 2 -o " + dir.string()), 0);
@@ -305,20 +295,19 @@ TEST(ShadowStudy, MeasuredCueAgreesWithGeometry) {
             << "tip_height " << num(*bySource[0.8][i], "tip_height");
 
     // Resuming renders only the missing rows, and --jobs does not change a byte.
-    const std::string csv = readFile(dir / "study.csv");
-    const std::string summary = readFile(dir / "summary.json");
+    const std::string csv = readFileText(dir / "study.csv");
+    const std::string summary = readFileText(dir / "summary.json");
     fs::remove(dir / "rows" / "config_0003.json");
     fs::remove(dir / "rows" / "config_0010.json");
     const auto kept = fs::last_write_time(dir / "rows" / "config_0004.json");
     ASSERT_EQ(run(sweep + "--jobs 1 -o " + dir.string()), 0);
     EXPECT_EQ(fs::last_write_time(dir / "rows" / "config_0004.json"), kept);
-    EXPECT_EQ(readFile(dir / "study.csv"), csv);
-    EXPECT_EQ(readFile(dir / "summary.json"), summary);
+    EXPECT_EQ(readFileText(dir / "study.csv"), csv);
+    EXPECT_EQ(readFileText(dir / "summary.json"), summary);
 }
 
 TEST(ShadowStudy, BadSweepFailsBeforeAnythingRenders) {
-    const fs::path dir = fs::path(VITREO_BINARY_DIR) / "test-shadow-study-bad";
-    fs::remove_all(dir);
+    const fs::path dir = test::testOutputDir("shadow-study-bad");
     EXPECT_EQ(
         run("--sweep tip_height=0:30:5 --size 64x48 --quiet -o " + dir.string() + " 2>/dev/null"),
         2);

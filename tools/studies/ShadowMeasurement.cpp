@@ -1,0 +1,206 @@
+#include "tools/studies/ShadowMeasurement.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+#include "tools/imaging/Srgb.h"
+#include "tools/studies/impl/Numbers.h"
+#include "tools/studies/impl/PixelRegions.h"
+#include "tools/studies/impl/ShadowEdge.h"
+
+namespace vitreo {
+
+using namespace shadow_impl;
+
+namespace {
+
+constexpr float kNaNf = std::numeric_limits<float>::quiet_NaN();
+
+// Linear luminance (Rec. 709) of an sRGB RGBA image, CV_32F.
+cv::Mat luminance(const cv::Mat& rgba) {
+    cv::Mat y(rgba.size(), CV_32F);
+    for (int r = 0; r < rgba.rows; ++r) {
+        const cv::Vec4b* in = rgba.ptr<cv::Vec4b>(r);
+        float* out = y.ptr<float>(r);
+        for (int c = 0; c < rgba.cols; ++c)
+            out[c] = 0.2126f * srgb8ToLinear(in[c][0]) + 0.7152f * srgb8ToLinear(in[c][1]) +
+                     0.0722f * srgb8ToLinear(in[c][2]);
+    }
+    return y;
+}
+
+// Bilinear sample of a CV_32F image at a continuous pixel position (centres at +0.5); NaN when a
+// neighbour is NaN or outside.
+double sample(const cv::Mat& img, const Eigen::Vector2d& p) {
+    const double x = p.x() - 0.5, y = p.y() - 0.5;
+    const int x0 = int(std::floor(x)), y0 = int(std::floor(y));
+    if (x0 < 0 || y0 < 0 || x0 + 1 >= img.cols || y0 + 1 >= img.rows) return kNaN;
+    const double fx = x - x0, fy = y - y0;
+    const float a = img.at<float>(y0, x0), b = img.at<float>(y0, x0 + 1);
+    const float c = img.at<float>(y0 + 1, x0), d = img.at<float>(y0 + 1, x0 + 1);
+    return (1 - fy) * ((1 - fx) * a + fx * b) + fy * ((1 - fx) * c + fx * d);
+}
+
+// The instruments' silhouette: where drawing them changes the image.
+cv::Mat silhouetteMask(const StudyImages& images, int threshold) {
+    cv::Mat sil(images.full.rows, images.full.cols, CV_8U, cv::Scalar(0));
+    for (int r = 0; r < sil.rows; ++r)
+        for (int c = 0; c < sil.cols; ++c) {
+            const cv::Vec4b p = images.noShadow.at<cv::Vec4b>(r, c);
+            const cv::Vec4b q = images.noInstruments.at<cv::Vec4b>(r, c);
+            int d = 0;
+            for (int k = 0; k < 3; ++k) d = std::max(d, std::abs(int(p[k]) - int(q[k])));
+            if (d > threshold) sil.at<uint8_t>(r, c) = 255;
+        }
+    return sil;
+}
+
+// The shadow: where the lamp is less than `below` visible, outside every instrument's silhouette.
+cv::Mat shadowMask(const cv::Mat& visibility, const cv::Mat& sil, double below) {
+    cv::Mat shadow(visibility.rows, visibility.cols, CV_8U, cv::Scalar(0));
+    for (int r = 0; r < shadow.rows; ++r)
+        for (int c = 0; c < shadow.cols; ++c) {
+            const float x = visibility.at<float>(r, c);
+            if (!std::isnan(x) && x < below && !sil.at<uint8_t>(r, c))
+                shadow.at<uint8_t>(r, c) = 255;
+        }
+    return shadow;
+}
+
+// The tip is the end of the silhouette away from the image border (the shaft enters there).
+Eigen::Vector2d tipOfSilhouette(const Blob& sil, int w, int h) {
+    auto borderDistance = [&](const Eigen::Vector2d& p) {
+        return std::min({p.x(), w - p.x(), p.y(), h - p.y()});
+    };
+    Eigen::Vector2d tipEnd = extreme(sil.pixels, sil.axis);
+    const Eigen::Vector2d otherEnd = extreme(sil.pixels, -sil.axis);
+    if (borderDistance(otherEnd) > borderDistance(tipEnd)) tipEnd = otherEnd;
+    return tipEnd;
+}
+
+// The shadow's tip, and its axis pointing into the shadow: the end of its axis nearer the
+// instrument's tip, refined on the axis of the shadow's part near it (the shaft's shadow bends
+// far from the tip).
+void tipOfShadow(const Blob& sh, const Eigen::Vector2d& tipEnd, double mmPerPx,
+                 Eigen::Vector2d& tip, Eigen::Vector2d& axis) {
+    tip = extreme(sh.pixels, sh.axis);
+    const Eigen::Vector2d other = extreme(sh.pixels, -sh.axis);
+    if ((other - tipEnd).norm() < (tip - tipEnd).norm()) tip = other;
+    axis = localAxis(sh.pixels, tip, 2.5 / mmPerPx, sh.axis);
+    Eigen::Vector2d centroid(0, 0);
+    int nNear = 0;
+    for (const auto& p : sh.pixels)
+        if ((p - tip).norm() <= 2.5 / mmPerPx) centroid += p, ++nNear;
+    centroid /= std::max(nNear, 1);
+    if ((centroid - tip).dot(axis) < 0) axis = -axis;  // into the shadow
+    tip = extreme(sh.pixels, axis);
+}
+
+// Penumbra: the profile of the lamp's visibility across the shadow a little behind its tip, its
+// outer edge (away from the instrument) from the profile's minimum to the lit level. False when
+// the profile has no such edge.
+bool measurePenumbra(const cv::Mat& visibility, const cv::Mat& sil, const Eigen::Vector2d& shTip,
+                     const Eigen::Vector2d& shAxis, const Eigen::Vector2d& tipEnd, double mmPerPx,
+                     double behindMm, ShadowMeasurement& m) {
+    cv::Mat vSeen = visibility.clone();
+    vSeen.setTo(kNaNf, sil);
+    Eigen::Vector2d across(-shAxis.y(), shAxis.x());
+    const Eigen::Vector2d c0 = shTip + behindMm / mmPerPx * shAxis;
+    if ((c0 - tipEnd).dot(across) < 0) across = -across;
+    const double halfLength = 1.5 / mmPerPx;
+    std::vector<double> t, prof;
+    for (double s = -halfLength; s <= halfLength; s += 0.1) {
+        t.push_back(s);
+        prof.push_back(sample(vSeen, c0 + s * across));
+    }
+    const ShadowEdge e = outerEdge(t, prof);
+    if (std::isnan(e.width)) return false;
+    m.sectionCentre = c0 + e.tMin * across;
+    m.sectionOutward = across;
+    m.sectionHalfLengthPx = halfLength;
+    m.edge10 = c0 + e.t10 * across;
+    m.edge90 = c0 + e.t90 * across;
+    m.penumbraPx = e.width;
+    return true;
+}
+
+}  // namespace
+
+cv::Mat lampVisibility(const StudyImages& images, double minLampShare) {
+    const cv::Mat ya = luminance(images.full), yb = luminance(images.noShadow);
+    const cv::Mat yc = luminance(images.noInstruments), yd = luminance(images.noLamp);
+    cv::Mat v(ya.size(), CV_32F);
+    for (int r = 0; r < v.rows; ++r)
+        for (int c = 0; c < v.cols; ++c) {
+            const float lamp = yc.at<float>(r, c) - yd.at<float>(r, c);
+            const bool ok = lamp > 1e-4f && lamp >= minLampShare * yc.at<float>(r, c);
+            v.at<float>(r, c) =
+                ok ? 1.0f - (yb.at<float>(r, c) - ya.at<float>(r, c)) / lamp : kNaNf;
+        }
+    return v;
+}
+
+ShadowMeasurement measureShadow(const StudyImages& images, const PixelProjector& projector,
+                                double retinaRadiusMm, const Eigen::Vector2d& nearPx,
+                                const MeasureSettings& settings) {
+    ShadowMeasurement m;
+    const int w = images.full.cols, h = images.full.rows;
+    const cv::Mat sil = silhouetteMask(images, settings.silhouetteThreshold);
+    // The vitrector's component: the one nearest the pixel we were given.
+    cv::Mat labels;
+    const int silLabel = nearestComponent(sil, nearPx, labels);
+    if (silLabel == 0) {
+        m.failure = "no instrument silhouette";
+        return m;
+    }
+    const double mmPerPx = projector.mmPerPx(nearPx, retinaRadiusMm);
+    const double tipRadius = settings.tipRegionMm / mmPerPx;
+    const Blob silBlob = blobOf(labels, silLabel);
+    m.silhouettePixels = int(silBlob.pixels.size());
+    const cv::Mat silMask = labels == silLabel;
+    const Eigen::Vector2d tipEnd = tipOfSilhouette(silBlob, w, h);
+
+    const cv::Mat v = lampVisibility(images, settings.minLampShare);
+    cv::Mat shadowLabels;
+    const int shLabel =
+        nearestComponent(shadowMask(v, sil, settings.shadowVisibility), tipEnd, shadowLabels);
+    if (shLabel == 0) {
+        m.failure = "no shadow";
+        return m;
+    }
+    const Blob shBlob = blobOf(shadowLabels, shLabel);
+    m.shadowPixels = int(shBlob.pixels.size());
+    const cv::Mat shMask = shadowLabels == shLabel;
+    Eigen::Vector2d shTip, shAxis;
+    tipOfShadow(shBlob, tipEnd, mmPerPx, shTip, shAxis);
+
+    // The gap: the closest pair between silhouette and shadow near their tips. Pixel centres of
+    // touching regions are 1 px apart, so the gap between their outlines is the distance - 1.
+    const auto silEdge = boundaryNear(silMask, tipEnd, tipRadius);
+    const auto shEdge = boundaryNear(shMask, shTip, tipRadius);
+    double best = std::numeric_limits<double>::infinity();
+    for (const auto& p : silEdge)
+        for (const auto& q : shEdge)
+            if ((q - p).norm() < best) best = (q - p).norm(), m.tipPx = p, m.shadowTipPx = q;
+    if (!std::isfinite(best)) {
+        m.failure = "no silhouette or shadow near the tips";
+        return m;
+    }
+    m.gapPx = std::max(0.0, best - 1.0);
+    m.gapMm = m.gapPx * projector.retinaDistanceMm(m.tipPx, m.shadowTipPx, retinaRadiusMm) / best;
+
+    if (!measurePenumbra(v, sil, shTip, shAxis, tipEnd, mmPerPx, settings.sectionBehindMm, m)) {
+        m.failure = "no shadow edge across the shadow";
+        return m;
+    }
+    const cv::Mat ya = luminance(images.full), yb = luminance(images.noShadow);
+    const double lit = sample(yb, m.sectionCentre), shaded = sample(ya, m.sectionCentre);
+    m.contrast = lit > 0 ? (lit - shaded) / lit : kNaN;
+    m.ok = true;
+    return m;
+}
+
+}  // namespace vitreo
