@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "core/ChainMail.h"
+#include "core/Hash.h"
 #include "core/impl/SolveState.h"
 #include "core/impl/SplitCut.h"
 
@@ -80,8 +81,9 @@ int ChainMailSolver::splitAxis(const Lattice& lattice, std::span<const uint32_t>
     // so they are kept while the blocks, the axis and the cut stay. An edge bit must never be
     // missing (an interior visit would write the other half's elements), hence the blocks'
     // fingerprint in the key and not just the lattice's size.
-    uint64_t blocksHash = 1469598103934665603ull;
-    auto mix = [&blocksHash](uint64_t v) { blocksHash = (blocksHash ^ v) * 1099511628211ull; };
+    uint64_t blocksHash = kFnv1aOffset;
+    // FNV-1a over whole words: the blocks' identity, not their bytes, is what must match.
+    auto mix = [&blocksHash](uint64_t v) { blocksHash = (blocksHash ^ v) * kFnv1aPrime; };
     for (const VoxelBlock& b : lattice.blocks()) {
         for (int c = 0; c < 3; ++c) mix(uint32_t(b.origin[c]));
         for (const uint64_t word : b.mask) mix(word);

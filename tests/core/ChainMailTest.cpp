@@ -1,5 +1,6 @@
 // Enhanced and Classic ChainMail against closed-form answers.
 #include "core/ChainMail.h"
+#include "core/Hash.h"
 
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
@@ -604,10 +605,7 @@ TEST(ChainMail, BadInputThrowsAndLeavesTheLatticeAlone) {
 // a solve fails here on whatever processor runs the suite.
 uint64_t digest(const Lattice& l) {
     const std::vector<float> v = snapshot(l);
-    uint64_t h = 0xcbf29ce484222325u;
-    const auto* bytes = reinterpret_cast<const unsigned char*>(v.data());
-    for (size_t i = 0; i < v.size() * sizeof(float); ++i) h = (h ^ bytes[i]) * 0x100000001b3u;
-    return h;
+    return fnv1a(v.data(), v.size() * sizeof(float));
 }
 
 TEST(ChainMail, SameBytesFromEveryKernelBuild) {

@@ -12,9 +12,9 @@
 #include <iostream>
 #include <vector>
 
-#include "tools/Cli.h"
-#include "tools/Commands.h"
-#include "tools/Error.h"
+#include "core/Error.h"
+#include "tools/commands/Commands.h"
+#include "tools/common/Cli.h"
 
 namespace vitreo {
 

@@ -28,7 +28,7 @@
 #include "tools/commands/Commands.h"
 #include "tools/common/AtomicFile.h"
 #include "tools/common/Cli.h"
-#include "tools/common/Hash.h"
+#include "core/Hash.h"
 #include "tools/common/Progress.h"
 #include "tools/common/ReadFile.h"
 #include "tools/common/Timing.h"
