@@ -3,7 +3,6 @@
 set(VITREO_RENDER_SOURCES
     Camera.cpp
     GlContext.cpp
-    ImageIO.cpp  # image files: moving to tools/imaging
     Mesh.cpp
     Renderer.cpp
     Volume.cpp

@@ -12,8 +12,4 @@ public:
     using Error::Error;
 };
 
-/// TEMPORARY: render/ImageIO.cpp still throws RenderError until it moves to tools/imaging;
-/// remove this alias with it. The renderer itself throws the family's types.
-using RenderError = InputError;
-
 }  // namespace vitreo::render

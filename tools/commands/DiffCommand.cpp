@@ -2,14 +2,30 @@
 // exit codes (0 pass, 1 warn, 2 fail, 3 size or channel mismatch, 4 unreadable file).
 #include <filesystem>
 #include <iostream>
+#include <nlohmann/json.hpp>
+#include <string>
 
-#include "tools/Cli.h"
-#include "tools/Commands.h"
-#include "tools/DiffReport.h"
-#include "tools/Error.h"
-#include "tools/ImageDiff.h"
+#include "core/Error.h"
+#include "tools/commands/Commands.h"
+#include "tools/common/Cli.h"
+#include "tools/imaging/DiffReport.h"
+#include "tools/imaging/ImageDiff.h"
 
 namespace vitreo {
+
+namespace {
+
+// The --json report. nlohmann::json refuses strings that are not UTF-8 (a file name can be any
+// bytes); its exception is translated into the project's family here.
+std::string jsonText(const diff::DiffResult& result) {
+    try {
+        return diff::toJson(result).dump(2);
+    } catch (const nlohmann::json::exception& e) {
+        throw ValueError(std::string("vitreo diff --json: cannot write the report: ") + e.what());
+    }
+}
+
+}  // namespace
 
 int runDiff(const Args& args) {
     namespace fs = std::filesystem;
@@ -89,7 +105,7 @@ int runDiff(const Args& args) {
 
     const bool quiet = p.has("--quiet");
     if (p.has("--json")) {
-        std::cout << diff::toJson(result).dump(2) << "\n";
+        std::cout << jsonText(result) << "\n";
     } else if (!quiet) {
         for (const diff::FrameResult& f : result.frames) std::cout << diff::summaryLine(f) << "\n";
         std::cout << diff::overallLine(result) << "\n";

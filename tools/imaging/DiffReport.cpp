@@ -1,15 +1,20 @@
-// JSON, text and HTML reports of image comparisons.
-#include "tools/DiffReport.h"
+// JSON, text and HTML reports of image comparisons. The page around the generated body is
+// tools/imaging/assets/report.html, with report.css and report.js beside it (embedded at build
+// time; their bytes are the page's). The script's flip: the first two panes of a frame exchange
+// their images (and captions), so the first pane alternates between reference and new in place;
+// hover flips while the pointer is over it, the button (or the F key, for every frame) toggles.
+#include "tools/imaging/DiffReport.h"
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <iomanip>
-#include <iterator>
 #include <numeric>
 #include <sstream>
 
-#include "tools/Error.h"
+#include "core/Error.h"
+#include "tools/common/AtomicFile.h"
+#include "tools/common/ReadFile.h"
+#include "tools/imaging/impl/ReportAssets.h"
 
 namespace fs = std::filesystem;
 
@@ -95,106 +100,18 @@ std::string base64(const std::vector<unsigned char>& bytes) {
     return out;
 }
 
-bool readBytes(const fs::path& file, std::vector<unsigned char>& bytes) {
-    std::ifstream in(file, std::ios::binary);
-    if (!in) return false;
-    bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-    return !in.bad() && !bytes.empty();
+// The file's bytes, or none when it cannot be read (the page then says so).
+std::vector<unsigned char> bytesOrNone(const fs::path& file) {
+    try {
+        return readFileBytes(file);
+    } catch (const IoError&) {
+        return {};
+    }
 }
 
 std::string dataUri(const std::vector<unsigned char>& png) {
     return "data:image/png;base64," + base64(png);
 }
-
-const char* kStyle = R"(
-body { font: 14px/1.4 system-ui, sans-serif; margin: 1.5em; background: #f6f6f6; color: #222; }
-h1 { font-size: 1.4em; } h2 { font-size: 1.1em; margin: 0 0 .4em; }
-table { border-collapse: collapse; margin: .4em 0; }
-td, th { padding: .15em .6em; border-bottom: 1px solid #ddd; text-align: left; }
-td.n { text-align: right; font-variant-numeric: tabular-nums; }
-.badge { display: inline-block; padding: 0 .5em; border-radius: 3px; color: #fff; font-weight: 600; }
-.v-pass { background: #2e7d32; } .v-warn { background: #d08600; } .v-fail { background: #c62828; }
-.v-mismatch { background: #6a1b9a; } .v-unreadable { background: #37474f; }
-section.frame { background: #fff; border: 1px solid #ddd; border-radius: 4px; padding: .8em;
-                margin: 1em 0; }
-.images { display: flex; flex-wrap: wrap; gap: .8em; }
-figure { margin: 0; }
-figure img { display: block; max-width: 100%; image-rendering: pixelated; border: 1px solid #ccc;
-             background: repeating-conic-gradient(#ddd 0 25%, #fff 0 50%) 0 0 / 16px 16px; }
-figcaption { margin-top: .2em; color: #555; }
-.missing { width: 12em; height: 6em; display: flex; align-items: center; justify-content: center;
-           border: 1px dashed #c62828; color: #c62828; }
-.message { color: #c62828; }
-#vitreo-status { color: #777; font-size: .9em; }
-)";
-
-// Flip: the first two panes exchange their images (and captions), so the first pane alternates
-// between reference and new in place; hover flips while the pointer is over it, the button (or
-// the F key, for every frame) toggles.
-const char* kScript = R"(
-(function () {
-  function panes(section) {
-    var figs = section.querySelectorAll('figure.flippable');
-    return figs.length === 2 ? figs : null;
-  }
-  function flip(section) {
-    var f = panes(section);
-    if (!f) return false;
-    var a = f[0].querySelector('img'), b = f[1].querySelector('img');
-    var ca = f[0].querySelector('.label'), cb = f[1].querySelector('.label');
-    var src = a.src; a.src = b.src; b.src = src;
-    var t = ca.textContent; ca.textContent = cb.textContent; cb.textContent = t;
-    section.dataset.flipped = section.dataset.flipped === '1' ? '0' : '1';
-    return true;
-  }
-  var sections = Array.prototype.slice.call(document.querySelectorAll('section.frame'));
-  sections.forEach(function (s) {
-    var button = s.querySelector('button.flip');
-    if (button) button.addEventListener('click', function () { flip(s); });
-    var f = panes(s);
-    if (f) {
-      var img = f[0].querySelector('img');
-      img.addEventListener('mouseenter', function () { flip(s); });
-      img.addEventListener('mouseleave', function () { flip(s); });
-    }
-  });
-  document.addEventListener('keydown', function (e) {
-    if (e.key === 'f' || e.key === 'F') sections.forEach(flip);
-  });
-  function selftest() {
-    var problems = [];
-    sections.forEach(function (s) {
-      var f = panes(s);
-      if (!f) return;
-      var first = f[0].querySelector('img').src, second = f[1].querySelector('img').src;
-      flip(s);
-      if (f[0].querySelector('img').src !== second || f[1].querySelector('img').src !== first)
-        problems.push(s.id + ': flip did not swap the images');
-      flip(s);
-      if (f[0].querySelector('img').src !== first) problems.push(s.id + ': flip back failed');
-    });
-    return problems.length ? 'failed: ' + problems.join('; ') : 'ok';
-  }
-  window.addEventListener('load', function () {
-    // Small frames are shown enlarged by an integer factor, pixels kept sharp.
-    Array.prototype.forEach.call(document.images, function (i) {
-      if (i.naturalWidth > 0 && i.naturalWidth < 320)
-        i.style.width = (i.naturalWidth * Math.ceil(320 / i.naturalWidth)) + 'px';
-    });
-    var status = document.getElementById('vitreo-status');
-    var imgs = Array.prototype.slice.call(document.images);
-    var broken = imgs.filter(function (i) { return !(i.complete && i.naturalWidth > 0); });
-    var errors = window.vitreoErrors || [];
-    status.dataset.images = String(imgs.length);
-    status.dataset.broken = String(broken.length);
-    status.dataset.errors = String(errors.length);
-    if (location.search.indexOf('selftest') >= 0) status.dataset.selftest = selftest();
-    status.dataset.state = broken.length || errors.length ? 'error' : 'ok';
-    status.textContent = imgs.length + ' images loaded, ' + broken.length + ' broken, ' +
-                         errors.length + ' script errors' + (errors.length ? ': ' + errors.join('; ') : '');
-  });
-})();
-)";
 
 void metricsRows(std::ostream& out, const FrameResult& f, const Thresholds& t) {
     const Metrics& m = *f.metrics;
@@ -221,14 +138,77 @@ void metricsRows(std::ostream& out, const FrameResult& f, const Thresholds& t) {
 }
 
 void imagePane(std::ostream& out, const fs::path& file, const std::string& label, bool flippable) {
-    std::vector<unsigned char> bytes;
+    const std::vector<unsigned char> bytes =
+        file.empty() ? std::vector<unsigned char>() : bytesOrNone(file);
     out << "<figure" << (flippable ? " class=\"flippable\"" : "") << ">";
-    if (!file.empty() && readBytes(file, bytes))
+    if (!bytes.empty())
         out << "<img alt=\"" << escapeHtml(label) << "\" src=\"" << dataUri(bytes) << "\">";
     else
         out << "<div class=\"missing\">" << (file.empty() ? "missing" : "unreadable") << "</div>";
     out << "<figcaption><span class=\"label\">" << escapeHtml(label)
         << "</span></figcaption></figure>";
+}
+
+void pageHeading(std::ostream& out, const DiffResult& result, const HtmlReportOptions& options) {
+    const Thresholds& t = result.thresholds;
+    const std::string verdict = toString(result.verdict());
+    out << "<h1>" << escapeHtml(options.title) << " <span class=\"badge v-" << verdict << "\">"
+        << upper(verdict.c_str()) << "</span></h1>\n";
+    out << "<p>reference <code>" << escapeHtml(result.reference.string()) << "</code>, new <code>"
+        << escapeHtml(result.test.string()) << "</code><br>" << escapeHtml(overallLine(result))
+        << "<br>thresholds: fail " << num(t.fail) << " (" << num(t.failPercent)
+        << "% of pixels allowed), hard fail " << num(t.hardFail) << ", warn " << num(t.warn) << " ("
+        << num(t.warnPercent) << "%), hard warn " << num(t.hardWarn)
+        << "; errors in channel values normalised to [0, 1]. Hover a reference image or press "
+           "F to flip between reference and new.</p>\n";
+    out << "<div id=\"vitreo-status\" data-state=\"loading\">loading...</div>\n";
+}
+
+void summaryTable(std::ostream& out, const DiffResult& result,
+                  const std::vector<std::size_t>& order) {
+    out << "<table class=\"summary\"><tr><th>frame</th><th>verdict</th><th>max</th><th>mean</th>"
+           "<th>RMS</th><th>PSNR</th><th>SSIM</th><th>FLIP</th><th>fail %</th></tr>\n";
+    for (std::size_t i : order) {
+        const FrameResult& f = result.frames[i];
+        out << "<tr><td><a href=\"#frame-" << i << "\">" << escapeHtml(f.name)
+            << "</a></td><td><span class=\"badge v-" << toString(f.verdict) << "\">"
+            << toString(f.verdict) << "</span></td>";
+        if (f.metrics) {
+            const Metrics& m = *f.metrics;
+            for (double v :
+                 {m.maxError, m.meanError, m.rmsError, m.psnr, m.ssim, m.flip, m.failPercent()})
+                out << "<td class=\"n\">" << num(v, 4) << "</td>";
+        } else {
+            out << "<td colspan=\"7\">" << escapeHtml(f.message) << "</td>";
+        }
+        out << "</tr>\n";
+    }
+    out << "</table>\n";
+}
+
+// Frame `i`: its verdict, message, metrics and the reference, new and diff images.
+void frameSection(std::ostream& out, const FrameResult& f, std::size_t i, const Thresholds& t) {
+    out << "<section class=\"frame\" id=\"frame-" << i << "\" data-verdict=\""
+        << toString(f.verdict) << "\">\n<h2><span class=\"badge v-" << toString(f.verdict) << "\">"
+        << upper(toString(f.verdict)) << "</span> " << escapeHtml(f.name);
+    const bool both = !f.reference.empty() && !f.test.empty();
+    if (both) out << " <button class=\"flip\" type=\"button\">flip reference / new</button>";
+    out << "</h2>\n";
+    if (!f.message.empty()) out << "<p class=\"message\">" << escapeHtml(f.message) << "</p>\n";
+    if (f.metrics) {
+        out << "<table class=\"metrics\">";
+        metricsRows(out, f, t);
+        out << "</table>\n";
+    }
+    out << "<div class=\"images\">";
+    imagePane(out, f.reference, "reference", both);
+    imagePane(out, f.test, "new", both);
+    const std::vector<unsigned char> diffPng =
+        !f.diffPng.empty() || f.diffImage.empty() ? f.diffPng : bytesOrNone(f.diffImage);
+    if (!diffPng.empty())
+        out << "<figure><img alt=\"diff\" src=\"" << dataUri(diffPng)
+            << "\"><figcaption>difference</figcaption></figure>";
+    out << "</div>\n</section>\n";
 }
 
 }  // namespace
@@ -339,81 +319,26 @@ std::string overallLine(const DiffResult& result) {
 
 void writeHtmlReport(const DiffResult& result, const fs::path& file,
                      const HtmlReportOptions& options) {
-    const Thresholds& t = result.thresholds;
     // Failures first (worst verdict first), then by name.
     std::vector<std::size_t> order(result.frames.size());
     std::iota(order.begin(), order.end(), 0);
     std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
         return result.frames[a].verdict > result.frames[b].verdict;
     });
+    std::ostringstream body;
+    pageHeading(body, result, options);
+    summaryTable(body, result, order);
+    for (std::size_t i : order) frameSection(body, result.frames[i], i, result.thresholds);
 
-    std::ostringstream out;
-    const std::string verdict = toString(result.verdict());
-    out << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n<title>"
-        << escapeHtml(options.title) << " - " << upper(verdict.c_str()) << "</title>\n"
-        << "<script>window.vitreoErrors = []; window.addEventListener('error', function (e) { "
-           "window.vitreoErrors.push(String(e.message || (e.target && e.target.tagName) || "
-           "e.type)); }, true);</script>\n"
-        << "<style>" << kStyle << "</style></head>\n<body>\n";
-    out << "<h1>" << escapeHtml(options.title) << " <span class=\"badge v-" << verdict << "\">"
-        << upper(verdict.c_str()) << "</span></h1>\n";
-    out << "<p>reference <code>" << escapeHtml(result.reference.string()) << "</code>, new <code>"
-        << escapeHtml(result.test.string()) << "</code><br>" << escapeHtml(overallLine(result))
-        << "<br>thresholds: fail " << num(t.fail) << " (" << num(t.failPercent)
-        << "% of pixels allowed), hard fail " << num(t.hardFail) << ", warn " << num(t.warn) << " ("
-        << num(t.warnPercent) << "%), hard warn " << num(t.hardWarn)
-        << "; errors in channel values normalised to [0, 1]. Hover a reference image or press "
-           "F to flip between reference and new.</p>\n";
-    out << "<div id=\"vitreo-status\" data-state=\"loading\">loading...</div>\n";
-
-    out << "<table class=\"summary\"><tr><th>frame</th><th>verdict</th><th>max</th><th>mean</th>"
-           "<th>RMS</th><th>PSNR</th><th>SSIM</th><th>FLIP</th><th>fail %</th></tr>\n";
-    for (std::size_t i : order) {
-        const FrameResult& f = result.frames[i];
-        out << "<tr><td><a href=\"#frame-" << i << "\">" << escapeHtml(f.name)
-            << "</a></td><td><span class=\"badge v-" << toString(f.verdict) << "\">"
-            << toString(f.verdict) << "</span></td>";
-        if (f.metrics) {
-            const Metrics& m = *f.metrics;
-            for (double v :
-                 {m.maxError, m.meanError, m.rmsError, m.psnr, m.ssim, m.flip, m.failPercent()})
-                out << "<td class=\"n\">" << num(v, 4) << "</td>";
-        } else {
-            out << "<td colspan=\"7\">" << escapeHtml(f.message) << "</td>";
-        }
-        out << "</tr>\n";
-    }
-    out << "</table>\n";
-
-    for (std::size_t i : order) {
-        const FrameResult& f = result.frames[i];
-        out << "<section class=\"frame\" id=\"frame-" << i << "\" data-verdict=\""
-            << toString(f.verdict) << "\">\n<h2><span class=\"badge v-" << toString(f.verdict)
-            << "\">" << upper(toString(f.verdict)) << "</span> " << escapeHtml(f.name);
-        if (!f.reference.empty() && !f.test.empty())
-            out << " <button class=\"flip\" type=\"button\">flip reference / new</button>";
-        out << "</h2>\n";
-        if (!f.message.empty()) out << "<p class=\"message\">" << escapeHtml(f.message) << "</p>\n";
-        if (f.metrics) {
-            out << "<table class=\"metrics\">";
-            metricsRows(out, f, t);
-            out << "</table>\n";
-        }
-        const bool both = !f.reference.empty() && !f.test.empty();
-        out << "<div class=\"images\">";
-        imagePane(out, f.reference, "reference", both);
-        imagePane(out, f.test, "new", both);
-        std::vector<unsigned char> diffPng = f.diffPng;
-        if (diffPng.empty() && !f.diffImage.empty()) readBytes(f.diffImage, diffPng);
-        if (!diffPng.empty())
-            out << "<figure><img alt=\"diff\" src=\"" << dataUri(diffPng)
-                << "\"><figcaption>difference</figcaption></figure>";
-        out << "</div>\n</section>\n";
-    }
-    out << "<script>" << kScript << "</script>\n</body></html>\n";
-    const std::string page = out.str();
-    writeFileAtomically(
-        file, std::span(reinterpret_cast<const unsigned char*>(page.data()), page.size()));
+    const std::string title = escapeHtml(options.title) + " - " + upper(toString(result.verdict()));
+    const std::string bodyText = body.str();
+    const std::string page = impl::fillTemplate(impl::reportAsset("report.html"),
+                                                {{"title", title},
+                                                 {"style", impl::reportAsset("report.css")},
+                                                 {"body", bodyText},
+                                                 {"script", impl::reportAsset("report.js")}});
+    if (file.has_parent_path()) prepareOutputFolder(file.parent_path());
+    writeTextAtomically(file, page);
 }
 
 }  // namespace vitreo::diff

@@ -1,4 +1,4 @@
-// Reports of an image comparison (tools/ImageDiff.h): a JSON document and a self-contained
+// Reports of an image comparison (tools/imaging/ImageDiff.h): a JSON document and a self-contained
 // HTML page with, per frame, reference, new and diff images side by side, a flip between
 // reference and new, and the metrics, failures first.
 #pragma once
@@ -7,7 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "tools/ImageDiff.h"
+#include "tools/imaging/ImageDiff.h"
 
 namespace vitreo::diff {
 

@@ -1,4 +1,4 @@
-#include "tools/Plot.h"
+#include "tools/imaging/Plot.h"
 
 #include <algorithm>
 #include <cmath>
@@ -68,100 +68,110 @@ cv::Scalar seriesColour(int index) {
     return colours[index % 10];
 }
 
-cv::Mat drawLinePlot(const PlotPanel& panel, int width, int height) {
-    cv::Mat img(height, width, CV_8UC3, kWhite);
-    const int left = 70, right = 20, top = 36, bottom = 52;
-    const cv::Rect area(left, top, width - left - right, height - top - bottom);
+namespace {
+
+// The data range of a panel widened to nice ticks, and the mapping into the plot area.
+struct Axes {
+    cv::Rect area;
     double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;
+    std::vector<double> xt, yt;
+
+    cv::Point2d toPx(double x, double y) const {
+        return cv::Point2d(area.x + (x - x0) / (x1 - x0) * area.width,
+                           area.y + area.height - (y - y0) / (y1 - y0) * area.height);
+    }
+};
+
+Axes axesFor(const PlotPanel& panel, const cv::Rect& area) {
+    Axes a;
+    a.area = area;
     for (const PlotSeries& s : panel.series)
         for (std::size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
             if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) continue;
-            x0 = std::min(x0, s.x[i]), x1 = std::max(x1, s.x[i]);
-            y0 = std::min(y0, s.y[i]), y1 = std::max(y1, s.y[i]);
+            a.x0 = std::min(a.x0, s.x[i]), a.x1 = std::max(a.x1, s.x[i]);
+            a.y0 = std::min(a.y0, s.y[i]), a.y1 = std::max(a.y1, s.y[i]);
         }
-    if (!std::isfinite(x0)) x0 = 0, x1 = 1, y0 = 0, y1 = 1;
-    y0 = std::min(y0, 0.0);  // gaps and widths: keep zero in view
-    if (x1 - x0 < 1e-9) x0 -= 0.5, x1 += 0.5;
-    if (y1 - y0 < 1e-9) y1 = y0 + 1;
-    const double yPad = 0.08 * (y1 - y0);
-    y1 += yPad;
-    const std::vector<double> xt = niceTicks(x0, x1), yt = niceTicks(y0, y1);
-    x0 = std::min(x0, xt.front()), x1 = std::max(x1, xt.back());
-    y0 = std::min(y0, yt.front()), y1 = std::max(y1, yt.back());
-    auto toPx = [&](double x, double y) {
-        return cv::Point2d(area.x + (x - x0) / (x1 - x0) * area.width,
-                           area.y + area.height - (y - y0) / (y1 - y0) * area.height);
-    };
-    // Grid, ticks, labels.
-    for (double t : xt) {
-        const cv::Point2d p = toPx(t, y0);
+    if (!std::isfinite(a.x0)) a.x0 = 0, a.x1 = 1, a.y0 = 0, a.y1 = 1;
+    a.y0 = std::min(a.y0, 0.0);  // gaps and widths: keep zero in view
+    if (a.x1 - a.x0 < 1e-9) a.x0 -= 0.5, a.x1 += 0.5;
+    if (a.y1 - a.y0 < 1e-9) a.y1 = a.y0 + 1;
+    a.y1 += 0.08 * (a.y1 - a.y0);
+    a.xt = niceTicks(a.x0, a.x1);
+    a.yt = niceTicks(a.y0, a.y1);
+    a.x0 = std::min(a.x0, a.xt.front()), a.x1 = std::max(a.x1, a.xt.back());
+    a.y0 = std::min(a.y0, a.yt.front()), a.y1 = std::max(a.y1, a.yt.back());
+    return a;
+}
+
+// Grid, ticks, tick labels, the frame, the title and the axis labels.
+void drawAxes(cv::Mat& img, const PlotPanel& panel, const Axes& ax) {
+    const cv::Rect& area = ax.area;
+    for (double t : ax.xt) {
+        const cv::Point2d p = ax.toPx(t, ax.y0);
         cv::line(img, cv::Point(int(p.x), area.y), cv::Point(int(p.x), area.y + area.height), kGrey,
                  1);
-        const std::string l = tickLabel(t, xt.size() > 1 ? xt[1] - xt[0] : 1);
+        const std::string l = tickLabel(t, ax.xt.size() > 1 ? ax.xt[1] - ax.xt[0] : 1);
         text(img, l, cv::Point(int(p.x) - textSize(l, 0.4).width / 2, area.y + area.height + 16),
              0.4, kBlack);
     }
-    for (double t : yt) {
-        const cv::Point2d p = toPx(x0, t);
+    for (double t : ax.yt) {
+        const cv::Point2d p = ax.toPx(ax.x0, t);
         cv::line(img, cv::Point(area.x, int(p.y)), cv::Point(area.x + area.width, int(p.y)), kGrey,
                  1);
-        const std::string l = tickLabel(t, yt.size() > 1 ? yt[1] - yt[0] : 1);
+        const std::string l = tickLabel(t, ax.yt.size() > 1 ? ax.yt[1] - ax.yt[0] : 1);
         text(img, l, cv::Point(area.x - 6 - textSize(l, 0.4).width, int(p.y) + 4), 0.4, kBlack);
     }
     cv::rectangle(img, area, kBlack, 1);
-    text(img, panel.title, cv::Point(left, 22), 0.5, kBlack, 1);
+    text(img, panel.title, cv::Point(area.x, 22), 0.5, kBlack, 1);
     const cv::Size xs = textSize(panel.xLabel, 0.45);
-    text(img, panel.xLabel, cv::Point(area.x + (area.width - xs.width) / 2, height - 12), 0.45,
+    text(img, panel.xLabel, cv::Point(area.x + (area.width - xs.width) / 2, img.rows - 12), 0.45,
          kBlack);
-    {
-        // The y label, rotated a quarter turn.
-        const cv::Size ys = textSize(panel.yLabel, 0.45);
-        cv::Mat label(ys.height + 8, ys.width + 4, CV_8UC3, kWhite);
-        text(label, panel.yLabel, cv::Point(2, ys.height + 2), 0.45, kBlack);
-        cv::rotate(label, label, cv::ROTATE_90_COUNTERCLOCKWISE);
-        const int y = std::max(0, area.y + (area.height - label.rows) / 2);
-        const int h = std::min(label.rows, img.rows - y);
-        label(cv::Rect(0, 0, label.cols, h)).copyTo(img(cv::Rect(4, y, label.cols, h)));
+    // The y label, rotated a quarter turn.
+    const cv::Size ys = textSize(panel.yLabel, 0.45);
+    cv::Mat label(ys.height + 8, ys.width + 4, CV_8UC3, kWhite);
+    text(label, panel.yLabel, cv::Point(2, ys.height + 2), 0.45, kBlack);
+    cv::rotate(label, label, cv::ROTATE_90_COUNTERCLOCKWISE);
+    const int y = std::max(0, area.y + (area.height - label.rows) / 2);
+    const int h = std::min(label.rows, img.rows - y);
+    label(cv::Rect(0, 0, label.cols, h)).copyTo(img(cv::Rect(4, y, label.cols, h)));
+}
+
+// One series: its points in x order, joined where both ends are finite, with markers.
+void drawSeries(cv::Mat& img, const PlotSeries& s, const Axes& ax) {
+    std::vector<std::pair<double, double>> pts;
+    for (std::size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) pts.emplace_back(s.x[i], s.y[i]);
+    std::stable_sort(pts.begin(), pts.end(),
+                     [](const auto& a, const auto& b) { return a.first < b.first; });
+    for (std::size_t i = 0; i + 1 < pts.size(); ++i) {
+        if (!std::isfinite(pts[i].second) || !std::isfinite(pts[i + 1].second)) continue;
+        const cv::Point2d a = ax.toPx(pts[i].first, pts[i].second);
+        const cv::Point2d b = ax.toPx(pts[i + 1].first, pts[i + 1].second);
+        if (s.dashed)
+            dashedLine(img, a, b, s.colour, 2);
+        else
+            cv::line(img, cv::Point(a), cv::Point(b), s.colour, 2, cv::LINE_AA);
     }
-    // Lines.
-    cv::Mat plot = img(area);
-    for (const PlotSeries& s : panel.series) {
-        std::vector<std::pair<double, double>> pts;
-        for (std::size_t i = 0; i < s.x.size() && i < s.y.size(); ++i)
-            pts.emplace_back(s.x[i], s.y[i]);
-        std::stable_sort(pts.begin(), pts.end(),
-                         [](const auto& a, const auto& b) { return a.first < b.first; });
-        for (std::size_t i = 0; i + 1 < pts.size(); ++i) {
-            if (!std::isfinite(pts[i].second) || !std::isfinite(pts[i + 1].second)) continue;
-            const cv::Point2d a = toPx(pts[i].first, pts[i].second);
-            const cv::Point2d b = toPx(pts[i + 1].first, pts[i + 1].second);
-            if (s.dashed)
-                dashedLine(img, a, b, s.colour, 2);
-            else
-                cv::line(img, cv::Point(a), cv::Point(b), s.colour, 2, cv::LINE_AA);
-        }
-        if (s.markers)
-            for (const auto& [x, y] : pts)
-                if (std::isfinite(y)) {
-                    const cv::Point c(toPx(x, y));
-                    if (s.dashed)
-                        cv::drawMarker(img, c, s.colour, cv::MARKER_TILTED_CROSS, 8, 1,
-                                       cv::LINE_AA);
-                    else
-                        cv::circle(img, c, 3, s.colour, cv::FILLED, cv::LINE_AA);
-                }
+    if (!s.markers) return;
+    for (const auto& [x, y] : pts) {
+        if (!std::isfinite(y)) continue;
+        const cv::Point c(ax.toPx(x, y));
+        if (s.dashed)
+            cv::drawMarker(img, c, s.colour, cv::MARKER_TILTED_CROSS, 8, 1, cv::LINE_AA);
+        else
+            cv::circle(img, c, 3, s.colour, cv::FILLED, cv::LINE_AA);
     }
-    (void)plot;
-    // Legend, top left inside the axes.
-    int ly = area.y + 16;
+}
+
+// The legend, top left inside the axes.
+void drawLegend(cv::Mat& img, const PlotPanel& panel, const cv::Rect& area) {
+    if (panel.series.empty()) return;
     int widest = 0;
     for (const PlotSeries& s : panel.series)
         widest = std::max(widest, textSize(s.label, 0.4).width);
-    if (!panel.series.empty()) {
-        const cv::Rect box(area.x + 8, area.y + 4, widest + 48, int(panel.series.size()) * 16 + 8);
-        img(box & cv::Rect(0, 0, width, height)).setTo(kWhite);
-        cv::rectangle(img, box, kGrey, 1);
-    }
+    const cv::Rect box(area.x + 8, area.y + 4, widest + 48, int(panel.series.size()) * 16 + 8);
+    img(box & cv::Rect(0, 0, img.cols, img.rows)).setTo(kWhite);
+    cv::rectangle(img, box, kGrey, 1);
+    int ly = area.y + 16;
     for (const PlotSeries& s : panel.series) {
         const cv::Point2d a(area.x + 14, ly - 4), b(area.x + 44, ly - 4);
         if (s.dashed)
@@ -171,6 +181,18 @@ cv::Mat drawLinePlot(const PlotPanel& panel, int width, int height) {
         text(img, s.label, cv::Point(area.x + 50, ly), 0.4, kBlack);
         ly += 16;
     }
+}
+
+}  // namespace
+
+cv::Mat drawLinePlot(const PlotPanel& panel, int width, int height) {
+    cv::Mat img(height, width, CV_8UC3, kWhite);
+    const int left = 70, right = 20, top = 36, bottom = 52;
+    const cv::Rect area(left, top, width - left - right, height - top - bottom);
+    const Axes ax = axesFor(panel, area);
+    drawAxes(img, panel, ax);
+    for (const PlotSeries& s : panel.series) drawSeries(img, s, ax);
+    drawLegend(img, panel, area);
     return img;
 }
 

@@ -1,6 +1,7 @@
 // Small raster plots with OpenCV for the study commands: line plots with labelled axes (units in
 // the labels), ticks and a legend; side-by-side panels; a contact sheet of captioned tiles.
-// Images are CV_8UC3 BGR (OpenCV's drawing order); convert before writing with render::writeImage.
+// Images are CV_8UC3 BGR (OpenCV's drawing order); convert to RGBA before writing them with
+// writeImage (tools/imaging/ImageFile.h).
 #pragma once
 
 #include <opencv2/core.hpp>

@@ -13,8 +13,9 @@ const char* const kExpected = "a file name with one %04d-style field ending in .
 
 bool endsWith(const std::string& s, const std::string& suffix) {
     if (s.size() < suffix.size()) return false;
-    return std::equal(suffix.rbegin(), suffix.rend(), s.rbegin(), [](char a, char b) {
-        return std::tolower(static_cast<unsigned char>(a)) == b;
+    // `suffix` is lower case; `s` may be in any case.
+    return std::equal(suffix.rbegin(), suffix.rend(), s.rbegin(), [](char lower, char c) {
+        return std::tolower(static_cast<unsigned char>(c)) == lower;
     });
 }
 

@@ -7,6 +7,8 @@
 // shifted by one voxel, a slightly denser gel must each be reported as a failure.
 #include <gtest/gtest.h>
 
+#include "RunVitreo.h"
+
 #include <array>
 #include <cstdio>
 #include <cstdlib>
@@ -15,9 +17,9 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
-#include "tools/DiffReport.h"
-#include "tools/ImageDiff.h"
-#include "tools/SceneJson.h"
+#include "tools/imaging/DiffReport.h"
+#include "tools/imaging/ImageDiff.h"
+#include "tools/scene/SceneJson.h"
 
 namespace fs = std::filesystem;
 using vitreo::diff::Thresholds;
@@ -53,10 +55,11 @@ struct GoldenScene {
     *os << g.name;
 }
 
+// Runs vitreo; its messages go to the test's log (they explain a failure).
 int runVitreo(const std::string& args) {
-    const std::string command = std::string(VITREO_EXE) + " " + args + " 2>&1";
-    const int status = std::system(command.c_str());
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    const vitreo::test::RunResult r = vitreo::test::runVitreoLine(args);
+    std::cout << r.all();
+    return r.exitCode;
 }
 
 fs::path outputRoot() {

@@ -3,6 +3,8 @@
 // counts and cache-versus-direct rendering.
 #include <gtest/gtest.h>
 
+#include "RunVitreo.h"
+
 #include <algorithm>
 #include <array>
 #include <cstdio>
@@ -15,40 +17,22 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct ProcessResult {
-    int exitCode;
-    std::string output;  // stdout and stderr
-};
+using vitreo::test::lineCount;
+using vitreo::test::RunResult;
 
-ProcessResult runCommandLine(const std::string& args, const std::string& env = "") {
-    const std::string command = env + " " + VITREO_EXE + " " + args + " 2>&1";
-    FILE* pipe = popen(command.c_str(), "r");
-    std::string out;
-    std::array<char, 4096> buffer;
-    while (std::size_t n = fread(buffer.data(), 1, buffer.size(), pipe))
-        out.append(buffer.data(), n);
-    const int status = pclose(pipe);
-    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+RunResult runCommandLine(const std::string& args, const std::string& env = "") {
+    return vitreo::test::runVitreoLine(args, env);
 }
 
 std::string readFile(const fs::path& p) {
-    std::ifstream in(p, std::ios::binary);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
+    return vitreo::readFileText(p);
 }
 
 fs::path tempDir(const std::string& name) {
-    const fs::path dir = fs::path(VITREO_BINARY_DIR) / "test-output" / name;
-    fs::remove_all(dir);
-    return dir;
+    return vitreo::test::testOutputDir(name);
 }
 
 const std::string kTiny = std::string(VITREO_SOURCE_DIR) + "/tests/tools/data/tiny.json";
-
-int lineCount(const std::string& s) {
-    return int(std::count(s.begin(), s.end(), '\n'));
-}
 
 }  // namespace
 
@@ -56,52 +40,51 @@ TEST(RenderCommand, MalformedCommandLinesGiveOneLineAndExitCode2) {
     for (const char* args : {"render --frames x", "render --size 0x4", "bogus", "render a b",
                              "render --gl vulkan " /* bad backend */}) {
         SCOPED_TRACE(args);
-        const ProcessResult r =
+        const RunResult r =
             runCommandLine(std::string(args) + " -o " + tempDir("bad-cli").string());
         EXPECT_NE(r.exitCode, 0);
-        EXPECT_EQ(lineCount(r.output), 1) << r.output;
-        EXPECT_NE(r.output.find("error"), std::string::npos) << r.output;
+        EXPECT_EQ(lineCount(r.all()), 1) << r.all();
+        EXPECT_NE(r.all().find("error"), std::string::npos) << r.all();
     }
     EXPECT_EQ(runCommandLine("render --frames x").exitCode, 2);
 }
 
 TEST(RenderCommand, HelpDocumentsEveryOption) {
-    const ProcessResult r = runCommandLine("render --help");
+    const RunResult r = runCommandLine("render --help");
     EXPECT_EQ(r.exitCode, 0);
     for (const char* option : {"--output", "--frames", "--size", "--gl", "--cache", "--quiet"})
-        EXPECT_NE(r.output.find(option), std::string::npos) << option;
+        EXPECT_NE(r.all().find(option), std::string::npos) << option;
     EXPECT_EQ(runCommandLine("--version").exitCode, 0);
 }
 
 TEST(RenderCommand, BadInputWritesNothing) {
     const fs::path out = tempDir("bad-input");
-    const ProcessResult missing = runCommandLine("render /no/such/scene.json -o " + out.string());
+    const RunResult missing = runCommandLine("render /no/such/scene.json -o " + out.string());
     EXPECT_EQ(missing.exitCode, 1);
-    EXPECT_NE(missing.output.find("/no/such/scene.json"), std::string::npos) << missing.output;
-    EXPECT_EQ(lineCount(missing.output), 1) << missing.output;
+    EXPECT_NE(missing.all().find("/no/such/scene.json"), std::string::npos) << missing.all();
+    EXPECT_EQ(lineCount(missing.all()), 1) << missing.all();
     EXPECT_FALSE(fs::exists(out));
 
     const fs::path bad = fs::path(VITREO_BINARY_DIR) / "test-output" / "bad-scene.json";
     fs::create_directories(bad.parent_path());
     std::ofstream(bad)
         << R"({ "format": "vitreo-scene", "version": 1, "render": { "width": -1 } })";
-    const ProcessResult range = runCommandLine("render " + bad.string() + " -o " + out.string());
+    const RunResult range = runCommandLine("render " + bad.string() + " -o " + out.string());
     EXPECT_EQ(range.exitCode, 1);
-    EXPECT_NE(range.output.find("/render/width"), std::string::npos) << range.output;
+    EXPECT_NE(range.all().find("/render/width"), std::string::npos) << range.all();
     EXPECT_FALSE(fs::exists(out));
 
-    const ProcessResult frames =
-        runCommandLine("render " + kTiny + " --frames 2:9 -o " + out.string());
-    EXPECT_EQ(frames.exitCode, 2) << frames.output;
+    const RunResult frames = runCommandLine("render " + kTiny + " --frames 2:9 -o " + out.string());
+    EXPECT_EQ(frames.exitCode, 2) << frames.all();
     EXPECT_FALSE(fs::exists(out));
 
     // A lattice that would not fit in memory is refused before allocating, naming the key.
     std::ofstream(bad) << R"({ "format": "vitreo-scene", "version": 1,
                               "vitreous": { "spacing_mm": 0.02 } })";
-    const ProcessResult huge = runCommandLine("render " + bad.string() + " -o " + out.string());
+    const RunResult huge = runCommandLine("render " + bad.string() + " -o " + out.string());
     EXPECT_EQ(huge.exitCode, 1);
-    EXPECT_NE(huge.output.find("/vitreous/spacing_mm"), std::string::npos) << huge.output;
-    EXPECT_NE(huge.output.find("GiB"), std::string::npos) << huge.output;
+    EXPECT_NE(huge.all().find("/vitreous/spacing_mm"), std::string::npos) << huge.all();
+    EXPECT_NE(huge.all().find("GiB"), std::string::npos) << huge.all();
     EXPECT_FALSE(fs::exists(out));
 
     // A corrupt mesh file: the error names it.
@@ -111,38 +94,36 @@ TEST(RenderCommand, BadInputWritesNothing) {
         "vitreous": { "spacing_mm": 1.0 },
         "instruments": [ { "type": "vitrector", "mesh": "corrupt.obj",
                            "keyframes": [ { "tip_mm": [0, 0, 0], "direction": [0, 0, -1] } ] } ] })";
-    const ProcessResult corrupt = runCommandLine("render " + bad.string() + " -o " + out.string());
+    const RunResult corrupt = runCommandLine("render " + bad.string() + " -o " + out.string());
     EXPECT_EQ(corrupt.exitCode, 1);
-    EXPECT_NE(corrupt.output.find("corrupt.obj"), std::string::npos) << corrupt.output;
-    EXPECT_EQ(lineCount(corrupt.output), 1) << corrupt.output;
+    EXPECT_NE(corrupt.all().find("corrupt.obj"), std::string::npos) << corrupt.all();
+    EXPECT_EQ(lineCount(corrupt.all()), 1) << corrupt.all();
     EXPECT_FALSE(fs::exists(out));
 
     // A missing and a corrupt .vdb gel, and an unreadable gray image for the 2D gel.
     std::ofstream(bad) << R"({ "format": "vitreo-scene", "version": 1,
         "vitreous": { "source": "vdb", "file": "nope.vdb" } })";
-    const ProcessResult noVdb = runCommandLine("render " + bad.string() + " -o " + out.string());
+    const RunResult noVdb = runCommandLine("render " + bad.string() + " -o " + out.string());
     EXPECT_EQ(noVdb.exitCode, 1);
-    EXPECT_NE(noVdb.output.find("/vitreous/file: file not found"), std::string::npos)
-        << noVdb.output;
+    EXPECT_NE(noVdb.all().find("/vitreous/file: file not found"), std::string::npos) << noVdb.all();
     const fs::path vdb = bad.parent_path() / "corrupt.vdb";
     std::ofstream(vdb) << "not an OpenVDB file";
     std::ofstream(bad) << R"({ "format": "vitreo-scene", "version": 1,
         "vitreous": { "source": "vdb", "file": "corrupt.vdb" } })";
-    const ProcessResult badVdb = runCommandLine("render " + bad.string() + " -o " + out.string());
+    const RunResult badVdb = runCommandLine("render " + bad.string() + " -o " + out.string());
     EXPECT_EQ(badVdb.exitCode, 1);
-    EXPECT_NE(badVdb.output.find("corrupt.vdb"), std::string::npos) << badVdb.output;
-    EXPECT_EQ(lineCount(badVdb.output), 1) << badVdb.output;
+    EXPECT_NE(badVdb.all().find("corrupt.vdb"), std::string::npos) << badVdb.all();
+    EXPECT_EQ(lineCount(badVdb.all()), 1) << badVdb.all();
     std::ofstream(bad) << R"({ "format": "vitreo-scene", "version": 1,
         "vitreous": { "source": "image", "file": "corrupt.vdb" } })";
-    const ProcessResult badImage = runCommandLine("render " + bad.string() + " -o " + out.string());
+    const RunResult badImage = runCommandLine("render " + bad.string() + " -o " + out.string());
     EXPECT_EQ(badImage.exitCode, 1);
-    EXPECT_NE(badImage.output.find("cannot read image"), std::string::npos) << badImage.output;
+    EXPECT_NE(badImage.all().find("cannot read image"), std::string::npos) << badImage.all();
     EXPECT_FALSE(fs::exists(out));
 
-    const ProcessResult unwritable =
-        runCommandLine("render " + kTiny + " -o /proc/vitreo-out --quiet");
+    const RunResult unwritable = runCommandLine("render " + kTiny + " -o /proc/vitreo-out --quiet");
     EXPECT_EQ(unwritable.exitCode, 1);
-    EXPECT_NE(unwritable.output.find("/proc/vitreo-out"), std::string::npos) << unwritable.output;
+    EXPECT_NE(unwritable.all().find("/proc/vitreo-out"), std::string::npos) << unwritable.all();
 }
 
 TEST(RenderCommand, SameBytesAcrossRunsThreadsAndCache) {
@@ -156,8 +137,8 @@ TEST(RenderCommand, SameBytesAcrossRunsThreadsAndCache) {
                              "VITREO_THREADS=1 LP_NUM_THREADS=1")
                   .exitCode,
               0);
-    const ProcessResult sim = runCommandLine("simulate " + kTiny + " --quiet -o " + cache.string());
-    ASSERT_EQ(sim.exitCode, 0) << sim.output;
+    const RunResult sim = runCommandLine("simulate " + kTiny + " --quiet -o " + cache.string());
+    ASSERT_EQ(sim.exitCode, 0) << sim.all();
     // Two processes, each a part of the sequence, as on a farm.
     ASSERT_EQ(runCommandLine("render --cache " + cache.string() + " --frames 0:1 --quiet -o " +
                              c.string())
@@ -187,10 +168,10 @@ TEST(RenderCommand, SameBytesAcrossRunsThreadsAndCache) {
 TEST(RenderCommand, InterruptLeavesOnlyCompleteFilesAndRerunFinishes) {
     const fs::path out = tempDir("interrupt");
     // Ctrl-C (SIGINT) shortly after the start: the run stops after the frame in progress.
-    const ProcessResult stopped =
+    const RunResult stopped =
         runCommandLine("render " + kTiny + " --size 320x240 --quiet -o " + out.string(),
                        "timeout --preserve-status -s INT 1.5");
-    EXPECT_TRUE(stopped.exitCode == 130 || stopped.exitCode == 0) << stopped.output;
+    EXPECT_TRUE(stopped.exitCode == 130 || stopped.exitCode == 0) << stopped.all();
     if (fs::exists(out))
         for (const auto& e : fs::directory_iterator(out)) {
             const std::string name = e.path().filename().string();
@@ -202,9 +183,59 @@ TEST(RenderCommand, InterruptLeavesOnlyCompleteFilesAndRerunFinishes) {
                 EXPECT_EQ(bytes.substr(bytes.size() - 8, 4), "IEND") << name;
             }
         }
-    const ProcessResult rerun =
+    const RunResult rerun =
         runCommandLine("render " + kTiny + " --size 320x240 --quiet -o " + out.string());
-    EXPECT_EQ(rerun.exitCode, 0) << rerun.output;
+    EXPECT_EQ(rerun.exitCode, 0) << rerun.all();
     for (const char* f : {"frame_0000.png", "frame_0001.png", "frame_0002.png", "summary.json"})
         EXPECT_TRUE(fs::exists(out / f)) << f;
+}
+
+// The output pattern is user text: a printf directive in it must neither crash the program
+// nor reach printf, and a bad one is refused when the scene is read, before any folder exists.
+TEST(RenderCommand, BadOutputPatternIsRefusedBeforeAnythingIsWritten) {
+    const fs::path dir = tempDir("bad-pattern");
+    fs::create_directories(dir);
+    const fs::path out = dir / "frames";
+    for (const char* pattern : {"%n%04d.png", "%s%s%s%s%04d.png", "frame_%04d.tiff"}) {
+        SCOPED_TRACE(pattern);
+        const fs::path scene = dir / "scene.json";
+        std::ofstream(scene) << R"({ "format": "vitreo-scene", "version": 1,
+            "vitreous": { "spacing_mm": 1.0 }, "output": { "pattern": ")"
+                             << pattern << R"(" } })";
+        const RunResult r = runCommandLine("render " + scene.string() + " -o " + out.string());
+        EXPECT_EQ(r.exitCode, 1) << r.all();
+        EXPECT_EQ(lineCount(r.all()), 1) << r.all();
+        EXPECT_NE(r.all().find("scene.json: /output/pattern: "), std::string::npos) << r.all();
+        EXPECT_FALSE(fs::exists(out));
+    }
+}
+
+// The scene's own output pattern names the frames everywhere, the farm's completeness check
+// included.
+TEST(RenderCommand, OwnOutputPatternNamesTheFramesAndTheFarmFindsThem) {
+    const fs::path dir = tempDir("own-pattern");
+    fs::create_directories(dir);
+    const fs::path scene = dir / "scene.json";
+    std::string text = readFile(kTiny);
+    text.replace(text.find("../../../scenes/meshes/vitrector.obj"),
+                 std::string("../../../scenes/meshes/vitrector.obj").size(),
+                 std::string(VITREO_SOURCE_DIR) + "/scenes/meshes/vitrector.obj");
+    text.insert(text.rfind('}'), R"(, "output": { "pattern": "shot-%02d.png" })");
+    std::ofstream(scene) << text;
+    // The farm's layout, made here without Slurm: the cache, the frames, one part's summary.
+    ASSERT_EQ(
+        runCommandLine("simulate " + scene.string() + " --quiet -o " + (dir / "cache").string())
+            .exitCode,
+        0);
+    fs::create_directories(dir / "parts");
+    const RunResult r = runCommandLine("render --cache " + (dir / "cache").string() +
+                                       " --quiet -o " + (dir / "frames").string() + " --summary " +
+                                       (dir / "parts" / "summary_0000.json").string());
+    ASSERT_EQ(r.exitCode, 0) << r.all();
+    for (const char* f : {"shot-00.png", "shot-01.png", "shot-02.png"})
+        EXPECT_TRUE(fs::exists(dir / "frames" / f)) << f;
+    EXPECT_FALSE(fs::exists(dir / "frames" / "frame_0000.png"));
+    const RunResult check = runCommandLine("farm --internal-check " + dir.string());
+    EXPECT_EQ(check.exitCode, 0) << check.all();
+    EXPECT_NE(readFile(dir / "summary.json").find("\"complete\": true"), std::string::npos);
 }

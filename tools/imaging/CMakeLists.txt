@@ -1,0 +1,24 @@
+# vitreo_imaging: image files, comparison metrics (SSIM, FLIP), the diff report, plots.
+# OpenCV and nlohmann-json; no OpenVDB, no GL.
+
+# assets/ -> a generated .cpp with the report's page, style sheet and script as string literals.
+set(VITREO_REPORT_ASSETS report.html report.css report.js)
+list(TRANSFORM VITREO_REPORT_ASSETS PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/assets/
+     OUTPUT_VARIABLE VITREO_REPORT_ASSET_FILES)
+set(VITREO_EMBEDDED_REPORT_ASSETS ${CMAKE_BINARY_DIR}/generated/tools/imaging/ReportAssets.cpp)
+string(REPLACE ";" "|" VITREO_REPORT_ASSET_NAMES "${VITREO_REPORT_ASSETS}")
+add_custom_command(
+  OUTPUT ${VITREO_EMBEDDED_REPORT_ASSETS}
+  COMMAND ${CMAKE_COMMAND} -DASSET_DIR=${CMAKE_CURRENT_SOURCE_DIR}/assets
+          "-DASSETS=${VITREO_REPORT_ASSET_NAMES}" -DOUT=${VITREO_EMBEDDED_REPORT_ASSETS}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/EmbedAssets.cmake
+  DEPENDS ${VITREO_REPORT_ASSET_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/EmbedAssets.cmake
+  COMMENT "Embedding tools/imaging/assets/ into the diff report"
+  VERBATIM)
+
+add_library(vitreo_imaging STATIC
+  Srgb.cpp ImageFile.cpp NormalisedImage.cpp impl/Filtering.cpp Ssim.cpp Flip.cpp
+  ErrorMetrics.cpp Verdict.cpp ImageDiff.cpp impl/ReportAssets.cpp DiffReport.cpp Plot.cpp
+  ${VITREO_EMBEDDED_REPORT_ASSETS})
+target_link_libraries(vitreo_imaging PUBLIC vitreo_common ${OpenCV_LIBS}
+                                     PRIVATE nlohmann_json::nlohmann_json TBB::tbb vitreo_warnings)
