@@ -1,5 +1,5 @@
-file(GLOB VITREO_RENDER_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*Test.cpp)
-vitreo_add_test_suite(vitreo_tests_render ${VITREO_RENDER_TEST_SOURCES})
+vitreo_add_test_suite(vitreo_tests_render
+  BadInputTest.cpp BeerLambertTest.cpp DeterminismTest.cpp MeshCacheTest.cpp SmokeTest.cpp SpotShadowTest.cpp)
 vitreo_unity(vitreo_tests_render)
 target_link_libraries(vitreo_tests_render PRIVATE vitreo_render)
 

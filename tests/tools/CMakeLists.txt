@@ -18,3 +18,5 @@ vitreo_tools_suite(vitreo_tests_studies vitreo_studies studies/ShadowStudyTest.c
 vitreo_tools_suite(vitreo_tests_commands vitreo_commands commands/RenderCommandTest.cpp
                    commands/GoldenTest.cpp)
 vitreo_unity(vitreo_tests_commands)
+vitreo_unity(vitreo_tests_imaging)
+vitreo_unity(vitreo_tests_studies)

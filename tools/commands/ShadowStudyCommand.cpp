@@ -25,10 +25,10 @@
 #include <thread>
 
 #include "core/Error.h"
+#include "core/Hash.h"
 #include "tools/commands/Commands.h"
 #include "tools/common/AtomicFile.h"
 #include "tools/common/Cli.h"
-#include "core/Hash.h"
 #include "tools/common/Progress.h"
 #include "tools/common/ReadFile.h"
 #include "tools/common/Timing.h"

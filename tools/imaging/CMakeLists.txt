@@ -20,5 +20,6 @@ add_library(vitreo_imaging STATIC
   Srgb.cpp ImageFile.cpp NormalisedImage.cpp impl/Filtering.cpp Ssim.cpp Flip.cpp
   ErrorMetrics.cpp Verdict.cpp ImageDiff.cpp impl/ReportAssets.cpp DiffReport.cpp Plot.cpp
   ${VITREO_EMBEDDED_REPORT_ASSETS})
+vitreo_unity(vitreo_imaging)
 target_link_libraries(vitreo_imaging PUBLIC vitreo_common ${OpenCV_LIBS}
                                      PRIVATE nlohmann_json::nlohmann_json TBB::tbb vitreo_warnings)

@@ -4,8 +4,8 @@
 
 #include <cstdio>
 
-#include "tools/common/AtomicFile.h"
 #include "core/Error.h"
+#include "tools/common/AtomicFile.h"
 #include "tools/scene/SceneJson.h"
 
 namespace vitreo {
@@ -38,9 +38,15 @@ void writeCacheFrame(const fs::path& cache, const FrameState& state,
     }
     const fs::path target = cacheFramePath(cache, state.frame);
     writeAtomically(target, [&](const fs::path& tmp) {
-        openvdb::io::File file(tmp.string());
-        file.write(grids, meta);
-        file.close();
+        try {
+            openvdb::io::File file(tmp.string());
+            file.write(grids, meta);
+            file.close();
+        } catch (const openvdb::Exception& e) {
+            throw IoError(target.string() + ": cannot write the cache frame: " + e.what());
+        } catch (const std::ios_base::failure& e) {
+            throw IoError(target.string() + ": cannot write the cache frame: " + e.what());
+        }
     });
 }
 

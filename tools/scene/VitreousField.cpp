@@ -16,7 +16,8 @@ namespace {
 
 // Retina plus choroid under the sclera (0.1-0.25 mm and about 0.3 mm, scenes/README.md).
 constexpr double kRetinaChoroidMm = 0.3;
-// Posterior lens surface: 7.2 mm behind the corneal apex (scenes/README.md), measured from the centre.
+// Posterior lens surface: 7.2 mm behind the corneal apex (scenes/README.md), measured from the
+// centre.
 constexpr double kLensBackBehindApexMm = 7.2;
 constexpr double kLensRadiusMm = 4.75;
 // Memory a lattice element costs through the whole pipeline (grids, lattice, render upload).
@@ -149,7 +150,8 @@ VitreousGrids buildVitreous(const Scene& scene) {
                 const openvdb::Coord c(i, j, k);
                 dAcc.setValue(c, float(std::clamp(d, 1e-3, 1.0)));
                 if (material >= 0) mAcc.setValue(c, material);
-                // Anchors (scenes/README.md): the vitreous base around the ora serrata, and the disc.
+                // Anchors (scenes/README.md): the vitreous base around the ora serrata, and the
+                // disc.
                 const bool base =
                     radius - r < v.anchorBaseWidthMm && p.z() > front - 2.0 && p.z() > 0.3 * radius;
                 const bool disc = (p - opticDisc).norm() < v.anchorDiscRadiusMm;

@@ -19,7 +19,7 @@ render::VolumeData volumeFromGrid(const openvdb::FloatGrid& grid) {
     const openvdb::math::Transform& xform = grid.transform();
     if (!xform.isLinear())
         throw ValueError("grid '" + grid.getName() +
-                          "': only linear transforms can be rendered (not a frustum)");
+                         "': only linear transforms can be rendered (not a frustum)");
     // OpenVDB matrices act on row vectors (v * M): transpose into Eigen's column convention.
     const openvdb::Mat4d m = xform.baseMap()->getAffineMap()->getMat4();
     Eigen::Matrix4f worldFromVdbIndex;

@@ -5,4 +5,5 @@ add_library(vitreo_studies STATIC
   ShadowPredictor.cpp ShadowMeasurement.cpp StudyRow.cpp StudyChecks.cpp
   impl/Polygon.cpp impl/ShadowEdge.cpp impl/PixelRegions.cpp
   MaterialLut.cpp DemoImage.cpp Deform2d.cpp ImageWarp.cpp)
+vitreo_unity(vitreo_studies)
 target_link_libraries(vitreo_studies PUBLIC vitreo_scene PRIVATE vitreo_warnings)

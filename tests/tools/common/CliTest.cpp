@@ -1,8 +1,8 @@
 // ArgParser: every malformed command line is a UsageError; values convert strictly.
 #include <gtest/gtest.h>
 
-#include "tools/common/Cli.h"
 #include "core/Error.h"
+#include "tools/common/Cli.h"
 
 using vitreo::ArgParser;
 using vitreo::UsageError;
