@@ -239,3 +239,21 @@ TEST(RenderCommand, OwnOutputPatternNamesTheFramesAndTheFarmFindsThem) {
     EXPECT_EQ(check.exitCode, 0) << check.all();
     EXPECT_NE(readFile(dir / "summary.json").find("\"complete\": true"), std::string::npos);
 }
+
+// An .exr pattern gives linear float RGBA in OpenEXR files (magic number 76 2f 31 01).
+TEST(RenderCommand, ExrPatternWritesOpenExrFrames) {
+    const fs::path dir = tempDir("exr-pattern");
+    fs::create_directories(dir);
+    std::string text = readFile(kTiny);
+    text.replace(text.find("../../../scenes/meshes/vitrector.obj"),
+                 std::string("../../../scenes/meshes/vitrector.obj").size(),
+                 std::string(VITREO_SOURCE_DIR) + "/scenes/meshes/vitrector.obj");
+    text.insert(text.rfind('}'), R"(, "output": { "pattern": "f%03d.exr" })");
+    std::ofstream(dir / "scene.json") << text;
+    const RunResult r = runCommandLine("render " + (dir / "scene.json").string() +
+                                       " --frames 0:0 --quiet -o " + (dir / "out").string());
+    ASSERT_EQ(r.exitCode, 0) << r.all();
+    const std::string exr = readFile(dir / "out" / "f000.exr");
+    ASSERT_GE(exr.size(), 4u);
+    EXPECT_EQ(exr.substr(0, 4), std::string("\x76\x2f\x31\x01", 4));
+}
