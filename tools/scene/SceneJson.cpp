@@ -6,6 +6,7 @@
 
 #include "core/Error.h"
 #include "tools/common/ReadFile.h"
+#include "tools/scene/JsonStructure.h"
 
 namespace vitreo {
 
@@ -35,6 +36,7 @@ std::pair<std::size_t, std::size_t> lineColumn(const std::string& text, std::siz
 }  // namespace
 
 nlohmann::json parseJsonText(const std::string& text, const std::string& fileName) {
+    checkJsonStructure(text, fileName);
     try {
         return nlohmann::json::parse(text, nullptr, true, /*ignore_comments=*/true);
     } catch (const nlohmann::json::parse_error& e) {

@@ -143,3 +143,28 @@ TEST(Scene, NumberOverflowIsPlacedAndExplained) {
     EXPECT_NE(e.find("1e400"), std::string::npos) << e;
     EXPECT_EQ(e.find("json.exception"), std::string::npos) << e;
 }
+
+TEST(Scene, DeepNestingIsRefusedWithItsPlace) {
+    // 100,000 levels: the parser would accept them, and quoting the value in an error message
+    // would recurse once per level.
+    const std::string deep = std::string(kHead) + "\n  \"title\": " + std::string(100000, '[') +
+                             std::string(100000, ']') + " }";
+    const std::string e = errorOf(deep);
+    EXPECT_NE(e.find("bad.json:2:"), std::string::npos) << e.substr(0, 200);
+    EXPECT_NE(e.find("nested deeper than 64 levels"), std::string::npos) << e.substr(0, 200);
+    EXPECT_LT(e.size(), 200u);
+}
+
+TEST(Scene, DuplicateKeyNamesBothPlaces) {
+    const std::string e =
+        errorOf(std::string(kHead) + "\n  \"timeline\": { \"frames\": 3,\n    \"frames\": 4 } }");
+    EXPECT_NE(e.find("bad.json:3:5: key \"frames\" appears twice in one object (first at 2:17"),
+              std::string::npos)
+        << e;
+    // The same key in two different objects is fine, and so is a key-like string as a value.
+    const fs::path file = fs::path(VITREO_BINARY_DIR) / "test-scenes" / "dup-ok.json";
+    fs::create_directories(file.parent_path());
+    std::ofstream(file) << kHead << R"("title": "frames", "timeline": { "frames": 3 },
+        /* "frames": 9 in a comment */ "render": { "width": 64 } })";
+    EXPECT_NO_THROW(vitreo::loadScene(file));
+}
