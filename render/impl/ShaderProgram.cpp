@@ -18,15 +18,16 @@ const char* findEmbedded(const std::string& name) {
 }
 
 void expand(const std::string& name, std::ostringstream& out, std::vector<std::string>& files,
-            int depth) {
-    const char* text = findEmbedded(name);
-    if (!text) throw GlError("shader file 'shaders/" + name + "' is not built into the program");
-    if (depth > 8) throw GlError("shaders/" + name + ": #include nested too deeply");
-    const int fileIndex = static_cast<int>(files.size());
-    files.push_back("shaders/" + name);
+            int depth);
+
+// Copies the lines of `text` (file `name`, number `fileIndex` in `files`; its first line is
+// `firstLine`) into `out`, each #include replaced by the file it names and followed by a #line
+// directive back to this file, so the driver's messages point at the right file and line.
+void copyLines(const std::string& name, const std::string& text, int firstLine, int fileIndex,
+               std::ostringstream& out, std::vector<std::string>& files, int depth) {
     std::istringstream in(text);
     std::string line;
-    int lineNo = 0;
+    int lineNo = firstLine - 1;
     while (std::getline(in, line)) {
         ++lineNo;
         if (line.rfind("#include", 0) == 0) {
@@ -42,6 +43,16 @@ void expand(const std::string& name, std::ostringstream& out, std::vector<std::s
     }
 }
 
+void expand(const std::string& name, std::ostringstream& out, std::vector<std::string>& files,
+            int depth) {
+    const char* text = findEmbedded(name);
+    if (!text) throw GlError("shader file 'shaders/" + name + "' is not built into the program");
+    if (depth > 8) throw GlError("shaders/" + name + ": #include nested too deeply");
+    const int fileIndex = static_cast<int>(files.size());
+    files.push_back("shaders/" + name);
+    copyLines(name, text, 1, fileIndex, out, files, depth);
+}
+
 }  // namespace
 
 std::string shaderSource(const std::string& name, const std::string& defines,
@@ -54,23 +65,8 @@ std::string shaderSource(const std::string& name, const std::string& defines,
     std::ostringstream out;
     out << src.substr(0, eol + 1) << defines;
     files.push_back("shaders/" + name);
-    std::istringstream in(src.substr(eol + 1));
-    std::string line;
-    int lineNo = 1;
     out << "#line 2 0\n";
-    while (std::getline(in, line)) {
-        ++lineNo;
-        if (line.rfind("#include", 0) == 0) {
-            const auto q0 = line.find('"'), q1 = line.rfind('"');
-            if (q0 == std::string::npos || q1 <= q0)
-                throw GlError("shaders/" + name + ":" + std::to_string(lineNo) +
-                              ": malformed #include");
-            expand(line.substr(q0 + 1, q1 - q0 - 1), out, files, 1);
-            out << "#line " << lineNo + 1 << " 0\n";
-        } else {
-            out << line << "\n";
-        }
-    }
+    copyLines(name, src.substr(eol + 1), 2, 0, out, files, 0);
     return out.str();
 }
 
