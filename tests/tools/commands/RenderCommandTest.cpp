@@ -220,7 +220,7 @@ TEST(RenderCommand, OwnOutputPatternNamesTheFramesAndTheFarmFindsThem) {
     text.replace(text.find("../../../scenes/meshes/vitrector.obj"),
                  std::string("../../../scenes/meshes/vitrector.obj").size(),
                  std::string(VITREO_SOURCE_DIR) + "/scenes/meshes/vitrector.obj");
-    text.insert(text.rfind('}'), R"(, "output": { "pattern": "shot-%02d.png" })");
+    text.insert(text.rfind('}'), R"(, "output": { "pattern": "shot_%04d.png" })");
     std::ofstream(scene) << text;
     // The farm's layout, made here without Slurm: the cache, the frames, one part's summary.
     ASSERT_EQ(
@@ -232,7 +232,7 @@ TEST(RenderCommand, OwnOutputPatternNamesTheFramesAndTheFarmFindsThem) {
                                        " --quiet -o " + (dir / "frames").string() + " --summary " +
                                        (dir / "parts" / "summary_0000.json").string());
     ASSERT_EQ(r.exitCode, 0) << r.all();
-    for (const char* f : {"shot-00.png", "shot-01.png", "shot-02.png"})
+    for (const char* f : {"shot_0000.png", "shot_0001.png", "shot_0002.png"})
         EXPECT_TRUE(fs::exists(dir / "frames" / f)) << f;
     EXPECT_FALSE(fs::exists(dir / "frames" / "frame_0000.png"));
     const RunResult check = runCommandLine("farm --internal-check " + dir.string());
