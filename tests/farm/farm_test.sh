@@ -53,9 +53,11 @@ host=$(hostname -s)
 cpus=$(nproc)
 mem=$(( $(awk '/MemTotal/ {print int($2 / 1024)}' /proc/meminfo) * 9 / 10 ))
 conf="$work/slurm/slurm.conf"
+# The daemons talk over 127.0.0.1, so the host name need not resolve (a container or chroot may
+# not list it in /etc/hosts).
 cat > "$conf" <<CONF
 ClusterName=vitreo-test
-SlurmctldHost=$host
+SlurmctldHost=$host(127.0.0.1)
 SlurmctldPort=16917
 SlurmdPort=16918
 AuthType=auth/munge
@@ -73,7 +75,7 @@ SlurmctldLogFile=$work/slurm/log/slurmctld.log
 SlurmdLogFile=$work/slurm/log/slurmd.log
 ReturnToService=2
 MpiDefault=none
-NodeName=$host CPUs=$cpus RealMemory=$mem State=UNKNOWN
+NodeName=$host NodeAddr=127.0.0.1 CPUs=$cpus RealMemory=$mem State=UNKNOWN
 PartitionName=debug Nodes=$host Default=YES MaxTime=INFINITE State=UP
 CONF
 export SLURM_CONF="$conf"
