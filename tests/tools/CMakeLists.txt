@@ -10,6 +10,7 @@ endfunction()
 
 vitreo_tools_suite(vitreo_tests_common vitreo_common common/CliTest.cpp)
 vitreo_tools_suite(vitreo_tests_imaging vitreo_imaging imaging/DiffTest.cpp imaging/DiffIdiffTest.cpp
+                   imaging/ImageProbeTest.cpp
                    imaging/DiffHtmlTest.cpp imaging/ImageFileTest.cpp)
 vitreo_tools_suite(vitreo_tests_scene vitreo_scene scene/SceneTest.cpp scene/OutputPatternTest.cpp
                    scene/VdbInputTest.cpp)

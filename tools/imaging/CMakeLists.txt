@@ -17,7 +17,7 @@ add_custom_command(
   VERBATIM)
 
 add_library(vitreo_imaging STATIC
-  Srgb.cpp ImageFile.cpp NormalisedImage.cpp impl/Filtering.cpp Ssim.cpp Flip.cpp
+  Srgb.cpp ImageProbe.cpp ImageFile.cpp NormalisedImage.cpp impl/Filtering.cpp Ssim.cpp Flip.cpp
   ErrorMetrics.cpp Verdict.cpp ImageDiff.cpp impl/ReportAssets.cpp DiffReport.cpp Plot.cpp
   ${VITREO_EMBEDDED_REPORT_ASSETS})
 vitreo_unity(vitreo_imaging)

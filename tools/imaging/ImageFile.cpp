@@ -9,6 +9,7 @@
 #include "core/Error.h"
 #include "tools/common/AtomicFile.h"
 #include "tools/common/ReadFile.h"
+#include "tools/imaging/ImageProbe.h"
 #include "tools/imaging/Srgb.h"
 
 namespace fs = std::filesystem;
@@ -115,6 +116,7 @@ void writeImage(const fs::path& path, const cv::Mat& rgba, bool sixteenBit) {
 
 cv::Mat decodeImageBytes(std::span<const unsigned char> bytes, const std::string& name) {
     if (bytes.empty()) throw IoError("cannot read image '" + name + "': the file is empty");
+    checkImageSize(bytes, name);
     const cv::Mat raw(1, static_cast<int>(bytes.size()), CV_8U,
                       const_cast<unsigned char*>(bytes.data()));
     cv::Mat m;

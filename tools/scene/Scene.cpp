@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "core/Error.h"
+#include "tools/imaging/ImageProbe.h"
 #include "tools/scene/OutputPattern.h"
 #include "tools/scene/SceneJson.h"
 
@@ -74,7 +75,10 @@ EyeSpec readEye(JsonObject eye, const std::filesystem::path& dir) {
     e.globeDiameterMm = eye.number("globe_diameter_mm", e.globeDiameterMm, 8, 40);
     e.scleraThicknessMm = eye.number("sclera_thickness_mm", e.scleraThicknessMm, 0.05, 3);
     e.pupilDiameterMm = eye.number("pupil_diameter_mm", e.pupilDiameterMm, 1, 10);
-    if (eye.has("fundus_image")) e.fundus = resolveFile(eye, "fundus_image", dir).string();
+    if (eye.has("fundus_image")) {
+        e.fundus = resolveFile(eye, "fundus_image", dir).string();
+        checkImageFile(e.fundus, eye.where("fundus_image") + " (" + e.fundus + ")");
+    }
     e.lens = eye.boolean("lens", e.lens);
     e.iris = eye.boolean("iris", e.iris);
     if (auto cut = eye.optionalObject("cutaway")) {
@@ -118,6 +122,7 @@ VitreousSpec readVitreous(JsonObject gel, const std::filesystem::path& dir) {
     } else if (source == "image") {
         v.source = VitreousSpec::Source::Image;
         v.file = resolveFile(gel, "file", dir);
+        checkImageFile(v.file, gel.where("file") + " (" + v.file.string() + ")");
     }
     v.coreDensity = gel.number("core_density", v.coreDensity, 0, 1);
     v.cortexDensity = gel.number("cortex_density", v.cortexDensity, 0, 1);

@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/Error.h"
+#include "tools/common/PhysicalMemory.h"
 
 namespace vitreo {
 
@@ -23,11 +24,6 @@ constexpr double kLensRadiusMm = 4.75;
 // Memory a lattice element costs through the whole pipeline (grids, lattice, render upload).
 constexpr double kBytesPerElement = 200;
 
-double physicalMemoryBytes() {
-    const long pages = sysconf(_SC_PHYS_PAGES), pageSize = sysconf(_SC_PAGE_SIZE);
-    return pages > 0 && pageSize > 0 ? double(pages) * double(pageSize) : 8e9;
-}
-
 // A smooth deterministic pattern for the fibrous texture of the gel (collagen fibres run
 // anterior-posterior): a few sines, no random state, so every run gives the same bytes.
 double fibres(const Eigen::Vector3d& p) {
@@ -35,6 +31,18 @@ double fibres(const Eigen::Vector3d& p) {
            0.25 * std::sin(2.1 * p.x() + 0.7 * std::sin(0.9 * p.z())) *
                std::sin(1.7 * p.y() + 0.5 * std::sin(1.3 * p.z())) +
            0.25 * std::sin(0.8 * p.x() + 1.1 * p.y() + 0.4 * p.z());
+}
+
+// Refuses, before anything is voxelised, a lattice of `elements` that would not fit in memory.
+void checkLatticeFits(double elements, const std::string& where, const std::string& remedy) {
+    const double needBytes = elements * kBytesPerElement;
+    if (needBytes <= 0.8 * physicalMemoryBytes()) return;
+    char msg[256];
+    std::snprintf(msg, sizeof msg,
+                  ": a lattice of %.3g elements would need about %.1f GiB of memory, this "
+                  "machine has %.1f GiB; ",
+                  elements, needBytes / (1 << 30), physicalMemoryBytes() / (1 << 30));
+    throw InputError(where + msg + remedy);
 }
 
 }  // namespace
@@ -73,8 +81,13 @@ VitreousGrids buildVitreous(const Scene& scene) {
             out.density = grid;
         } catch (const openvdb::Exception& e) {
             throw InputError(v.file.string() + ": cannot read grid '" + v.gridName +
-                             "': " + e.what());
+                             "' (not a complete OpenVDB file: truncated or corrupt): " + e.what());
         }
+        // Every active voxel becomes an element, those of tiles too: one tile can stand for
+        // millions of them in a file of a few bytes.
+        checkLatticeFits(double(out.density->activeVoxelCount()),
+                         scene.file.string() + ": /vitreous/file (" + v.file.string() + ")",
+                         "use a grid with fewer active voxels");
         return out;
     }
 
@@ -96,15 +109,7 @@ VitreousGrids buildVitreous(const Scene& scene) {
     const int n = static_cast<int>(std::ceil(radius / h)) + 1;
     // Refuse before allocating: a sphere of this radius holds about 4/3 pi n^3 elements.
     const double elements = 4.0 / 3.0 * M_PI * std::pow(radius / h, 3);
-    const double needBytes = elements * kBytesPerElement;
-    if (needBytes > 0.8 * physicalMemoryBytes()) {
-        char msg[256];
-        std::snprintf(msg, sizeof msg,
-                      ": a lattice of %.3g elements would need about %.1f GiB of memory, this "
-                      "machine has %.1f GiB; use a larger spacing",
-                      elements, needBytes / (1 << 30), physicalMemoryBytes() / (1 << 30));
-        throw InputError(where + msg);
-    }
+    checkLatticeFits(elements, where, "use a larger spacing");
 
     auto dAcc = out.density->getAccessor();
     auto mAcc = out.material->getAccessor();

@@ -9,6 +9,7 @@
 #include <mutex>
 
 #include "core/Error.h"
+#include "tools/common/PhysicalMemory.h"
 
 namespace vitreo {
 
@@ -27,6 +28,15 @@ render::VolumeData volumeFromGrid(const openvdb::FloatGrid& grid) {
         for (int c = 0; c < 4; ++c) worldFromVdbIndex(r, c) = static_cast<float>(m(c, r));
     const openvdb::Coord lo = box.min();
     const openvdb::Coord dim = box.dim();
+    // The dense copy holds the whole active bounding box: a grid of one huge tile is a few bytes
+    // in its file and could be more than the machine's memory here.
+    const double denseBytes = double(dim.x()) * double(dim.y()) * double(dim.z()) * sizeof(float);
+    if (denseBytes > 0.5 * physicalMemoryBytes())
+        throw ValueError("grid '" + grid.getName() + "': its active region of " +
+                         std::to_string(dim.x()) + " x " + std::to_string(dim.y()) + " x " +
+                         std::to_string(dim.z()) + " voxels would need " +
+                         std::to_string(int(denseBytes / (1 << 30))) +
+                         " GiB to render densely (expected at most half of the machine's memory)");
     out.dims = Eigen::Vector3i(dim.x(), dim.y(), dim.z());
     out.worldFromIndex.matrix() = worldFromVdbIndex;
     out.worldFromIndex.translate(Eigen::Vector3f(float(lo.x()), float(lo.y()), float(lo.z())));

@@ -168,3 +168,23 @@ TEST(Scene, DuplicateKeyNamesBothPlaces) {
         /* "frames": 9 in a comment */ "render": { "width": 64 } })";
     EXPECT_NO_THROW(vitreo::loadScene(file));
 }
+
+TEST(Scene, HugeFundusImageIsRefusedFromItsHeader) {
+    // A PNG header announcing 20000 x 20000 pixels: a few bytes on disk, 1.6 GB decoded.
+    const fs::path dir = fs::path(VITREO_BINARY_DIR) / "test-scenes" / "huge-fundus";
+    fs::create_directories(dir);
+    const unsigned char header[] = {0x89, 'P', 'N',  'G',  '\r', '\n', 0x1a, '\n', 0,    0,
+                                    0,    13,  'I',  'H',  'D',  'R',  0,    0,    0x4e, 0x20,
+                                    0,    0,   0x4e, 0x20, 8,    6,    0,    0,    0};
+    std::ofstream(dir / "huge.png", std::ios::binary)
+        .write(reinterpret_cast<const char*>(header), sizeof header);
+    std::ofstream(dir / "scene.json") << kHead << R"("eye": { "fundus_image": "huge.png" } })";
+    try {
+        vitreo::loadScene(dir / "scene.json");
+        FAIL() << "no error";
+    } catch (const InputError& e) {
+        const std::string m = e.what();
+        EXPECT_NE(m.find("scene.json: /eye/fundus_image"), std::string::npos) << m;
+        EXPECT_NE(m.find("an image of 20000 x 20000 pixels"), std::string::npos) << m;
+    }
+}

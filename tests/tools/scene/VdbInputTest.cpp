@@ -2,10 +2,15 @@
 // error naming the file.
 #include <gtest/gtest.h>
 
+#include <openvdb/io/File.h>
+
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 
 #include "core/Error.h"
+#include "tools/scene/Scene.h"
+#include "tools/scene/VitreousField.h"
 #include "tools/scene/VolumeFromGrid.h"
 
 // OpenVDB's file reader leaks a few objects when it rejects a corrupt file (the error path
@@ -47,6 +52,48 @@ TEST(VdbInput, CorruptVdbNamesTheFile) {
     EXPECT_THROW(loadVdbVolume(path), InputError);
     const std::string msg = errorOf([&] { loadVdbVolume(path); });
     EXPECT_NE(msg.find(path), std::string::npos) << msg;
+}
+
+}  // namespace
+}  // namespace vitreo
+
+namespace fs = std::filesystem;
+
+namespace vitreo {
+namespace {
+
+// One active tile standing for 2^36 voxels: a small file, far more than any machine's memory
+// once made dense or voxelised. Both are refused before allocating.
+TEST(VdbInput, HugeTileIsRefusedBeforeAllocating) {
+    openvdb::initialize();
+    openvdb::FloatGrid::Ptr grid = openvdb::FloatGrid::create(0.0f);
+    grid->setName("density");
+    grid->tree().fill(openvdb::CoordBBox(openvdb::Coord(0), openvdb::Coord(4095)), 1.0f, true);
+    EXPECT_GT(grid->activeVoxelCount(), openvdb::Index64(1) << 35);
+    const auto t0 = std::chrono::steady_clock::now();
+    try {
+        volumeFromGrid(*grid);
+        FAIL() << "no error";
+    } catch (const ValueError& e) {
+        EXPECT_NE(std::string(e.what()).find("4096 x 4096 x 4096 voxels"), std::string::npos)
+            << e.what();
+    }
+
+    const fs::path dir = fs::path(VITREO_BINARY_DIR) / "test-output" / "vdb-input" / "tile";
+    fs::create_directories(dir);
+    openvdb::io::File(dir / "tile.vdb").write({grid});
+    std::ofstream(dir / "scene.json") << R"({ "format": "vitreo-scene", "version": 1,
+        "vitreous": { "source": "vdb", "file": "tile.vdb" } })";
+    const Scene scene = loadScene(dir / "scene.json");
+    try {
+        buildVitreous(scene);
+        FAIL() << "no error";
+    } catch (const InputError& e) {
+        const std::string m = e.what();
+        EXPECT_NE(m.find("scene.json: /vitreous/file"), std::string::npos) << m;
+        EXPECT_NE(m.find("GiB of memory"), std::string::npos) << m;
+    }
+    EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(10));
 }
 
 }  // namespace
