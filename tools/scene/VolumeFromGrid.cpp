@@ -91,7 +91,11 @@ render::VolumeData loadVdbVolume(const std::string& path, const std::string& gri
     } catch (const std::ios_base::failure& e) {
         throw InputError(path + ": cannot read the .vdb file (" + e.what() + ")");
     }
-    return volumeFromGrid(*openvdb::gridPtrCast<openvdb::FloatGrid>(base));
+    try {
+        return volumeFromGrid(*openvdb::gridPtrCast<openvdb::FloatGrid>(base));
+    } catch (const ValueError& e) {
+        throw InputError(path + ": " + e.what());
+    }
 }
 
 }  // namespace vitreo
