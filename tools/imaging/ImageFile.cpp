@@ -116,7 +116,12 @@ void writeImage(const fs::path& path, const cv::Mat& rgba, bool sixteenBit) {
 
 cv::Mat decodeImageBytes(std::span<const unsigned char> bytes, const std::string& name) {
     if (bytes.empty()) throw IoError("cannot read image '" + name + "': the file is empty");
-    checkImageSize(bytes, name);
+    try {
+        checkImageSize(bytes, name);
+    } catch (const InputError& e) {
+        throw IoError(std::string("cannot read image: ") + e.what());
+    }
+    checkPngIntegrity(bytes, "cannot read image '" + name + "'");
     const cv::Mat raw(1, static_cast<int>(bytes.size()), CV_8U,
                       const_cast<unsigned char*>(bytes.data()));
     cv::Mat m;

@@ -1,5 +1,6 @@
 #include "tools/imaging/ImageProbe.h"
 
+#include <array>
 #include <cstdint>
 #include <cstring>
 #include <fstream>
@@ -90,6 +91,22 @@ std::optional<ImageSize> probeExr(std::span<const unsigned char> b) {
     return std::nullopt;
 }
 
+// CRC-32 as PNG defines it (ISO 3309, polynomial 0xedb88320), over a chunk's type and data.
+std::uint32_t crc32(std::span<const unsigned char> bytes) {
+    static const auto table = [] {
+        std::array<std::uint32_t, 256> t{};
+        for (std::uint32_t n = 0; n < 256; ++n) {
+            std::uint32_t c = n;
+            for (int k = 0; k < 8; ++k) c = (c & 1) ? 0xedb88320u ^ (c >> 1) : c >> 1;
+            t[n] = c;
+        }
+        return t;
+    }();
+    std::uint32_t c = 0xffffffffu;
+    for (unsigned char b : bytes) c = table[(c ^ b) & 0xff] ^ (c >> 8);
+    return c ^ 0xffffffffu;
+}
+
 }  // namespace
 
 std::optional<ImageSize> probeImageSize(std::span<const unsigned char> bytes) {
@@ -101,6 +118,9 @@ std::optional<ImageSize> probeImageSize(std::span<const unsigned char> bytes) {
 void checkImageSize(std::span<const unsigned char> bytes, const std::string& what) {
     const std::optional<ImageSize> s = probeImageSize(bytes);
     if (!s) return;
+    if (s->width <= 0 || s->height <= 0)
+        throw InputError(what + ": an image of " + std::to_string(s->width) + " x " +
+                         std::to_string(s->height) + " pixels (expected at least 1 x 1)");
     if (s->width > kMaxImageSide || s->height > kMaxImageSide ||
         s->width * s->height > kMaxImagePixels)
         throw InputError(what + ": an image of " + std::to_string(s->width) + " x " +
@@ -109,15 +129,40 @@ void checkImageSize(std::span<const unsigned char> bytes, const std::string& wha
                          std::to_string(kMaxImagePixels) + " pixels in all)");
 }
 
+void checkPngIntegrity(std::span<const unsigned char> b, const std::string& what) {
+    if (!probePng(b)) return;
+    std::size_t at = 8;
+    while (true) {
+        if (at + 8 > b.size())
+            throw IoError(what + ": truncated PNG: it ends at byte " + std::to_string(b.size()) +
+                          " without an IEND chunk");
+        const std::size_t length = bigEndian(b, at, 4);
+        const std::string type(reinterpret_cast<const char*>(b.data() + at + 4), 4);
+        if (length > b.size() || at + 12 + length > b.size())
+            throw IoError(what + ": truncated PNG: chunk '" + type + "' at byte " +
+                          std::to_string(at) + " runs past the end of the file");
+        const std::uint32_t stored = bigEndian(b, at + 8 + length, 4);
+        if (crc32(b.subspan(at + 4, length + 4)) != stored)
+            throw IoError(what + ": corrupt PNG: chunk '" + type + "' at byte " +
+                          std::to_string(at) + " fails its CRC check");
+        if (type == "IEND") return;
+        at += 12 + length;
+    }
+}
+
 void checkImageFile(const std::filesystem::path& file, const std::string& what) {
+    // A PNG is read whole to check its chunks (images are capped by checkInputFile's size);
+    // the other headers probed here sit in the first few KiB.
     checkInputFile(file);
-    // The headers probed here sit in the first bytes; an EXR's attributes in its first few KiB.
     std::vector<unsigned char> head(64 * 1024);
-    std::ifstream in(file, std::ios::binary);
-    if (!in) throw IoError(file.string() + ": cannot open");
-    in.read(reinterpret_cast<char*>(head.data()), std::streamsize(head.size()));
-    head.resize(std::size_t(in.gcount()));
+    {
+        std::ifstream in(file, std::ios::binary);
+        if (!in) throw IoError(file.string() + ": cannot open");
+        in.read(reinterpret_cast<char*>(head.data()), std::streamsize(head.size()));
+        head.resize(std::size_t(in.gcount()));
+    }
     checkImageSize(head, what);
+    if (probePng(head)) checkPngIntegrity(readFileBytes(file), what);
 }
 
 }  // namespace vitreo

@@ -26,8 +26,14 @@ std::optional<ImageSize> probeImageSize(std::span<const unsigned char> bytes);
 /// says the image is larger than the limits above. Formats it cannot probe pass.
 void checkImageSize(std::span<const unsigned char> bytes, const std::string& what);
 
-/// The same for a file, reading only its header. Throws IoError naming the file when it is not
-/// a readable regular file.
+/// For a PNG, walks its chunks and checks each one's CRC and that the file ends with IEND, so
+/// that a truncated or corrupt file is refused with what is wrong instead of reaching libpng
+/// (which prints its own messages). Throws IoError "`what`: truncated PNG: ..." or "corrupt
+/// PNG: ..."; other formats pass.
+void checkPngIntegrity(std::span<const unsigned char> bytes, const std::string& what);
+
+/// checkImageSize and checkPngIntegrity for a file. Throws IoError naming the file when it is
+/// not a readable regular file.
 void checkImageFile(const std::filesystem::path& file, const std::string& what);
 
 }  // namespace vitreo

@@ -10,8 +10,10 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <opencv2/imgcodecs.hpp>
 #include <sstream>
 #include <string>
+#include <vector>
 
 namespace fs = std::filesystem;
 
@@ -256,4 +258,29 @@ TEST(RenderCommand, ExrPatternWritesOpenExrFrames) {
     const std::string exr = readFile(dir / "out" / "f000.exr");
     ASSERT_GE(exr.size(), 4u);
     EXPECT_EQ(exr.substr(0, 4), std::string("\x76\x2f\x31\x01", 4));
+}
+
+// A truncated fundus image: vitreo's one line (libpng's own messages never reach the user),
+// the JSON path, and no output folder.
+TEST(RenderCommand, TruncatedFundusImageIsOneLineAndWritesNothing) {
+    const fs::path dir = tempDir("truncated-fundus");
+    fs::create_directories(dir);
+    std::vector<unsigned char> png;
+    ASSERT_TRUE(cv::imencode(".png", cv::Mat(48, 64, CV_8UC3, cv::Scalar(20, 60, 200)), png));
+    std::ofstream(dir / "fundus.png", std::ios::binary)
+        .write(reinterpret_cast<const char*>(png.data()), std::streamsize(png.size() / 2));
+    std::string text = readFile(kTiny);
+    text.replace(text.find("../../../scenes/meshes/vitrector.obj"),
+                 std::string("../../../scenes/meshes/vitrector.obj").size(),
+                 std::string(VITREO_SOURCE_DIR) + "/scenes/meshes/vitrector.obj");
+    text.insert(text.find("\"vitreous\""), R"("eye": { "fundus_image": "fundus.png" }, )");
+    std::ofstream(dir / "scene.json") << text;
+    const RunResult r =
+        runCommandLine("render " + (dir / "scene.json").string() + " -o " + (dir / "out").string());
+    EXPECT_EQ(r.exitCode, 1) << r.all();
+    EXPECT_EQ(lineCount(r.all()), 1) << r.all();
+    EXPECT_NE(r.all().find("/eye/fundus_image"), std::string::npos) << r.all();
+    EXPECT_NE(r.all().find("truncated PNG"), std::string::npos) << r.all();
+    EXPECT_EQ(r.all().find("libpng"), std::string::npos) << r.all();
+    EXPECT_FALSE(fs::exists(dir / "out"));
 }

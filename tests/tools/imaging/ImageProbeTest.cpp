@@ -60,7 +60,7 @@ TEST(ImageProbe, RefusesAHugeImageBeforeDecodingIt) {
     try {
         decodeImageBytes(huge, "huge.png");
         FAIL() << "no error";
-    } catch (const InputError& e) {
+    } catch (const IoError& e) {  // to `vitreo diff`, unreadable (exit code 4)
         EXPECT_NE(std::string(e.what()).find("huge.png: an image of 20000 x 20000 pixels"),
                   std::string::npos)
             << e.what();
@@ -69,6 +69,29 @@ TEST(ImageProbe, RefusesAHugeImageBeforeDecodingIt) {
     EXPECT_NO_THROW(checkImageSize(pngHeader(4000, 3000), "ok.png"));
     EXPECT_THROW(checkImageSize(pngHeader(16385, 16), "wide.png"), InputError);
     EXPECT_THROW(checkImageSize(pngHeader(16384, 16384), "many.png"), InputError);
+    EXPECT_THROW(checkImageSize(pngHeader(0, 16), "empty.png"), InputError);
+}
+
+// A truncated or bit-flipped PNG is refused with what is wrong before libpng sees it (libpng
+// would print messages of its own beside vitreo's one line).
+TEST(ImageProbe, TruncatedOrCorruptPngIsNamedBeforeDecoding) {
+    std::vector<unsigned char> png;
+    ASSERT_TRUE(cv::imencode(".png", cv::Mat(40, 30, CV_8UC3, cv::Scalar(1, 2, 3)), png));
+    EXPECT_NO_THROW(checkPngIntegrity(png, "ok.png"));
+    const std::vector<unsigned char> truncated(png.begin(), png.begin() + png.size() / 2);
+    std::vector<unsigned char> flipped = png;
+    flipped[flipped.size() / 2] ^= 0x10;  // inside the image data
+    for (const auto& [bytes, expected] : {std::pair{truncated, std::string("truncated PNG")},
+                                          std::pair{flipped, std::string("fails its CRC check")}}) {
+        SCOPED_TRACE(expected);
+        try {
+            decodeImageBytes(bytes, "x.png");
+            FAIL() << "no error";
+        } catch (const IoError& e) {
+            EXPECT_NE(std::string(e.what()).find("'x.png'"), std::string::npos) << e.what();
+            EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << e.what();
+        }
+    }
 }
 
 }  // namespace
