@@ -15,6 +15,9 @@ SceneRenderer::SceneRenderer(const Scene& scene, render::GlBackend backend, int 
     mRenderer = std::make_unique<render::Renderer>(*mContext, settings);
     mMeshes = buildEyeMeshes(scene);
     updateGelOptics();
+    // Uploads the eye, and so decodes its textures (the fundus image), now: a file that fails
+    // fails before the caller creates any output.
+    mRenderer->setMeshes(mMeshes.eye);
 }
 
 void SceneRenderer::updateGelOptics() {
