@@ -182,9 +182,9 @@ void ChainMailSolver::solveWithSplit(int split, const std::array<AxisProblem, 3>
     std::array<double, 2> busy{};
     if (solveSplit(split, splitUp_, p, owner_.data(), scratch_[split], axisStats[split], busy,
                    first, second)) {
-        // Moved when two splits in a row ask for it: one solve's timings on a shared
-        // machine are noisy, and each move rewrites the owner bytes of three layers. The
-        // halves' times follow their elements' costs and the speed of the core that ran
+        // Moved when two splits in a row ask for it: one solve's timings are noisy
+        // (other processes share the cores), and each move rewrites the owner bytes of three
+        // layers. The halves' times follow their elements' costs and the speed of the core that ran
         // them: mostly the second thread to arrive runs the upper half.
         const int want = cutShiftWanted(busy, splitLayers_);
         if (want != 0 && want == splitLean_) {

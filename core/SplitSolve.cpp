@@ -54,8 +54,9 @@ struct SplitShared {
     };
     /// How far (in keys) a half may run ahead of the other. Offers come late only to a half
     /// that is ahead; each such offer moves an element again and its wave behind it, so a half
-    /// that gets far ahead (the other one descheduled on a busy machine) mostly makes work. 2^16
-    /// keys are 1/128 of a violation (a float's 23 bits of mantissa), about one layer of a wave.
+    /// that gets far ahead (the other thread descheduled by the operating system) mostly makes
+    /// work. 2^16 keys are 1/128 of a violation (a float's 23 bits of mantissa), about one layer of
+    /// a wave.
     static constexpr uint32_t kLead = uint32_t{1} << 16;
     std::array<Side, 2> side;
     std::array<std::unique_ptr<SplitMessage[]>, 2> outbox;  // rings, written by their side
@@ -156,8 +157,8 @@ public:
         // A run of pops between looks at the inbox: a message costs a cache line moving from
         // core to core, so offers are sent and read in batches. Timed (the time-stamp counter:
         // a few cycles), so the solver can move the cut toward the half that cost less: the
-        // halves' costs per element differ with the material, and a core's speed with the
-        // load of a shared machine.
+        // halves' costs per element differ with the material, and a core's speed with
+        // whatever else the operating system runs on it.
         const uint64_t start = ticks();
         uint64_t moves = 0, pushes = 0;
         batch(moves, pushes, most_);
@@ -285,7 +286,7 @@ private:
 /// How the two threads share a split axis's halves. Each first solves a whole axis of its
 /// own; the first to finish steps both halves (the one behind catching up, so none is moved
 /// twice for being early), until the second one arrives and takes the upper half. A thread
-/// that a busy machine slows, or whose axis had more to do, so costs the other no idle time
+/// that other processes slow, or whose axis had more to do, so costs the other no idle time
 /// (had the other two axes run side by side after the split, the faster thread would wait for
 /// the slower at the end).
 struct SplitTeam {

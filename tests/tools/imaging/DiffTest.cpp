@@ -337,8 +337,8 @@ TEST(Diff, JsonReportHasEveryMetric) {
 
 TEST(Diff, SequenceOf640x480FramesIsFast) {
     // 8 frames of a 640x480 sequence, well under a second each. The budget is in CPU seconds of
-    // all threads, so that a loaded machine (or a sanitised build) measures the work, not the
-    // waiting.
+    // all threads, so that other processes on the cores (or a sanitised build) measures the work,
+    // not the waiting.
     const fs::path dir = freshDir("speed");
     const int frames = 8;
     for (int i = 0; i < frames; ++i) {
