@@ -1,7 +1,6 @@
 #include "tools/scene/SceneJson.h"
 
 #include <cmath>
-#include <fstream>
 #include <sstream>
 
 #include "core/Error.h"

@@ -1,7 +1,6 @@
 #include "tools/scene/VitreousField.h"
 
 #include <openvdb/io/File.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
