@@ -39,9 +39,8 @@ const aiScene* importScene(Assimp::Importer& importer, const std::string& path) 
     }
     if (!scene || (scene->mFlags & AI_SCENE_FLAGS_INCOMPLETE) || scene->mNumMeshes == 0) {
         const std::string why = importer.GetErrorString();
-        throw InputError(path + ": cannot read the mesh (" +
-                         (why.empty() ? std::string("the importer found no mesh in it") : why) +
-                         ")");
+        throw InputError(path + (why.empty() ? std::string(": not a mesh (assimp found none in it)")
+                                             : ": cannot read the mesh (" + why + ")"));
     }
     return scene;
 }

@@ -8,12 +8,13 @@ function(vitreo_tools_suite name lib)
   target_compile_definitions(${name} PRIVATE VITREO_EXE="$<TARGET_FILE:vitreo>")
 endfunction()
 
-vitreo_tools_suite(vitreo_tests_common vitreo_common common/CliTest.cpp)
+vitreo_tools_suite(vitreo_tests_common vitreo_common common/CliTest.cpp common/MemoryBudgetTest.cpp
+                   common/StderrCaptureTest.cpp)
 vitreo_tools_suite(vitreo_tests_imaging vitreo_imaging imaging/DiffTest.cpp imaging/DiffIdiffTest.cpp
                    imaging/ImageProbeTest.cpp
                    imaging/DiffHtmlTest.cpp imaging/ImageFileTest.cpp)
 vitreo_tools_suite(vitreo_tests_scene vitreo_scene scene/SceneTest.cpp scene/OutputPatternTest.cpp
-                   scene/VdbInputTest.cpp)
+                   scene/VdbInputTest.cpp scene/HostileSceneTest.cpp)
 vitreo_tools_suite(vitreo_tests_studies vitreo_studies studies/ShadowStudyTest.cpp
                    studies/Deform2dTest.cpp)
 vitreo_tools_suite(vitreo_tests_commands vitreo_commands commands/RenderCommandTest.cpp

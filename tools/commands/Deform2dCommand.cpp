@@ -21,7 +21,7 @@
 #include "tools/common/Cli.h"
 #include "tools/common/Progress.h"
 #include "tools/common/ReadFile.h"
-#include "tools/imaging/ImageProbe.h"
+#include "tools/imaging/ImageFile.h"
 #include "tools/studies/Deform2d.h"
 #include "tools/studies/DemoImage.h"
 #include "tools/studies/MaterialLut.h"
@@ -50,19 +50,7 @@ void writeImageFile(const fs::path& path, const cv::Mat& image) {
 }
 
 cv::Mat readGray(const fs::path& file) {
-    std::error_code ec;
-    if (!fs::is_regular_file(file, ec)) throw IoError(file.string() + ": no such image file");
-    const std::vector<unsigned char> bytes = readFileBytes(file);
-    checkImageSize(bytes, file.string());
-    cv::Mat gray;
-    try {
-        if (!bytes.empty()) gray = cv::imdecode(bytes, cv::IMREAD_GRAYSCALE);
-    } catch (const cv::Exception&) {
-        gray.release();
-    }
-    if (gray.empty())
-        throw IoError(file.string() + ": cannot read as an image (not a format OpenCV reads)");
-    return gray;
+    return decodeImageBytes(readFileBytes(file), file.string(), cv::IMREAD_GRAYSCALE);
 }
 
 // ---- Command-line values.

@@ -21,6 +21,7 @@
 #include "tools/common/Cli.h"
 #include "tools/common/ShellQuote.h"
 #include "tools/scene/FrameCache.h"
+#include "tools/scene/SceneInputs.h"
 #include "tools/scene/SceneJson.h"
 #include "tools/studies/ShadowStudy.h"
 
@@ -234,6 +235,8 @@ int runFarm(const Args& args) {
     f.scenePath = fs::absolute(p.get("SCENE"));
     f.dir = fs::absolute(fs::path(p.get("-o"))).lexically_normal();
     f.scene = loadScene(f.scenePath);
+    // The jobs run elsewhere and later: a bad mesh, image or gel is found here, not there.
+    checkSceneInputs(f.scene, true);
     f.exe = selfExe().string();
     if (p.has("--size")) {
         ArgParser::toSize(p.get("--size"), "--size");

@@ -12,6 +12,7 @@
 #include "tools/commands/FrameRange.h"
 #include "tools/common/AtomicFile.h"
 #include "tools/common/Cli.h"
+#include "tools/common/MemoryBudget.h"
 #include "tools/common/Progress.h"
 #include "tools/common/Timing.h"
 #include "tools/imaging/ImageFile.h"
@@ -47,8 +48,13 @@ int runRender(const Args& args) {
                 "render from a `vitreo simulate` cache instead of simulating (SCENE is then "
                 "taken from the cache)")
         .option({"--summary"}, "FILE", "where to write the summary (default: DIR/summary.json)")
+        .option(
+            {"--max-memory"}, "SIZE",
+            "memory the command may plan to use (4G, 512M, ...); inputs estimated to need more are "
+            "refused before allocating (default: 3/4 of physical memory)")
         .flag({"--quiet"}, "print nothing but errors");
     if (!p.parse(args)) return 0;
+    if (p.has("--max-memory")) setMemoryBudget(parseMemorySize(p.get("--max-memory")));
 
     Scene scene;
     std::optional<fs::path> cache;

@@ -19,6 +19,7 @@
 #include <cstring>
 #include <iostream>
 #include <map>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
@@ -29,6 +30,7 @@
 #include "tools/commands/Commands.h"
 #include "tools/common/AtomicFile.h"
 #include "tools/common/Cli.h"
+#include "tools/common/MemoryBudget.h"
 #include "tools/common/Progress.h"
 #include "tools/common/ReadFile.h"
 #include "tools/common/Timing.h"
@@ -87,11 +89,23 @@ std::optional<StudyRow> readRow(const fs::path& file, const std::string& key) {
 }
 
 // Renders, measures and predicts `todo` in this process with one GL context.
-void renderConfigs(const StudySetup& setup, const std::vector<StudyConfig>& todo,
-                   const StudyOptions& o) {
-    Scene work = setup.scene;  // the renderer reads the configured scene through this reference
-    SceneRenderer renderer(work, o.backend, o.width, o.height);
-    const VitreousGrids gel = buildVitreous(setup.scene);  // the rest gel, once
+// What rendering a study needs, made once: everything that can fail on bad input (the
+// meshes, the fundus image, the gel, the GL context) fails while it is made.
+struct StudyRendering {
+    StudyRendering(const StudySetup& setup, const StudyOptions& o)
+        : work(setup.scene),
+          renderer(work, o.backend, o.width, o.height),
+          gel(buildVitreous(setup.scene)) {}
+    Scene work;  // the renderer reads the configured scene through this reference
+    SceneRenderer renderer;
+    VitreousGrids gel;  // the rest gel
+};
+
+void renderConfigs(const StudySetup& setup, StudyRendering& rendering,
+                   const std::vector<StudyConfig>& todo, const StudyOptions& o) {
+    Scene& work = rendering.work;
+    SceneRenderer& renderer = rendering.renderer;
+    const VitreousGrids& gel = rendering.gel;
     const render::Mesh& mesh = renderer.instrumentMesh(setup.vitrector);
     const PixelProjector projector(renderer.camera(0.0), o.width, o.height);
     // Renders without instruments depend only on the lamp and the gel: keep them.
@@ -418,6 +432,10 @@ bool parseStudy(const Args& args, StudyPlan& plan) {
         .option({"--size"}, "WxH", "image size (default: the scene's render.width x height)")
         .option({"-j", "--jobs"}, "N", "worker processes rendering configurations in parallel", "1")
         .option({"--gl"}, "osmesa|egl", "OpenGL backend (default: the scene's render.gl)")
+        .option(
+            {"--max-memory"}, "SIZE",
+            "memory the command may plan to use (4G, 512M, ...); inputs estimated to need more are "
+            "refused before allocating (default: 3/4 of physical memory)")
         .flag({"--quiet"}, "print nothing but errors")
         .epilog(
             "parameters: tip_height (mm above the posterior pole), lamp_distance (mm from "
@@ -427,6 +445,7 @@ bool parseStudy(const Args& args, StudyPlan& plan) {
             "shadow-study --sweep tip_height=0:5:0.5 --sweep source_size=0.2,0.8 -o study "
             "--jobs 2");
     if (!p.parse(args)) return false;
+    if (p.has("--max-memory")) setMemoryBudget(parseMemorySize(p.get("--max-memory")));
 
     StudyOptions& o = plan.options;
     o.sceneFile = p.has("SCENE") ? fs::path(p.get("SCENE"))
@@ -454,6 +473,7 @@ bool parseStudy(const Args& args, StudyPlan& plan) {
 // A worker process: renders the configurations of the hidden option's list.
 int runAsWorker(const StudyPlan& plan, const std::string& list) {
     const StudyOptions& o = plan.options;
+    StudyRendering rendering(plan.setup, o);
     prepareOutputFolder(o.outDir / "rows");
     prepareOutputFolder(o.outDir / "renders");
     std::vector<StudyConfig> todo;
@@ -462,7 +482,7 @@ int runAsWorker(const StudyPlan& plan, const std::string& list) {
         const long i = ArgParser::toInt(item, kWorkerOption, 0, long(plan.configs.size()) - 1);
         todo.push_back(plan.configs[std::size_t(i)]);
     }
-    renderConfigs(plan.setup, todo, o);
+    renderConfigs(plan.setup, rendering, todo, o);
     return interrupted() ? 130 : 0;
 }
 
@@ -505,6 +525,7 @@ int runShadowStudy(const Args& allArgs) {
     installInterruptHandler();
     if (workerList) return runAsWorker(plan, *workerList);
 
+    auto rendering = std::make_unique<StudyRendering>(setup, o);  // before anything is written
     prepareOutputFolder(o.outDir);
     prepareOutputFolder(o.outDir / "rows");
     prepareOutputFolder(o.outDir / "renders");
@@ -522,8 +543,9 @@ int runShadowStudy(const Args& allArgs) {
     const auto t0 = SteadyClock::now();
     const int workers = std::min<int>(plan.jobs, int(todo.size()));
     if (workers == 1) {
-        renderConfigs(setup, todo, o);
+        renderConfigs(setup, *rendering, todo, o);
     } else if (workers > 1) {
+        rendering.reset();  // each worker makes its own
         runWorkers(args, todo, workers, o);
     }
     if (interrupted()) {

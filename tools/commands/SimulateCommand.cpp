@@ -7,8 +7,10 @@
 #include "tools/commands/FrameRange.h"
 #include "tools/common/AtomicFile.h"
 #include "tools/common/Cli.h"
+#include "tools/common/MemoryBudget.h"
 #include "tools/common/Progress.h"
 #include "tools/scene/FrameCache.h"
+#include "tools/scene/SceneInputs.h"
 #include "tools/scene/Vitrectomy.h"
 
 namespace vitreo {
@@ -23,15 +25,23 @@ int runSimulate(const Args& args) {
     p.positional("SCENE", "scene file")
         .option({"-o", "--output"}, "CACHE", "cache folder")
         .option({"--frames"}, "0:B", "simulate frames 0 to B (default: all)")
+        .option(
+            {"--max-memory"}, "SIZE",
+            "memory the command may plan to use (4G, 512M, ...); inputs estimated to need more are "
+            "refused before allocating (default: 3/4 of physical memory)")
         .flag({"--quiet"}, "print nothing but errors");
     if (!p.parse(args)) return 0;
+    if (p.has("--max-memory")) setMemoryBudget(parseMemorySize(p.get("--max-memory")));
     if (!p.has("-o")) throw UsageError("vitreo simulate: missing -o CACHE");
     const Scene scene = loadScene(p.get("SCENE"));
     const auto [first, last] = frameRange(p, scene.frames);
     (void)first;
     const fs::path cache = p.get("-o");
     const bool quiet = p.has("--quiet");
-    Vitrectomy sim(scene);  // bad input fails here, before anything is written
+    // Bad input fails here, before anything is written: the gel while the simulation is made,
+    // the meshes and images that `render --cache` will read later.
+    Vitrectomy sim(scene);
+    checkSceneInputs(scene, false);
     prepareOutputFolder(cache);
     removeStaleTemporaries(cache);
     installInterruptHandler();

@@ -16,10 +16,14 @@ add_custom_command(
   COMMENT "Embedding tools/imaging/assets/ into the diff report"
   VERBATIM)
 
+# vitreo_image_probe: image headers and PNG integrity, standard library only.
+add_library(vitreo_image_probe STATIC ImageProbe.cpp)
+target_link_libraries(vitreo_image_probe PUBLIC vitreo_common PRIVATE vitreo_warnings)
+
 add_library(vitreo_imaging STATIC
-  Srgb.cpp ImageProbe.cpp ImageFile.cpp NormalisedImage.cpp impl/Filtering.cpp Ssim.cpp Flip.cpp
+  Srgb.cpp ImageFile.cpp NormalisedImage.cpp impl/Filtering.cpp Ssim.cpp Flip.cpp
   ErrorMetrics.cpp Verdict.cpp ImageDiff.cpp impl/ReportAssets.cpp DiffReport.cpp Plot.cpp
   ${VITREO_EMBEDDED_REPORT_ASSETS})
 vitreo_unity(vitreo_imaging)
-target_link_libraries(vitreo_imaging PUBLIC vitreo_common ${OpenCV_LIBS}
+target_link_libraries(vitreo_imaging PUBLIC vitreo_common vitreo_image_probe ${OpenCV_LIBS}
                                      PRIVATE nlohmann_json::nlohmann_json TBB::tbb vitreo_warnings)

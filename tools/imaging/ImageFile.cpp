@@ -9,6 +9,7 @@
 #include "core/Error.h"
 #include "tools/common/AtomicFile.h"
 #include "tools/common/ReadFile.h"
+#include "tools/common/StderrCapture.h"
 #include "tools/imaging/ImageProbe.h"
 #include "tools/imaging/Srgb.h"
 
@@ -114,7 +115,7 @@ void writeImage(const fs::path& path, const cv::Mat& rgba, bool sixteenBit) {
     writeBytesAtomically(path, encode(swapRedBlue(samples), ext, name));
 }
 
-cv::Mat decodeImageBytes(std::span<const unsigned char> bytes, const std::string& name) {
+cv::Mat decodeImageBytes(std::span<const unsigned char> bytes, const std::string& name, int flags) {
     if (bytes.empty()) throw IoError("cannot read image '" + name + "': the file is empty");
     try {
         checkImageSize(bytes, name);
@@ -125,13 +126,17 @@ cv::Mat decodeImageBytes(std::span<const unsigned char> bytes, const std::string
     const cv::Mat raw(1, static_cast<int>(bytes.size()), CV_8U,
                       const_cast<unsigned char*>(bytes.data()));
     cv::Mat m;
+    // libpng and libjpeg print their complaints on stderr; they become part of the one line.
+    StderrCapture capture;
     try {
-        m = cv::imdecode(raw, cv::IMREAD_UNCHANGED);
+        m = cv::imdecode(raw, flags);
     } catch (const cv::Exception&) {
         m.release();
     }
+    const std::string said = capture.finish();
     if (m.empty() || m.dims != 2 || m.channels() < 1 || m.channels() > 4)
-        throw IoError("cannot read image '" + name + "': not a decodable image");
+        throw IoError("cannot read image '" + name + "': not a decodable image" +
+                      (said.empty() ? std::string() : " (the decoder said: " + said + ")"));
     return swapRedBlue(m);
 }
 

@@ -27,9 +27,12 @@ cv::Mat readImageRgba(const std::filesystem::path& path);
 cv::Mat linearToSrgb8(const cv::Mat& linearRgba);
 
 /// Decodes an encoded image held in memory as stored: the file's sample type (8-, 16-bit or
-/// float) and 1 to 4 channels (gray, gray + alpha, RGB, RGBA). `name` names the source in
-/// errors. Throws IoError when the bytes are empty or not a decodable image.
-cv::Mat decodeImageBytes(std::span<const unsigned char> bytes, const std::string& name);
+/// float) and 1 to 4 channels (gray, gray + alpha, RGB, RGBA), or as `flags` (OpenCV's
+/// cv::IMREAD_* flags) ask. `name` names the source in errors. Throws IoError when the bytes
+/// are empty, larger than the image limits, or not a decodable image (with the decoder's own
+/// message, which is kept off the terminal).
+cv::Mat decodeImageBytes(std::span<const unsigned char> bytes, const std::string& name,
+                         int flags = -1 /* cv::IMREAD_UNCHANGED */);
 
 /// Encodes a gray, RGB or RGBA image of 8- or 16-bit samples as PNG. Throws ValueError for
 /// another shape or type, IoError when the encoder fails.

@@ -153,7 +153,7 @@ void checkPngIntegrity(std::span<const unsigned char> b, const std::string& what
 void checkImageFile(const std::filesystem::path& file, const std::string& what) {
     // A PNG is read whole to check its chunks (images are capped by checkInputFile's size);
     // the other headers probed here sit in the first few KiB.
-    checkInputFile(file);
+    if (checkInputFile(file) == 0) throw InputError(what + ": an empty file (expected an image)");
     std::vector<unsigned char> head(64 * 1024);
     {
         std::ifstream in(file, std::ios::binary);

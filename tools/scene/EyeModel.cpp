@@ -3,6 +3,8 @@
 #include <cmath>
 #include <functional>
 
+#include "core/Error.h"
+#include "tools/common/StderrCapture.h"
 #include "tools/scene/VitreousField.h"
 
 namespace vitreo {
@@ -147,9 +149,16 @@ EyeMeshes buildEyeMeshes(const Scene& scene) {
         add(std::move(lens), m);
     }
 
-    for (const InstrumentSpec& t : scene.instruments) {
+    for (std::size_t i = 0; i < scene.instruments.size(); ++i) {
+        const InstrumentSpec& t = scene.instruments[i];
         if (!t.mesh.empty()) {
-            out.meshes.push_back(std::make_unique<render::Mesh>(render::loadMesh(t.mesh.string())));
+            try {
+                out.meshes.push_back(std::make_unique<render::Mesh>(withStderrCaptured(
+                    [&] { return render::loadMesh(t.mesh.string()); }, "assimp")));
+            } catch (const Error& e) {
+                throw InputError(scene.file.string() + ": /instruments/" + std::to_string(i) +
+                                 "/mesh: " + e.what());
+            }
         } else {
             // No file: the same shape as the committed meshes, a unit-diameter cylinder.
             out.meshes.push_back(

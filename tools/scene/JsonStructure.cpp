@@ -116,9 +116,58 @@ private:
     std::vector<Container> mStack;
 };
 
+// Length of the well-formed UTF-8 sequence at text[i] (RFC 3629: no overlong forms, no
+// surrogates, nothing above U+10FFFF), or 0 where the bytes are not one.
+std::size_t utf8SequenceLength(const std::string& text, std::size_t i) {
+    const auto byte = [&](std::size_t k) {
+        return k < text.size() ? static_cast<unsigned char>(text[k]) : 0u;
+    };
+    const unsigned b0 = byte(i);
+    if (b0 < 0x80) return 1;
+    std::size_t length = 0;
+    unsigned lo = 0x80, hi = 0xBF;  // range of the second byte
+    if (b0 >= 0xC2 && b0 <= 0xDF) {
+        length = 2;
+    } else if (b0 >= 0xE0 && b0 <= 0xEF) {
+        length = 3;
+        if (b0 == 0xE0) lo = 0xA0;
+        if (b0 == 0xED) hi = 0x9F;
+    } else if (b0 >= 0xF0 && b0 <= 0xF4) {
+        length = 4;
+        if (b0 == 0xF0) lo = 0x90;
+        if (b0 == 0xF4) hi = 0x8F;
+    } else {
+        return 0;
+    }
+    if (byte(i + 1) < lo || byte(i + 1) > hi) return 0;
+    for (std::size_t k = 2; k < length; ++k)
+        if (byte(i + k) < 0x80 || byte(i + k) > 0xBF) return 0;
+    return length;
+}
+
+// JSON text is UTF-8 (RFC 8259, section 8.1); a scene's strings end up in messages, file names
+// and summary.json, so a byte that is not is refused where it stands.
+void checkUtf8(const std::string& text, const std::string& fileName) {
+    Place place;
+    for (std::size_t i = 0; i < text.size();) {
+        const std::size_t length = utf8SequenceLength(text, i);
+        if (length == 0)
+            throw InputError(fileName + ":" + place.text() +
+                             ": a byte that is not UTF-8 (expected UTF-8 text)");
+        if (text[i] == '\n') {
+            ++place.line;
+            place.column = 1;
+        } else {
+            ++place.column;
+        }
+        i += length;
+    }
+}
+
 }  // namespace
 
 void checkJsonStructure(const std::string& text, const std::string& fileName, int maxDepth) {
+    checkUtf8(text, fileName);
     Scanner(text, fileName, maxDepth).run();
 }
 

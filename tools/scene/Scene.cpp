@@ -5,7 +5,9 @@
 #include <cmath>
 
 #include "core/Error.h"
+#include "render/Light.h"
 #include "tools/imaging/ImageProbe.h"
+#include "tools/scene/MeshProbe.h"
 #include "tools/scene/OutputPattern.h"
 #include "tools/scene/SceneJson.h"
 
@@ -50,7 +52,7 @@ MaterialSpec readMaterial(JsonObject o, MaterialSpec m) {
 std::vector<PoseKey> readPoseKeys(JsonObject& parent, const std::string& key,
                                   const std::optional<Eigen::Vector3d>& port) {
     std::vector<PoseKey> keys;
-    for (JsonObject k : parent.objects(key, true, 1)) {
+    for (JsonObject k : parent.objects(key, true, 1, kMaxKeyframes)) {
         PoseKey p;
         p.timeS = k.number("time", 0.0, 0, 1e6);
         p.tipMm = k.vec3("tip_mm", std::nullopt, -100, 100);
@@ -129,7 +131,7 @@ VitreousSpec readVitreous(JsonObject gel, const std::filesystem::path& dir) {
     v.cortexThicknessMm = gel.number("cortex_thickness_mm", v.cortexThicknessMm, 0, 10);
     v.hyaloidDensity = gel.number("hyaloid_density", v.hyaloidDensity, 0, 1);
     v.hyaloidThicknessMm = gel.number("hyaloid_thickness_mm", v.hyaloidThicknessMm, 0, 5);
-    for (JsonObject m : gel.objects("materials", false)) {
+    for (JsonObject m : gel.objects("materials", false, 0, kMaxMaterials)) {
         MaterialSpec spec = readMaterial(m, MaterialSpec{});
         if (spec.name.empty()) m.fail("name", "a material name");
         v.materials.push_back(spec);
@@ -139,7 +141,8 @@ VitreousSpec readVitreous(JsonObject gel, const std::filesystem::path& dir) {
         v.soft = readMaterial(lut->object("soft"), v.soft);
         lut->finish();
     }
-    for (JsonObject r : gel.objects("regions", false)) v.regions.push_back(readRegion(r, v));
+    for (JsonObject r : gel.objects("regions", false, 0, kMaxRegions))
+        v.regions.push_back(readRegion(r, v));
     if (auto anchors = gel.optionalObject("anchors")) {
         v.anchorBaseWidthMm = anchors->number("vitreous_base_width_mm", v.anchorBaseWidthMm, 0, 10);
         v.anchorDiscRadiusMm = anchors->number("optic_disc_radius_mm", v.anchorDiscRadiusMm, 0, 5);
@@ -167,7 +170,10 @@ InstrumentSpec readInstrument(JsonObject& in, const EyeSpec& eye,
     t.name = in.string("name", kind);
     t.gaugeMm = in.number("diameter_mm", t.gaugeMm, 0.1, 3);
     t.lengthMm = in.number("length_mm", t.lengthMm, 1, 100);
-    if (in.has("mesh")) t.mesh = resolveFile(in, "mesh", dir);
+    if (in.has("mesh")) {
+        t.mesh = resolveFile(in, "mesh", dir);
+        checkMeshFile(t.mesh, in.where("mesh"));
+    }
     t.color = in.vec3("color", t.color, 0, 1);
     t.castsShadow = in.boolean("casts_shadow", true);
     if (t.kind == InstrumentKind::Vitrector) {
@@ -203,7 +209,7 @@ InstrumentSpec readInstrument(JsonObject& in, const EyeSpec& eye,
 
 std::vector<CameraKey> readCamera(JsonObject cam) {
     std::vector<CameraKey> keys;
-    for (JsonObject k : cam.objects("keyframes", true, 1)) {
+    for (JsonObject k : cam.objects("keyframes", true, 1, kMaxKeyframes)) {
         CameraKey c;
         c.timeS = k.number("time", 0.0, 0, 1e6);
         c.positionMm = k.vec3("position_mm", std::nullopt, -1000, 1000);
@@ -237,14 +243,7 @@ RenderSpec readRender(JsonObject r) {
     return rs;
 }
 
-}  // namespace
-
-std::filesystem::path defaultScenePath() {
-    return std::filesystem::path(VITREO_SCENES_DIR) / "default.json";
-}
-
-Scene loadScene(const std::filesystem::path& path) {
-    const nlohmann::json doc = parseJsonFile(path);
+Scene readScene(const nlohmann::json& doc, const std::filesystem::path& path) {
     const std::string file = path.string();
     const std::filesystem::path dir = path.parent_path().empty() ? "." : path.parent_path();
     JsonObject root(doc, file, "");
@@ -263,8 +262,16 @@ Scene loadScene(const std::filesystem::path& path) {
 
     if (auto gel = root.optionalObject("vitreous")) s.vitreous = readVitreous(*gel, dir);
 
-    for (JsonObject in : root.objects("instruments", false))
+    int lamps = 0;
+    for (JsonObject in : root.objects("instruments", false, 0, kMaxInstruments)) {
         s.instruments.push_back(readInstrument(in, s.eye, dir));
+        // The renderer casts shadows from a fixed number of spot lights.
+        if (s.instruments.back().lamp && ++lamps > render::Lights::kMaxSpotLights)
+            throw InputError(in.where("type") + ": a light pipe beyond the " +
+                             std::to_string(render::Lights::kMaxSpotLights) +
+                             " lamps the renderer shades (expected at most " +
+                             std::to_string(render::Lights::kMaxSpotLights) + " light pipes)");
+    }
 
     if (auto cam = root.optionalObject("camera")) s.camera = readCamera(*cam);
     if (s.camera.empty()) s.camera.push_back(CameraKey{});
@@ -286,6 +293,20 @@ Scene loadScene(const std::filesystem::path& path) {
     }
     root.finish();
     return s;
+}
+
+}  // namespace
+
+std::filesystem::path defaultScenePath() {
+    return std::filesystem::path(VITREO_SCENES_DIR) / "default.json";
+}
+
+Scene loadScene(const std::filesystem::path& path) {
+    return readScene(parseJsonFile(path), path);
+}
+
+Scene loadSceneText(const std::string& text, const std::filesystem::path& path) {
+    return readScene(parseJsonText(text, path.string()), path);
 }
 
 namespace {

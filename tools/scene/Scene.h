@@ -130,8 +130,19 @@ struct Scene {
     OutputPattern outputPattern;  // the frame files' names (output/pattern)
 };
 
-/// Reads and validates a scene file. Throws InputError naming the file and place.
+/// The most entries of a scene's arrays: each costs work in every frame (a region is tested at
+/// every lattice node, an instrument gets a mesh and a shadow map), so they are bounded.
+inline constexpr std::size_t kMaxInstruments = 16;
+inline constexpr std::size_t kMaxKeyframes = 10000;  // per instrument, and the camera's
+inline constexpr std::size_t kMaxRegions = 256;
+inline constexpr std::size_t kMaxMaterials = 64;
+
+/// Reads and validates a scene file: every value, every file it names (regular files; images'
+/// and meshes' sizes from their headers), before anything is made from it. Throws InputError
+/// naming the file and place.
 Scene loadScene(const std::filesystem::path& file);
+/// The same for scene text that `file` names (relative paths are resolved from its folder).
+Scene loadSceneText(const std::string& text, const std::filesystem::path& file);
 /// The scene `tools/vitreo render` renders when given none (scenes/default.json).
 std::filesystem::path defaultScenePath();
 

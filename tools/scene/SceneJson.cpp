@@ -210,16 +210,20 @@ std::optional<JsonObject> JsonObject::optionalObject(const std::string& key) {
 }
 
 std::vector<JsonObject> JsonObject::objects(const std::string& key, bool required,
-                                            std::size_t minCount) {
+                                            std::size_t minCount, std::size_t maxCount) {
     mRead.insert(key);
     std::vector<JsonObject> out;
-    const std::string expected = "an array of at least " + std::to_string(minCount) + " objects";
+    const std::string expected =
+        "an array of " + std::to_string(minCount) + " to " + std::to_string(maxCount) + " objects";
     if (!mValue->contains(key)) {
         if (required) fail(key, expected);
         return out;
     }
     const nlohmann::json& v = (*mValue)[key];
-    if (!v.is_array() || v.size() < minCount) fail(key, expected);
+    if (!v.is_array()) fail(key, expected);
+    if (v.size() < minCount || v.size() > maxCount)
+        throw InputError(where(key) + ": expected " + expected + ", got " +
+                         std::to_string(v.size()));
     for (std::size_t i = 0; i < v.size(); ++i)
         out.emplace_back(v[i], mFile, mPointer + "/" + key + "/" + std::to_string(i));
     return out;

@@ -38,9 +38,10 @@ public:
     Eigen::Vector3d direction(const std::string& key, std::optional<Eigen::Vector3d> fallback);
     JsonObject object(const std::string& key);
     std::optional<JsonObject> optionalObject(const std::string& key);
-    /// The elements of an array of objects.
-    std::vector<JsonObject> objects(const std::string& key, bool required,
-                                    std::size_t minCount = 0);
+    /// The elements of an array of objects, between minCount and maxCount of them (a bound
+    /// on the work each element costs later).
+    std::vector<JsonObject> objects(const std::string& key, bool required, std::size_t minCount,
+                                    std::size_t maxCount);
 
     /// Throws for the first key that was never read.
     void finish() const;

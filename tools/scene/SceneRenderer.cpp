@@ -1,5 +1,7 @@
 #include "tools/scene/SceneRenderer.h"
 
+#include "core/Error.h"
+#include "tools/common/StderrCapture.h"
 #include "tools/scene/VolumeFromGrid.h"
 
 namespace vitreo {
@@ -17,7 +19,12 @@ SceneRenderer::SceneRenderer(const Scene& scene, render::GlBackend backend, int 
     updateGelOptics();
     // Uploads the eye, and so decodes its textures (the fundus image), now: a file that fails
     // fails before the caller creates any output.
-    mRenderer->setMeshes(mMeshes.eye);
+    try {
+        withStderrCaptured([&] { mRenderer->setMeshes(mMeshes.eye); }, "the image decoder");
+    } catch (const InputError& e) {
+        if (scene.eye.fundus == "procedural") throw;
+        throw InputError(scene.file.string() + ": /eye/fundus_image: " + e.what());
+    }
 }
 
 void SceneRenderer::updateGelOptics() {

@@ -8,7 +8,11 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/Error.h"
-#include "tools/common/PhysicalMemory.h"
+#include "tools/common/MemoryBudget.h"
+#include "tools/common/ReadFile.h"
+#include "tools/common/StderrCapture.h"
+#include "tools/imaging/ImageFile.h"
+#include "tools/scene/VolumeFromGrid.h"
 
 namespace vitreo {
 
@@ -32,16 +36,12 @@ double fibres(const Eigen::Vector3d& p) {
            0.25 * std::sin(0.8 * p.x() + 1.1 * p.y() + 0.4 * p.z());
 }
 
-// Refuses, before anything is voxelised, a lattice of `elements` that would not fit in memory.
+// Refuses, before anything is voxelised, a lattice of `elements` that would not fit in the
+// memory budget.
 void checkLatticeFits(double elements, const std::string& where, const std::string& remedy) {
-    const double needBytes = elements * kBytesPerElement;
-    if (needBytes <= 0.8 * physicalMemoryBytes()) return;
-    char msg[256];
-    std::snprintf(msg, sizeof msg,
-                  ": a lattice of %.3g elements would need about %.1f GiB of memory, this "
-                  "machine has %.1f GiB; ",
-                  elements, needBytes / (1 << 30), physicalMemoryBytes() / (1 << 30));
-    throw InputError(where + msg + remedy);
+    char what[64];
+    std::snprintf(what, sizeof what, "a lattice of %.3g elements", elements);
+    checkMemoryNeed(elements * kBytesPerElement, where, what, remedy);
 }
 
 }  // namespace
@@ -68,32 +68,37 @@ VitreousGrids buildVitreous(const Scene& scene) {
     out.pinned->setTransform(out.density->transform().copy());
 
     if (v.source == VitreousSpec::Source::Vdb) {
-        openvdb::io::File file(v.file.string());
         try {
-            file.open();
-            openvdb::GridBase::Ptr base = file.readGrid(v.gridName);
-            file.close();
-            auto grid = openvdb::gridPtrCast<openvdb::FloatGrid>(base);
-            if (!grid)
-                throw InputError(v.file.string() + ": grid '" + v.gridName +
-                                 "' is not a float grid");
-            out.density = grid;
-        } catch (const openvdb::Exception& e) {
-            throw InputError(v.file.string() + ": cannot read grid '" + v.gridName +
-                             "' (not a complete OpenVDB file: truncated or corrupt): " + e.what());
+            out.density = withStderrCaptured(
+                [&] { return readFloatGrid(v.file.string(), v.gridName); }, "OpenVDB");
+        } catch (const Error& e) {
+            throw InputError(scene.file.string() + ": /vitreous/file: " + e.what());
         }
         // Every active voxel becomes an element, those of tiles too: one tile can stand for
         // millions of them in a file of a few bytes.
-        checkLatticeFits(double(out.density->activeVoxelCount()),
-                         scene.file.string() + ": /vitreous/file (" + v.file.string() + ")",
+        const std::string where =
+            scene.file.string() + ": /vitreous/file (" + v.file.string() + ")";
+        checkLatticeFits(double(out.density->activeVoxelCount()), where,
                          "use a grid with fewer active voxels");
+        // The renderer copies the active bounding box densely: two voxels far apart are a
+        // lattice of two elements and a box of any size.
+        const openvdb::Coord dim = out.density->evalActiveVoxelBoundingBox().dim();
+        checkMemoryNeed(double(dim.x()) * double(dim.y()) * double(dim.z()) * sizeof(float), where,
+                        "its active bounding box of " + std::to_string(dim.x()) + " x " +
+                            std::to_string(dim.y()) + " x " + std::to_string(dim.z()) +
+                            " voxels, rendered densely,",
+                        "use a grid with a smaller active region");
         return out;
     }
 
     if (v.source == VitreousSpec::Source::Image) {
         // The paper's 2D demonstration: one element per pixel, gray = density (white soft).
-        cv::Mat gray = cv::imread(v.file.string(), cv::IMREAD_GRAYSCALE);
-        if (gray.empty()) throw InputError(v.file.string() + ": cannot read image");
+        cv::Mat gray;
+        try {
+            gray = decodeImageBytes(readFileBytes(v.file), v.file.string(), cv::IMREAD_GRAYSCALE);
+        } catch (const IoError& e) {
+            throw InputError(scene.file.string() + ": /vitreous/file: " + e.what());
+        }
         auto acc = out.density->getAccessor();
         for (int y = 0; y < gray.rows; ++y)
             for (int x = 0; x < gray.cols; ++x)

@@ -6,10 +6,13 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <fstream>
 #include <mutex>
 
 #include "core/Error.h"
-#include "tools/common/PhysicalMemory.h"
+#include "tools/common/MemoryBudget.h"
+#include "tools/common/ReadFile.h"
+#include "tools/common/StderrCapture.h"
 
 namespace vitreo {
 
@@ -31,12 +34,11 @@ render::VolumeData volumeFromGrid(const openvdb::FloatGrid& grid) {
     // The dense copy holds the whole active bounding box: a grid of one huge tile is a few bytes
     // in its file and could be more than the machine's memory here.
     const double denseBytes = double(dim.x()) * double(dim.y()) * double(dim.z()) * sizeof(float);
-    if (denseBytes > 0.5 * physicalMemoryBytes())
-        throw ValueError("grid '" + grid.getName() + "': its active region of " +
-                         std::to_string(dim.x()) + " x " + std::to_string(dim.y()) + " x " +
-                         std::to_string(dim.z()) + " voxels would need " +
-                         std::to_string(int(denseBytes / (1 << 30))) +
-                         " GiB to render densely (expected at most half of the machine's memory)");
+    checkMemoryNeed(denseBytes, "grid '" + grid.getName() + "'",
+                    "its active region of " + std::to_string(dim.x()) + " x " +
+                        std::to_string(dim.y()) + " x " + std::to_string(dim.z()) +
+                        " voxels, rendered densely,",
+                    "use a grid with a smaller active region");
     out.dims = Eigen::Vector3i(dim.x(), dim.y(), dim.z());
     out.worldFromIndex.matrix() = worldFromVdbIndex;
     out.worldFromIndex.translate(Eigen::Vector3f(float(lo.x()), float(lo.y()), float(lo.z())));
@@ -64,36 +66,79 @@ render::VolumeData volumeFromGrid(const openvdb::FloatGrid& grid) {
     return out;
 }
 
-render::VolumeData loadVdbVolume(const std::string& path, const std::string& gridName) {
+namespace {
+
+// A .vdb file starts with OpenVDB's magic number, 0x56444220 ("VDB " read as a little-endian
+// int32), as an int64: anything else is not a .vdb, whatever its name says.
+bool hasVdbMagic(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    unsigned char head[8] = {};
+    in.read(reinterpret_cast<char*>(head), sizeof head);
+    const unsigned char magic[8] = {0x20, 0x42, 0x44, 0x56, 0, 0, 0, 0};
+    return in.gcount() == 8 && std::equal(head, head + 8, magic);
+}
+
+std::string gridNames(openvdb::io::File& file) {
+    std::string names;
+    for (auto it = file.beginName(); it != file.endName(); ++it)
+        names += (names.empty() ? "'" : ", '") + it.gridName() + "'";
+    return names.empty() ? "none" : names;
+}
+
+}  // namespace
+
+openvdb::FloatGrid::Ptr readFloatGrid(const std::string& path, const std::string& gridName) {
     static std::once_flag once;
     std::call_once(once, [] { openvdb::initialize(); });
-    if (!std::filesystem::exists(path)) throw IoError(path + ": no such file");
-    openvdb::GridBase::Ptr base;
+    checkInputFile(path);
+    if (!hasVdbMagic(path))
+        throw InputError(path +
+                         ": not an OpenVDB file (it does not start with the VDB magic "
+                         "number)");
+    openvdb::io::File file(path);
+    // OpenVDB's own messages name its internals ("Map  is not registered" for a file cut in
+    // the middle of a grid); what the user needs is which part of the file is bad.
     try {
-        openvdb::io::File file(path);
         file.open(false);  // no delayed loading: a corrupt file fails here, not later
-        if (gridName.empty()) {
-            for (auto it = file.beginName(); it != file.endName() && !base; ++it) {
-                openvdb::GridBase::Ptr g = file.readGrid(it.gridName());
-                if (g->isType<openvdb::FloatGrid>()) base = g;
-            }
-            if (!base) throw InputError(path + ": holds no float grid");
-        } else {
-            if (!file.hasGrid(gridName))
-                throw InputError(path + ": has no grid named '" + gridName + "'");
-            base = file.readGrid(gridName);
-            if (!base->isType<openvdb::FloatGrid>())
-                throw InputError(path + ": grid '" + gridName + "' is not a float grid");
-        }
-        file.close();
-    } catch (const openvdb::Exception& e) {
-        throw InputError(path + ": cannot read the .vdb file (" + e.what() + ")");
-    } catch (const std::ios_base::failure& e) {
-        throw InputError(path + ": cannot read the .vdb file (" + e.what() + ")");
+    } catch (const std::exception&) {
+        throw InputError(path +
+                         ": truncated or corrupt OpenVDB file (its header or grid list "
+                         "cannot be read)");
+    }
+    openvdb::GridBase::Ptr base;
+    std::string name = gridName;
+    if (file.beginName() == file.endName()) {
+        throw InputError(path + ": holds no grids (an empty or truncated OpenVDB file)");
+    } else if (name.empty()) {
+        for (auto it = file.beginName(); it != file.endName() && name.empty(); ++it)
+            if (file.readGridMetadata(it.gridName())->isType<openvdb::FloatGrid>())
+                name = it.gridName();
+        if (name.empty())
+            throw InputError(path + ": holds no float grid (its grids: " + gridNames(file) + ")");
+    } else if (!file.hasGrid(name)) {
+        throw InputError(path + ": has no grid named '" + name +
+                         "' (its grids: " + gridNames(file) + ")");
     }
     try {
-        return volumeFromGrid(*openvdb::gridPtrCast<openvdb::FloatGrid>(base));
-    } catch (const ValueError& e) {
+        base = file.readGrid(name);
+    } catch (const std::exception&) {
+        throw InputError(path + ": truncated or corrupt OpenVDB file (grid '" + name +
+                         "' cannot be read to its end)");
+    }
+    file.close();
+    auto grid = openvdb::gridPtrCast<openvdb::FloatGrid>(base);
+    if (!grid)
+        throw InputError(path + ": grid '" + name + "' is a " + base->valueType() +
+                         " grid (expected a float grid)");
+    return grid;
+}
+
+render::VolumeData loadVdbVolume(const std::string& path, const std::string& gridName) {
+    const openvdb::FloatGrid::Ptr grid =
+        withStderrCaptured([&] { return readFloatGrid(path, gridName); }, "OpenVDB");
+    try {
+        return volumeFromGrid(*grid);
+    } catch (const Error& e) {
         throw InputError(path + ": " + e.what());
     }
 }

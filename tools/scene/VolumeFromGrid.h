@@ -15,9 +15,14 @@ namespace vitreo {
 /// otherwise throws ValueError. An empty grid gives an empty VolumeData.
 render::VolumeData volumeFromGrid(const openvdb::FloatGrid& grid);
 
+/// Reads the float grid `gridName` (empty: the first float grid) of a .vdb file. Throws IoError
+/// when the file is missing or not a regular file, InputError naming it and what is wrong: not
+/// a .vdb, truncated or corrupt (in
+/// its header or in the grid), no such grid (listing those it has), not a float grid.
+openvdb::FloatGrid::Ptr readFloatGrid(const std::string& path, const std::string& gridName);
+
 /// Reads the float grid `gridName` (empty: the first float grid) of a .vdb file into a dense
-/// volume. Throws IoError when the file is missing, InputError naming the file when it is not a
-/// readable .vdb or holds no such float grid.
+/// volume. Throws InputError as readFloatGrid does, or when the dense copy would not fit.
 render::VolumeData loadVdbVolume(const std::string& path, const std::string& gridName = "");
 
 }  // namespace vitreo

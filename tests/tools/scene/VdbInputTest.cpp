@@ -54,6 +54,52 @@ TEST(VdbInput, CorruptVdbNamesTheFile) {
     EXPECT_NE(msg.find(path), std::string::npos) << msg;
 }
 
+// Each way a .vdb can be bad gets a message saying which, not OpenVDB's internals ("Map  is
+// not registered" for a file cut in the middle of a grid).
+TEST(VdbInput, EachKindOfBadFileSaysWhatIsWrong) {
+    openvdb::initialize();
+    openvdb::FloatGrid::Ptr grid = openvdb::FloatGrid::create(0.0f);
+    grid->setName("gel");
+    grid->tree().fill(openvdb::CoordBBox(openvdb::Coord(0), openvdb::Coord(40)), 0.5f, true);
+    grid->tree().voxelizeActiveTiles();
+    openvdb::Int32Grid::Ptr labels = openvdb::Int32Grid::create(0);
+    labels->setName("labels");
+    const std::string good = scratch("good.vdb");
+    openvdb::io::File(good).write({grid, labels});
+    std::ifstream in(good, std::ios::binary);
+    const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+
+    const auto variant = [&](const std::string& name, const std::string& content) {
+        const std::string path = scratch(name);
+        std::ofstream(path, std::ios::binary) << content;
+        return path;
+    };
+    const std::string cut = variant("cut.vdb", bytes.substr(0, bytes.size() / 2));
+    const std::string cutEnd = variant("cut-end.vdb", bytes.substr(0, bytes.size() - 200));
+    const std::string headerOnly = variant("header-only.vdb", bytes.substr(0, 40));
+    struct Case {
+        std::string path, grid, says;
+    };
+    for (const Case& c : {Case{cut, "gel", "truncated or corrupt OpenVDB file"},
+                          Case{cutEnd, "labels",
+                               "truncated or corrupt OpenVDB file (grid "
+                               "'labels' cannot be read to its end)"},
+                          Case{headerOnly, "gel", "holds no grids (an empty or truncated"},
+                          Case{good, "density",
+                               "has no grid named 'density' (its grids: 'gel', "
+                               "'labels')"},
+                          Case{good, "labels",
+                               "grid 'labels' is a int32 grid (expected a float "
+                               "grid)"}}) {
+        const std::string m = errorOf([&] { loadVdbVolume(c.path, c.grid); });
+        EXPECT_EQ(m.rfind(c.path + ": ", 0), 0u) << m;
+        EXPECT_NE(m.find(c.says), std::string::npos) << m;
+        EXPECT_EQ(m.find("registered"), std::string::npos) << m;
+        EXPECT_THROW(loadVdbVolume(c.path, c.grid), InputError);
+    }
+    EXPECT_EQ(loadVdbVolume(good, "").dims, Eigen::Vector3i(41, 41, 41));
+}
+
 }  // namespace
 }  // namespace vitreo
 
@@ -74,7 +120,7 @@ TEST(VdbInput, HugeTileIsRefusedBeforeAllocating) {
     try {
         volumeFromGrid(*grid);
         FAIL() << "no error";
-    } catch (const ValueError& e) {
+    } catch (const InputError& e) {
         EXPECT_NE(std::string(e.what()).find("4096 x 4096 x 4096 voxels"), std::string::npos)
             << e.what();
     }

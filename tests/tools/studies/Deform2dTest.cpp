@@ -356,8 +356,8 @@ TEST(Deform2dCommand, BadInputIsOneClearErrorAndWritesNothing) {
         std::string says;
     };
     const std::vector<Case> cases{
-        {{notImage.string(), "--grab", "5,5", "--to", "9,5"}, 1, "cannot read as an image"},
-        {{(dir / "missing.png").string(), "--grab", "5,5", "--to", "9,5"}, 1, "no such image"},
+        {{notImage.string(), "--grab", "5,5", "--to", "9,5"}, 1, "not a decodable image"},
+        {{(dir / "missing.png").string(), "--grab", "5,5", "--to", "9,5"}, 1, "no such file"},
         {{good.string(), "--grab", "25,5", "--to", "9,5"}, 2, "outside the 20x20 image"},
         {{good.string(), "--grab", "5,-1", "--to", "9,5"}, 2, "outside"},
         {{good.string(), "--grab", "5,5", "--path", "6,6;nan,7", "--to", "9,5"}, 2, "finite"},
