@@ -24,6 +24,7 @@ option(VITREO_BENCHMARKS "Build the Google Benchmark executables (needs libbench
 # Unity builds for the libraries and test suites whose units share most of their headers
 # (OpenVDB, Eigen, OpenCV, nlohmann-json, GoogleTest), which dominate their compile time: one
 # parse serves several files. Turn it off to rebuild single files while editing.
+option(VITREO_FUZZ "Build the libFuzzer targets of tests/fuzz (needs Clang)" OFF)
 option(VITREO_UNITY_BUILD "Compile the heavier libraries and test suites as unity builds" ON)
 set(VITREO_UNITY_BATCH 6)
 function(vitreo_unity target)
@@ -78,4 +79,8 @@ add_subdirectory(tools)
 if(VITREO_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(VITREO_FUZZ)
+  enable_testing()
+  add_subdirectory(tests/fuzz)
 endif()

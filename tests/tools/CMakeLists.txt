@@ -18,6 +18,7 @@ vitreo_tools_suite(vitreo_tests_scene vitreo_scene scene/SceneTest.cpp scene/Out
 vitreo_tools_suite(vitreo_tests_studies vitreo_studies studies/ShadowStudyTest.cpp
                    studies/Deform2dTest.cpp)
 vitreo_tools_suite(vitreo_tests_commands vitreo_commands commands/RenderCommandTest.cpp
+                   commands/HostileInputTest.cpp
                    commands/GoldenTest.cpp)
 vitreo_unity(vitreo_tests_commands)
 vitreo_unity(vitreo_tests_imaging)
