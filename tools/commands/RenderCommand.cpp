@@ -78,6 +78,7 @@ int runRender(const Args& args) {
     SceneRenderer renderer(scene, backend, width, height);
     std::unique_ptr<Vitrectomy> sim;
     if (!cache) sim = std::make_unique<Vitrectomy>(scene);
+    if (cache) checkCacheFrames(*cache, first, last);
     prepareOutputFolder(outDir);
     removeStaleTemporaries(outDir);
     installInterruptHandler();

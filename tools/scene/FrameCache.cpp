@@ -50,6 +50,14 @@ void writeCacheFrame(const fs::path& cache, const FrameState& state,
     });
 }
 
+void checkCacheFrames(const fs::path& cache, int first, int last) {
+    std::error_code ec;
+    for (int f = first; f <= last; ++f)
+        if (!fs::is_regular_file(cacheFramePath(cache, f), ec))
+            throw IoError(cacheFramePath(cache, f).string() +
+                          ": cached frame missing (run vitreo simulate first)");
+}
+
 openvdb::FloatGrid::Ptr readCacheFrame(const fs::path& cache, int frame,
                                        std::size_t instrumentCount, FrameState& state) {
     const fs::path path = cacheFramePath(cache, frame);

@@ -233,6 +233,20 @@ TEST(HostileInput, MaxMemoryRefusesWhatWouldNotFit) {
     }
 }
 
+TEST(HostileInput, AShortCacheIsRefusedBeforeAnyFrameIsWritten) {
+    const fs::path root = vitreo::test::testOutputDir("short-cache");
+    const std::string tiny = (kSource / "tests/tools/data/tiny.json").string();
+    ASSERT_EQ(vitreo::test::runVitreo(
+                  {"simulate", tiny, "-o", (root / "cache").string(), "--frames", "0:1", "--quiet"})
+                  .exitCode,
+              0);
+    Contract c{"render --cache",
+               vitreo::test::runVitreo({"render", "--cache", (root / "cache").string(), "-o",
+                                        (root / "out").string(), "--quiet"}),
+               0};
+    expectRefused(c, root / "out", "frame_0002.vdb: cached frame missing");
+}
+
 // ---- Mutated example scenes: the contract for whatever the mutation made.
 
 // One deterministic mutation of `text` (a seeded engine: the same mutants every run).
