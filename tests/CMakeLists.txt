@@ -7,14 +7,21 @@ add_library(vitreo_test_main STATIC TestMain.cpp)
 target_compile_definitions(vitreo_test_main PRIVATE VITREO_TEST_CACHE_DIR="${CMAKE_BINARY_DIR}/test-cache")
 target_link_libraries(vitreo_test_main PUBLIC GTest::gtest PRIVATE vitreo_warnings)
 
-# vitreo_add_test_suite(NAME SOURCES...): a test executable in build/bin, each test a CTest test.
+# vitreo_add_test_suite(NAME SOURCES... [LABELS L...]): a test executable in build/bin, each test
+# a CTest test.
 function(vitreo_add_test_suite name)
-  add_executable(${name} ${ARGN})
+  cmake_parse_arguments(ARG "" "" "LABELS" ${ARGN})
+  add_executable(${name} ${ARG_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE vitreo_test_main vitreo_warnings)
   target_compile_definitions(${name} PRIVATE
     VITREO_SOURCE_DIR="${PROJECT_SOURCE_DIR}" VITREO_BINARY_DIR="${CMAKE_BINARY_DIR}")
+  set(labels "")
+  if(ARG_LABELS)
+    set(labels LABELS "${ARG_LABELS}")
+  endif()
   gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
-                       PROPERTIES ENVIRONMENT "MESA_SHADER_CACHE_DIR=${CMAKE_BINARY_DIR}/test-cache/mesa")
+                       PROPERTIES ENVIRONMENT "MESA_SHADER_CACHE_DIR=${CMAKE_BINARY_DIR}/test-cache/mesa"
+                                  ${labels})
 endfunction()
 
 # vitreo_add_benchmark(NAME SOURCES...): a Google Benchmark executable in build/bin.
