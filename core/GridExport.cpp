@@ -2,10 +2,12 @@
 
 #include <openvdb/Exceptions.h>
 #include <openvdb/io/File.h>
+#include <openvdb/tools/Morphology.h>
 
 #include <array>
 #include <cmath>
 #include <ios>
+#include <optional>
 #include <string>
 
 #include "core/Error.h"
@@ -165,6 +167,23 @@ openvdb::math::Transform::Ptr transformOf(const Lattice& lattice) {
 openvdb::FloatGrid::Ptr exportDensity(const Lattice& lattice, const DensityExportOptions& options) {
     const openvdb::Vec3fGrid::Ptr disp = indexDisplacement(lattice);
     CornerField corners(*disp);
+    // A cell's corners depend on the displacements within two voxels of it (the corner means
+    // and, at the boundary, their one-sided gradients). Where none of those moved the cell is
+    // its rest cube: it claims its own voxel centre alone, with J = 1 exactly, which is what
+    // the inversion below computes for it, so it is written directly (the same float sums in
+    // the same order). Most of the gel is at rest in a frame.
+    openvdb::BoolGrid::Ptr nearMoved;
+    if (options.skipRestCells) {
+        nearMoved = openvdb::BoolGrid::create(false);
+        auto movedAcc = nearMoved->getAccessor();
+        for (auto it = disp->cbeginValueOn(); it; ++it)
+            if (*it != openvdb::Vec3f(0.0f)) movedAcc.setValueOn(it.getCoord(), true);
+        openvdb::tools::dilateActiveValues(nearMoved->tree(), 2,
+                                           openvdb::tools::NN_FACE_EDGE_VERTEX,
+                                           openvdb::tools::IGNORE_TILES);
+    }
+    const auto nearMovedAcc =
+        nearMoved ? std::optional(nearMoved->getConstAccessor()) : std::nullopt;
     // Sum and number of claims per voxel centre.
     auto sum = openvdb::FloatGrid::create(0.0f);
     auto claims = openvdb::FloatGrid::create(0.0f);
@@ -175,6 +194,12 @@ openvdb::FloatGrid::Ptr exportDensity(const Lattice& lattice, const DensityExpor
     lattice.forEachElement([&](size_t e, const Coord3& r) {
         if (lattice.removed(e)) return;
         restMass += lattice.density(e);
+        if (nearMovedAcc && !nearMovedAcc->isValueOn(Coord(r[0], r[1], r[2]))) {
+            const Coord ijk(r[0], r[1], r[2]);
+            sumAcc.setValue(ijk, sumAcc.getValue(ijk) + lattice.density(e));
+            claimAcc.setValue(ijk, claimAcc.getValue(ijk) + 1.0f);
+            return;
+        }
         Cell cell;
         double lo[3] = {1e30, 1e30, 1e30}, hi[3] = {-1e30, -1e30, -1e30};
         for (int s = 0; s < 8; ++s) {

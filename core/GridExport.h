@@ -18,6 +18,9 @@ struct DensityExportOptions {
     /// factor removes that. It is exactly 1 when no cell is deformed (whole-voxel
     /// translations), so those stay bit exact.
     bool conserveMass = true;
+    /// Write cells far from any displaced element (their rest cubes) without inverting them:
+    /// the same bytes, at a cost that grows with the deformed region instead of the lattice.
+    bool skipRestCells = true;
 };
 
 /// The lattice's index-to-world transform as an OpenVDB transform. Throws ValueError when it

@@ -162,6 +162,36 @@ TEST(GridExport, ShearToLimitKeepsMassAndHasNoHoles) {
     deformToLimit(1, 0.2f * 19, 0.2f);
 }
 
+// Cells at rest are written without inverting them: the density must be the same bytes as the
+// full rasterisation, with a grab deforming part of a large block (the rest untouched).
+TEST(GridExport, SkippingRestCellsGivesTheSameBytes) {
+    auto density = box(40, 24, 24, 1.0f);
+    Lattice l = latticeFromGrid(*density, limitTable(), nullptr);
+    const uint32_t grabbed = static_cast<uint32_t>(l.find({8, 12, 12}));
+    solve(l, std::vector<Sponsor>{{grabbed, {8.6f, 12.3f, 11.8f}}});
+    for (const bool conserve : {false, true}) {
+        const auto fast = exportDensity(l, {.conserveMass = conserve, .skipRestCells = true});
+        const auto full = exportDensity(l, {.conserveMass = conserve, .skipRestCells = false});
+        ASSERT_EQ(fast->activeVoxelCount(), full->activeVoxelCount());
+        auto fullAcc = full->getConstAccessor();
+        std::size_t differ = 0;
+        for (auto it = fast->cbeginValueOn(); it; ++it) {
+            float v = 0;
+            if (!fullAcc.probeValue(it.getCoord(), v) || v != *it) ++differ;
+        }
+        EXPECT_EQ(differ, 0u) << "conserveMass " << conserve;
+    }
+    // Some of the block moved, most did not: both paths were exercised.
+    std::size_t moved = 0;
+    for (size_t e = 0; e < l.size(); ++e) {
+        const Coord3 r = l.restCoord(e);
+        const Vec3f p = l.position(e);
+        moved += (p[0] != float(r[0]) || p[1] != float(r[1]) || p[2] != float(r[2])) ? 1 : 0;
+    }
+    EXPECT_GT(moved, 10u);
+    EXPECT_LT(moved, l.size() / 2);
+}
+
 TEST(GridExport, WritesAVdbFileWithThreeGrids) {
     openvdb::initialize();
     auto density = box(6, 5, 4, 1.0f, 0.1);

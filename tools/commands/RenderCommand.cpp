@@ -106,7 +106,12 @@ int runRender(const Args& args) {
         frames.push_back({{"frame", f},
                           {"file", file},
                           {"sim_ms", state.simMs},
+                          {"contact_ms", state.contactMs},
+                          {"solve_ms", state.solveMs},
+                          {"relax_ms", state.relaxMs},
+                          {"export_ms", state.exportMs},
                           {"render_ms", renderMs},
+                          {"violated_links", state.violatedLinks},
                           {"elements", state.elements},
                           {"cut", state.cut},
                           {"sponsors", state.sponsors}});

@@ -27,6 +27,11 @@ void writeCacheFrame(const fs::path& cache, const FrameState& state,
     meta.insertMeta("vitreo_elements", openvdb::Int64Metadata(int64_t(state.elements)));
     meta.insertMeta("vitreo_cut", openvdb::Int64Metadata(int64_t(state.cut)));
     meta.insertMeta("vitreo_sponsors", openvdb::Int64Metadata(int64_t(state.sponsors)));
+    meta.insertMeta("vitreo_violated_links", openvdb::Int64Metadata(int64_t(state.violatedLinks)));
+    meta.insertMeta("vitreo_contact_ms", openvdb::DoubleMetadata(state.contactMs));
+    meta.insertMeta("vitreo_solve_ms", openvdb::DoubleMetadata(state.solveMs));
+    meta.insertMeta("vitreo_relax_ms", openvdb::DoubleMetadata(state.relaxMs));
+    meta.insertMeta("vitreo_export_ms", openvdb::DoubleMetadata(state.exportMs));
     for (std::size_t i = 0; i < state.poses.size(); ++i) {
         const PoseKey& p = state.poses[i];
         meta.insertMeta(
@@ -77,6 +82,19 @@ openvdb::FloatGrid::Ptr readCacheFrame(const fs::path& cache, int frame,
         state.elements = std::size_t(meta->metaValue<int64_t>("vitreo_elements"));
         state.cut = std::size_t(meta->metaValue<int64_t>("vitreo_cut"));
         state.sponsors = std::size_t(meta->metaValue<int64_t>("vitreo_sponsors"));
+        // Caches written before these were recorded read as zeros.
+        const auto number = [&](const char* key) {
+            const auto m = (*meta)[key];
+            if (auto d = openvdb::DynamicPtrCast<openvdb::DoubleMetadata>(m)) return d->value();
+            if (auto i = openvdb::DynamicPtrCast<openvdb::Int64Metadata>(m))
+                return double(i->value());
+            return 0.0;
+        };
+        state.violatedLinks = std::size_t(number("vitreo_violated_links"));
+        state.contactMs = number("vitreo_contact_ms");
+        state.solveMs = number("vitreo_solve_ms");
+        state.relaxMs = number("vitreo_relax_ms");
+        state.exportMs = number("vitreo_export_ms");
         state.poses.assign(instrumentCount, PoseKey{});
         for (std::size_t i = 0; i < instrumentCount; ++i) {
             const auto tip =

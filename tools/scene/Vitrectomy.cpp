@@ -32,6 +32,10 @@ core::Material toCore(const MaterialSpec& m) {
     return c;
 }
 
+double msBetween(std::chrono::steady_clock::time_point a, std::chrono::steady_clock::time_point b) {
+    return std::chrono::duration<double, std::milli>(b - a).count();
+}
+
 core::Vec3f toIndex(const Eigen::Vector3d& mm, double spacing) {
     return {float(mm.x() / spacing), float(mm.y() / spacing), float(mm.z() / spacing)};
 }
@@ -65,7 +69,8 @@ struct Vitrectomy::State {
     core::Lattice lattice;
     core::ChainMailSolver solver;
     int frame = -1;
-    std::vector<double> cutsDone;  // per instrument: vitrector cuts so far
+    std::vector<double> cutsDone;     // per instrument: vitrector cuts so far
+    openvdb::FloatGrid::Ptr density;  // of the last frame
 
     explicit State(const Scene& s) : scene(s) {}
 
@@ -89,6 +94,7 @@ struct Vitrectomy::State {
         }
         frame = -1;
         cutsDone.assign(scene.instruments.size(), 0.0);
+        density = core::exportDensity(lattice);
     }
 
     FrameState step(int f) {
@@ -170,6 +176,8 @@ struct Vitrectomy::State {
         out.cut += core::cutElements(lattice, toCut);
 
         // 3. Enhanced ChainMail: the sponsors move, the rest follows within the limits.
+        const auto tSolve = std::chrono::steady_clock::now();
+        out.contactMs = msBetween(t0, tSolve);
         std::vector<core::Sponsor> list;
         std::vector<uint32_t> held;
         list.reserve(sponsors.size());
@@ -181,14 +189,23 @@ struct Vitrectomy::State {
         if (!list.empty()) out.moved = solver.solve(lattice, list).totalMoves();
 
         // 4. Elastic relaxation toward equilibrium; instrument-held elements stay put.
+        const auto tRelax = std::chrono::steady_clock::now();
+        out.solveMs = msBetween(tSolve, tRelax);
         if (scene.vitreous.relaxIterations > 0) {
             core::RelaxOptions options;
             options.iterations = scene.vitreous.relaxIterations;
             core::relax(lattice, options, held);
         }
+        // 5. The state the frame leaves: its density for the renderer and the cache, its
+        //    links against their hard limits.
+        const auto tExport = std::chrono::steady_clock::now();
+        out.relaxMs = msBetween(tRelax, tExport);
+        density = core::exportDensity(lattice);
+        out.violatedLinks = std::size_t(core::checkLinks(lattice).violatedLinks);
         out.elements = lattice.activeCount();
-        out.simMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
-                        .count();
+        const auto tEnd = std::chrono::steady_clock::now();
+        out.exportMs = msBetween(tExport, tEnd);
+        out.simMs = msBetween(t0, tEnd);
         frame = f;
         return out;
     }
@@ -203,22 +220,31 @@ Vitrectomy::~Vitrectomy() = default;
 FrameState Vitrectomy::advanceTo(int frame) {
     if (frame <= mState->frame) mState->reset();
     FrameState state;
-    double simMs = 0;
+    double simMs = 0, contactMs = 0, solveMs = 0, relaxMs = 0, exportMs = 0;
     while (mState->frame < frame) {
         state = mState->step(mState->frame + 1);
         simMs += state.simMs;
+        contactMs += state.contactMs;
+        solveMs += state.solveMs;
+        relaxMs += state.relaxMs;
+        exportMs += state.exportMs;
     }
+    // The frames simulated to get here count for this one.
     state.simMs = simMs;
+    state.contactMs = contactMs;
+    state.solveMs = solveMs;
+    state.relaxMs = relaxMs;
+    state.exportMs = exportMs;
     return state;
 }
 
 openvdb::FloatGrid::Ptr Vitrectomy::density() const {
-    return core::exportDensity(mState->lattice);
+    return mState->density;
 }
 
 openvdb::GridPtrVec Vitrectomy::grids() const {
     openvdb::GridPtrVec grids;
-    grids.push_back(core::exportDensity(mState->lattice));
+    grids.push_back(mState->density);
     grids.push_back(core::exportDisplacement(mState->lattice));
     grids.push_back(core::exportMaterial(mState->lattice));
     return grids;

@@ -16,12 +16,17 @@ namespace vitreo {
 struct FrameState {
     int frame = 0;
     double timeS = 0;
-    std::vector<PoseKey> poses;  // one per scene instrument
-    double simMs = 0;
-    std::size_t elements = 0;  // live gel elements
-    std::size_t cut = 0;       // removed in this frame
-    std::size_t sponsors = 0;  // elements pushed or pulled by instruments
-    std::size_t moved = 0;     // element-axis moves of the solve
+    std::vector<PoseKey> poses;     // one per scene instrument
+    double simMs = 0;               // the frame's simulation: the four parts below and little else
+    double contactMs = 0;           // instruments: pushes, suction and cuts gathered as sponsors
+    double solveMs = 0;             // the Enhanced ChainMail solve
+    double relaxMs = 0;             // elastic relaxation
+    double exportMs = 0;            // the deformed density resampled, the links counted
+    std::size_t violatedLinks = 0;  // links outside their hard limits after the frame
+    std::size_t elements = 0;       // live gel elements
+    std::size_t cut = 0;            // removed in this frame
+    std::size_t sponsors = 0;       // elements pushed or pulled by instruments
+    std::size_t moved = 0;          // element-axis moves of the solve
 };
 
 class Vitrectomy {
@@ -33,8 +38,9 @@ public:
     /// over). Returns the state after that frame.
     FrameState advanceTo(int frame);
 
-    /// The deformed gel: `density` (resampled from the deformed lattice), `displacement`
-    /// (Vec3f, on the rest lattice, mm) and `material` grids.
+    /// The deformed gel after the last frame: `density` (resampled from the deformed lattice,
+    /// made once per frame), `displacement` (Vec3f, on the rest lattice, mm) and `material`
+    /// grids.
     openvdb::FloatGrid::Ptr density() const;
     openvdb::GridPtrVec grids() const;
 
