@@ -5,8 +5,10 @@
 #include <openvdb/tools/Morphology.h>
 
 #include <array>
+#include <bitset>
 #include <cmath>
 #include <ios>
+#include <limits>
 #include <optional>
 #include <string>
 
@@ -173,7 +175,7 @@ openvdb::FloatGrid::Ptr exportDensity(const Lattice& lattice, const DensityExpor
     // the inversion below computes for it, so it is written directly (the same float sums in
     // the same order). Most of the gel is at rest in a frame.
     openvdb::BoolGrid::Ptr nearMoved;
-    if (options.skipRestCells) {
+    if (options.fastPaths) {
         nearMoved = openvdb::BoolGrid::create(false);
         auto movedAcc = nearMoved->getAccessor();
         for (auto it = disp->cbeginValueOn(); it; ++it)
@@ -184,6 +186,26 @@ openvdb::FloatGrid::Ptr exportDensity(const Lattice& lattice, const DensityExpor
     }
     const auto nearMovedAcc =
         nearMoved ? std::optional(nearMoved->getConstAccessor()) : std::nullopt;
+    // A corner is shared by the 8 cells around it: its displacement is computed once per block
+    // of 8^3 elements (the block's 9^3 corners, from origin - 1 to origin + 7 on each axis; the
+    // lattice's blocks are 8-aligned), in the same arithmetic, when a cell first asks for it.
+    Coord cacheOrigin(std::numeric_limits<int>::min());
+    std::array<openvdb::Vec3d, 729> cornerValue;
+    std::bitset<729> cornerKnown;
+    auto cornerAt = [&](const Coord& blockOrigin, const Coord& lower) -> openvdb::Vec3d {
+        if (!options.fastPaths) return corners.displacement(lower);
+        if (blockOrigin != cacheOrigin) {
+            cacheOrigin = blockOrigin;
+            cornerKnown.reset();
+        }
+        const Coord o = lower - blockOrigin.offsetBy(-1);  // each in [0, 8]
+        const int index = (o.x() * 9 + o.y()) * 9 + o.z();
+        if (!cornerKnown[index]) {
+            cornerValue[index] = corners.displacement(lower);
+            cornerKnown.set(index);
+        }
+        return cornerValue[index];
+    };
     // Sum and number of claims per voxel centre.
     auto sum = openvdb::FloatGrid::create(0.0f);
     auto claims = openvdb::FloatGrid::create(0.0f);
@@ -204,8 +226,8 @@ openvdb::FloatGrid::Ptr exportDensity(const Lattice& lattice, const DensityExpor
         double lo[3] = {1e30, 1e30, 1e30}, hi[3] = {-1e30, -1e30, -1e30};
         for (int s = 0; s < 8; ++s) {
             const int sx = s & 1, sy = (s >> 1) & 1, sz = (s >> 2) & 1;
-            const openvdb::Vec3d d =
-                corners.displacement(Coord(r[0] + sx - 1, r[1] + sy - 1, r[2] + sz - 1));
+            const openvdb::Vec3d d = cornerAt(Coord(r[0] & ~7, r[1] & ~7, r[2] & ~7),
+                                              Coord(r[0] + sx - 1, r[1] + sy - 1, r[2] + sz - 1));
             const double rest[3] = {r[0] + sx - 0.5, r[1] + sy - 0.5, r[2] + sz - 0.5};
             for (int c = 0; c < 3; ++c) {
                 cell.p[s][c] = rest[c] + d[c];

@@ -18,9 +18,12 @@ struct DensityExportOptions {
     /// factor removes that. It is exactly 1 when no cell is deformed (whole-voxel
     /// translations), so those stay bit exact.
     bool conserveMass = true;
-    /// Write cells far from any displaced element (their rest cubes) without inverting them:
-    /// the same bytes, at a cost that grows with the deformed region instead of the lattice.
-    bool skipRestCells = true;
+    /// Two shortcuts that give the same bytes: cells far from any displaced element (their
+    /// rest cubes) are written without inverting them, so the inversions, the costly part,
+    /// grow with the deformed region (a pass over the lattice remains); and each corner's
+    /// displacement is computed once per block instead of once per cell that shares it. Off:
+    /// the plain algorithm, which the tests compare with.
+    bool fastPaths = true;
 };
 
 /// The lattice's index-to-world transform as an OpenVDB transform. Throws ValueError when it

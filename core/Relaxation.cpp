@@ -87,46 +87,61 @@ void acceptWithinHardLimits(const RelaxProblem& p, const float* delta, uint8_t* 
     // left until no link objects. The accepted set only shrinks, so this ends, and each round
     // reads the previous round's flags only (a Jacobi step), so the result is deterministic.
     for (size_t e = 0; e < p.count; ++e) accepted[e] = delta[e] != 0.0f;
+    auto objects = [&](size_t e) {
+        const float xe = p.positions[e], moved = xe + delta[e];
+        const HalfLimits& le = p.hardLimits[p.material[e]];
+        for (int d = 0; d < kDirections; ++d) {
+            const int32_t n = p.neighbours[e * kDirections + d];
+            if (n < 0) continue;
+            const HalfLimits& ln = p.hardLimits[p.material[n]];
+            const float xn = p.positions[n];
+            const float before = std::fabs(excess(p.axis, d, xn - xe, le, ln));
+            const float after =
+                std::fabs(excess(p.axis, d, xn + (accepted[n] ? delta[n] : 0.0f) - moved, le, ln));
+            if (after > std::max(before, kHardTolerance)) return true;
+        }
+        return false;
+    };
+    // The first round looks at every moving element.
     auto round = [&](size_t begin, size_t end) {
-        size_t changed = 0;
-        for (size_t e = begin; e < end; ++e) {
-            next[e] = accepted[e];
-            if (!accepted[e]) continue;
-            const float xe = p.positions[e], moved = xe + delta[e];
-            const HalfLimits& le = p.hardLimits[p.material[e]];
+        for (size_t e = begin; e < end; ++e) next[e] = accepted[e] && !objects(e);
+    };
+    if (parallel) {
+        tbb::parallel_for(tbb::blocked_range<size_t>(0, p.count, kGrain),
+                          [&](const tbb::blocked_range<size_t>& r) { round(r.begin(), r.end()); });
+    } else {
+        round(0, p.count);
+    }
+    std::vector<uint32_t> rejected;
+    for (size_t e = 0; e < p.count; ++e)
+        if (accepted[e] && !next[e]) rejected.push_back(uint32_t(e));
+    for (const uint32_t e : rejected) accepted[e] = 0;
+    // A link objects from both of its ends in the same round (the check is symmetric), so both
+    // moves go. Later rounds: an element's check reads only its own and its neighbours' flags,
+    // so only the neighbours of what the last round rejected can change their answer; those
+    // are checked (against the last round's flags, as a full sweep would) and nothing else.
+    // The neighbour table is symmetric (a cut clears both ends), so "the neighbours of a
+    // rejected element" are exactly the elements whose checks read its flag. From here on
+    // `next` marks the candidates of a round.
+    std::fill(next.begin(), next.end(), uint8_t{0});
+    std::vector<uint32_t> candidates, again;
+    while (!rejected.empty()) {
+        candidates.clear();
+        for (const uint32_t e : rejected)
             for (int d = 0; d < kDirections; ++d) {
-                const int32_t n = p.neighbours[e * kDirections + d];
-                if (n < 0) continue;
-                const HalfLimits& ln = p.hardLimits[p.material[n]];
-                const float xn = p.positions[n];
-                const float before = std::fabs(excess(p.axis, d, xn - xe, le, ln));
-                const float after = std::fabs(
-                    excess(p.axis, d, xn + (accepted[n] ? delta[n] : 0.0f) - moved, le, ln));
-                if (after > std::max(before, kHardTolerance)) {
-                    next[e] = 0;
-                    ++changed;
-                    break;
+                const int32_t n = p.neighbours[size_t{e} * kDirections + d];
+                if (n >= 0 && accepted[n] && !next[n]) {
+                    next[n] = 1;
+                    candidates.push_back(uint32_t(n));
                 }
             }
+        again.clear();
+        for (const uint32_t c : candidates) {
+            next[c] = 0;
+            if (objects(c)) again.push_back(c);
         }
-        return changed;
-    };
-    // A link objects from both of its ends in the same round (the check is symmetric), so
-    // both moves go; then the neighbours see the new flags in the next round.
-    while (true) {
-        size_t changed = 0;
-        if (parallel) {
-            changed = tbb::parallel_reduce(
-                tbb::blocked_range<size_t>(0, p.count, kGrain), size_t{0},
-                [&](const tbb::blocked_range<size_t>& r, size_t c) {
-                    return c + round(r.begin(), r.end());
-                },
-                std::plus<size_t>());
-        } else {
-            changed = round(0, p.count);
-        }
-        std::copy(next.begin(), next.end(), accepted);
-        if (changed == 0) break;
+        for (const uint32_t e : again) accepted[e] = 0;
+        rejected.swap(again);
     }
 }
 

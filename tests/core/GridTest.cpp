@@ -162,34 +162,46 @@ TEST(GridExport, ShearToLimitKeepsMassAndHasNoHoles) {
     deformToLimit(1, 0.2f * 19, 0.2f);
 }
 
-// Cells at rest are written without inverting them: the density must be the same bytes as the
-// full rasterisation, with a grab deforming part of a large block (the rest untouched).
-TEST(GridExport, SkippingRestCellsGivesTheSameBytes) {
-    auto density = box(40, 24, 24, 1.0f);
-    Lattice l = latticeFromGrid(*density, limitTable(), nullptr);
-    const uint32_t grabbed = static_cast<uint32_t>(l.find({8, 12, 12}));
-    solve(l, std::vector<Sponsor>{{grabbed, {8.6f, 12.3f, 11.8f}}});
-    for (const bool conserve : {false, true}) {
-        const auto fast = exportDensity(l, {.conserveMass = conserve, .skipRestCells = true});
-        const auto full = exportDensity(l, {.conserveMass = conserve, .skipRestCells = false});
-        ASSERT_EQ(fast->activeVoxelCount(), full->activeVoxelCount());
-        auto fullAcc = full->getConstAccessor();
-        std::size_t differ = 0;
-        for (auto it = fast->cbeginValueOn(); it; ++it) {
-            float v = 0;
-            if (!fullAcc.probeValue(it.getCoord(), v) || v != *it) ++differ;
+// Cells at rest are written without inverting them, and each block's corners are computed
+// once: the density must be the same bytes as the full rasterisation, with a grab deforming
+// part of a large block (the rest untouched), at positive and at negative coordinates (blocks
+// of 8 on both sides of the origin).
+TEST(GridExport, FastPathsGiveTheSameBytes) {
+    for (const openvdb::Coord shift : {openvdb::Coord(0), openvdb::Coord(-21, -9, -30)}) {
+        SCOPED_TRACE(shift.asVec3i().str());
+        auto density = openvdb::FloatGrid::create(0.0f);
+        auto acc = density->getAccessor();
+        for (int i = 0; i < 40; ++i)
+            for (int j = 0; j < 24; ++j)
+                for (int k = 0; k < 24; ++k)
+                    acc.setValue(shift.offsetBy(i, j, k), 1.0f + 0.01f * float(i % 3));
+        Lattice l = latticeFromGrid(*density, limitTable(), nullptr);
+        const openvdb::Coord g = shift.offsetBy(8, 12, 12);
+        const uint32_t grabbed = static_cast<uint32_t>(l.find({g.x(), g.y(), g.z()}));
+        solve(l, std::vector<Sponsor>{
+                     {grabbed, {float(g.x()) + 0.6f, float(g.y()) + 0.3f, float(g.z()) - 0.2f}}});
+        for (const bool conserve : {false, true}) {
+            const auto fast = exportDensity(l, {.conserveMass = conserve, .fastPaths = true});
+            const auto full = exportDensity(l, {.conserveMass = conserve, .fastPaths = false});
+            ASSERT_EQ(fast->activeVoxelCount(), full->activeVoxelCount());
+            auto fullAcc = full->getConstAccessor();
+            std::size_t differ = 0;
+            for (auto it = fast->cbeginValueOn(); it; ++it) {
+                float v = 0;
+                if (!fullAcc.probeValue(it.getCoord(), v) || v != *it) ++differ;
+            }
+            EXPECT_EQ(differ, 0u) << "conserveMass " << conserve;
         }
-        EXPECT_EQ(differ, 0u) << "conserveMass " << conserve;
+        // Some of the block moved, most did not: both paths were exercised.
+        std::size_t moved = 0;
+        for (size_t e = 0; e < l.size(); ++e) {
+            const Coord3 r = l.restCoord(e);
+            const Vec3f p = l.position(e);
+            moved += (p[0] != float(r[0]) || p[1] != float(r[1]) || p[2] != float(r[2])) ? 1 : 0;
+        }
+        EXPECT_GT(moved, 10u);
+        EXPECT_LT(moved, l.size() / 2);
     }
-    // Some of the block moved, most did not: both paths were exercised.
-    std::size_t moved = 0;
-    for (size_t e = 0; e < l.size(); ++e) {
-        const Coord3 r = l.restCoord(e);
-        const Vec3f p = l.position(e);
-        moved += (p[0] != float(r[0]) || p[1] != float(r[1]) || p[2] != float(r[2])) ? 1 : 0;
-    }
-    EXPECT_GT(moved, 10u);
-    EXPECT_LT(moved, l.size() / 2);
 }
 
 TEST(GridExport, WritesAVdbFileWithThreeGrids) {

@@ -72,10 +72,12 @@ void checkMemoryNeed(double bytes, const std::string& where, const std::string& 
                      const std::string& remedy) {
     const double budget = memoryBudgetBytes();
     if (bytes <= budget) return;
-    const std::string whose =
-        gBudgetFromOption
-            ? "set by --max-memory"
-            : "3/4 of this machine's " + sizeText(physicalMemoryBytes()) + "; --max-memory sets it";
+    char share[16];
+    std::snprintf(share, sizeof share, "%.0f %%", kDefaultMemoryShare * 100);
+    const std::string whose = gBudgetFromOption
+                                  ? std::string("set by --max-memory")
+                                  : std::string(share) + " of this machine's " +
+                                        sizeText(physicalMemoryBytes()) + "; --max-memory sets it";
     throw InputError(where + ": " + what + " would need about " + sizeText(bytes) +
                      " of memory, more than the budget of " + sizeText(budget) + " (" + whose +
                      "); " + remedy);

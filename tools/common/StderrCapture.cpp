@@ -3,27 +3,45 @@
 #include <sys/mman.h>
 #include <unistd.h>
 
+#include <fcntl.h>
+
 #include <algorithm>
 #include <cstdio>
 #include <iostream>
+#include <mutex>
 
 namespace vitreo {
 
+namespace {
+
+// File descriptor 2 is the process's: one capture at a time holds it. A capture that starts
+// while another holds it (images decoded on several threads) captures nothing; the other's
+// restores the descriptor, so stderr is never lost.
+std::mutex gCaptureMutex;
+
+}  // namespace
+
 StderrCapture::StderrCapture() {
+    if (!gCaptureMutex.try_lock()) return;
     std::cerr.flush();
     std::fflush(stderr);
-    mSaved = ::dup(STDERR_FILENO);
+    mSaved = ::fcntl(STDERR_FILENO, F_DUPFD_CLOEXEC, 0);
     mFile = ::memfd_create("vitreo-stderr", MFD_CLOEXEC);
     if (mSaved < 0 || mFile < 0 || ::dup2(mFile, STDERR_FILENO) < 0) {
         // Not capturing is better than failing: the library's lines then show as before.
         if (mSaved >= 0) ::close(mSaved);
         if (mFile >= 0) ::close(mFile);
         mSaved = mFile = -1;
+        gCaptureMutex.unlock();
     }
 }
 
 StderrCapture::~StderrCapture() {
-    finish();
+    try {
+        finish();
+    } catch (...) {
+        // finish() restored the descriptor before anything that can throw.
+    }
 }
 
 std::string StderrCapture::finish() {
@@ -33,12 +51,16 @@ std::string StderrCapture::finish() {
     ::dup2(mSaved, STDERR_FILENO);
     ::close(mSaved);
     mSaved = -1;
+    gCaptureMutex.unlock();
     // The tail is enough: the last line is what the library said last.
     const off_t size = ::lseek(mFile, 0, SEEK_END);
-    const off_t from = std::max<off_t>(0, size - 4096);
-    std::string text(std::size_t(size - from), '\0');
-    const ssize_t got = size > 0 ? ::pread(mFile, text.data(), text.size(), from) : 0;
-    text.resize(got > 0 ? std::size_t(got) : 0);
+    std::string text;
+    if (size > 0) {
+        const off_t from = std::max<off_t>(0, size - 4096);
+        text.assign(std::size_t(size - from), '\0');
+        const ssize_t got = ::pread(mFile, text.data(), text.size(), from);
+        text.resize(got > 0 ? std::size_t(got) : 0);
+    }
     ::close(mFile);
     mFile = -1;
     while (!text.empty() && (text.back() == '\n' || text.back() == '\r' || text.back() == ' '))
@@ -63,6 +85,8 @@ void rethrowWithDetail(std::exception_ptr error, const std::string& detail) {
     } catch (const ValueError& e) {
         throw ValueError(e.what() + detail);
     } catch (const Error& e) {
+        // A type of a higher layer (render's GlError) becomes the family's base: main() maps
+        // it to the same exit code.
         throw Error(e.what() + detail);
     }
 }

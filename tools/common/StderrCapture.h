@@ -1,7 +1,8 @@
 // Third-party libraries print their own warnings and errors on stderr (libpng and libjpeg
 // through OpenCV, assimp, OpenVDB); vitreo's contract is one line per error. While a
 // StderrCapture lives, file descriptor 2 writes to an anonymous in-memory file, so that what a
-// library says can become part of vitreo's message instead of lines beside it.
+// library says can become part of vitreo's message instead of lines beside it. One capture
+// holds the descriptor at a time; one started meanwhile (on another thread) captures nothing.
 #pragma once
 
 #include <exception>
@@ -27,8 +28,9 @@ private:
     int mSaved = -1, mFile = -1;
 };
 
-/// Throws the vitreo::Error held by `error` again, of the same type, with `detail` appended to
-/// its message; any other exception is rethrown unchanged.
+/// Throws the vitreo::Error held by `error` again, with `detail` appended to its message: as a
+/// UsageError, InputError, IoError or ValueError when it is one, as an Error otherwise; any
+/// other exception is rethrown unchanged.
 [[noreturn]] void rethrowWithDetail(std::exception_ptr error, const std::string& detail);
 
 /// Runs `fn()` with stderr captured. When it throws one of the error family, the message gets

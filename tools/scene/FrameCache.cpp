@@ -2,6 +2,7 @@
 
 #include <openvdb/io/File.h>
 
+#include <algorithm>
 #include <cstdio>
 
 #include "core/Error.h"
@@ -82,7 +83,7 @@ openvdb::FloatGrid::Ptr readCacheFrame(const fs::path& cache, int frame,
         state.elements = std::size_t(meta->metaValue<int64_t>("vitreo_elements"));
         state.cut = std::size_t(meta->metaValue<int64_t>("vitreo_cut"));
         state.sponsors = std::size_t(meta->metaValue<int64_t>("vitreo_sponsors"));
-        // Caches written before these were recorded read as zeros.
+        // A cache without these keys reads them as zero.
         const auto number = [&](const char* key) {
             const auto m = (*meta)[key];
             if (auto d = openvdb::DynamicPtrCast<openvdb::DoubleMetadata>(m)) return d->value();
@@ -90,7 +91,7 @@ openvdb::FloatGrid::Ptr readCacheFrame(const fs::path& cache, int frame,
                 return double(i->value());
             return 0.0;
         };
-        state.violatedLinks = std::size_t(number("vitreo_violated_links"));
+        state.violatedLinks = std::size_t(std::clamp(number("vitreo_violated_links"), 0.0, 1e15));
         state.contactMs = number("vitreo_contact_ms");
         state.solveMs = number("vitreo_solve_ms");
         state.relaxMs = number("vitreo_relax_ms");

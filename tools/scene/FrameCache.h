@@ -23,10 +23,10 @@ std::filesystem::path cacheFramePath(const std::filesystem::path& cache, int fra
 /// Writes one frame atomically (temporary name, then rename).
 void writeCacheFrame(const std::filesystem::path& cache, const FrameState& state,
                      const openvdb::GridPtrVec& grids);
-/// Reads the density grid and the poses of one frame. Throws IoError/InputError naming the file.
 /// Throws IoError naming the first frame of first..last that the cache lacks: a render from it
 /// finds a short cache before it writes anything.
 void checkCacheFrames(const std::filesystem::path& cache, int first, int last);
+/// Reads the density grid and the poses of one frame. Throws IoError/InputError naming the file.
 openvdb::FloatGrid::Ptr readCacheFrame(const std::filesystem::path& cache, int frame,
                                        std::size_t instrumentCount, FrameState& state);
 

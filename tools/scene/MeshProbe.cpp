@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <charconv>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -67,14 +68,15 @@ void checkPly(const std::filesystem::path& file, std::uintmax_t size, const std:
             words >> format;
         } else if (keyword == "element") {
             Element e;
-            long double count = -1;
+            std::string count;
             words >> e.name >> count;
-            if (!words || count < 0 || count > kMaxMeshElements)
-                throw InputError(what + ": PLY element '" + e.name + "' declares " +
-                                 (words ? std::to_string(std::uint64_t(count)) : "no") +
-                                 " entries (expected 0 to " + std::to_string(kMaxMeshElements) +
-                                 ")");
-            e.count = std::uint64_t(count);
+            const auto [end, error] =
+                std::from_chars(count.data(), count.data() + count.size(), e.count);
+            if (count.empty() || error != std::errc() || end != count.data() + count.size() ||
+                e.count > kMaxMeshElements)
+                throw InputError(what + ": PLY element '" + e.name + "' declares '" + count +
+                                 "' entries (expected a count from 0 to " +
+                                 std::to_string(kMaxMeshElements) + ")");
             elements.push_back(e);
         } else if (keyword == "property" && !elements.empty()) {
             std::string type, countType;
@@ -95,7 +97,15 @@ void checkPly(const std::filesystem::path& file, std::uintmax_t size, const std:
                          "' (expected ascii, binary_little_endian or binary_big_endian)");
     const std::uint64_t body = size - std::min<std::uintmax_t>(size, end);
     std::uint64_t need = 0;
-    for (const Element& e : elements) {
+    for (Element& e : elements) {
+        // An entry takes a byte at least, even without properties (an ASCII line's end); a
+        // binary element without properties is not something a mesh has.
+        if (e.minBytes == 0 && e.count > 0) {
+            if (format != "ascii")
+                throw InputError(what + ": PLY element '" + e.name +
+                                 "' has entries but no properties");
+            e.minBytes = 1;
+        }
         need += e.count * e.minBytes;  // both at most 2^25 x 64 KiB: no overflow
         if (need > body)
             throw InputError(what + ": truncated PLY mesh: its header declares " +
@@ -112,6 +122,12 @@ void checkStl(const std::filesystem::path& file, std::uintmax_t size, const std:
     if (head.size() == 84) {
         std::uint32_t count = 0;
         std::memcpy(&count, head.data() + 80, 4);  // little-endian, as x86 and the format are
+        // assimp computes 84 + 50 n in 32 bits and tests for binary first: a count that wraps
+        // to the file's length would be read as that many triangles.
+        if (std::uint32_t(84u + 50u * count) == std::uint32_t(size) &&
+            std::uintmax_t(84) + 50 * std::uintmax_t(count) != size)
+            throw InputError(what + ": an STL mesh whose triangle count (" + std::to_string(count) +
+                             ") does not match its length (" + std::to_string(size) + " bytes)");
         if (std::uintmax_t(84) + 50 * std::uintmax_t(count) == size) {
             if (count > kMaxMeshElements)
                 throw InputError(what + ": an STL mesh of " + std::to_string(count) +

@@ -94,10 +94,12 @@ struct Vitrectomy::State {
         }
         frame = -1;
         cutsDone.assign(scene.instruments.size(), 0.0);
-        density = core::exportDensity(lattice);
+        density = nullptr;
     }
 
-    FrameState step(int f) {
+    // One frame; with `exportState`, also its density and link count (frames only passed
+    // through on the way to a later one skip them).
+    FrameState step(int f, bool exportState) {
         const auto t0 = std::chrono::steady_clock::now();
         FrameState out;
         out.frame = f;
@@ -200,8 +202,8 @@ struct Vitrectomy::State {
         //    links against their hard limits.
         const auto tExport = std::chrono::steady_clock::now();
         out.relaxMs = msBetween(tRelax, tExport);
-        density = core::exportDensity(lattice);
-        out.violatedLinks = std::size_t(core::checkLinks(lattice).violatedLinks);
+        density = exportState ? core::exportDensity(lattice) : nullptr;
+        if (exportState) out.violatedLinks = std::size_t(core::checkLinks(lattice).violatedLinks);
         out.elements = lattice.activeCount();
         const auto tEnd = std::chrono::steady_clock::now();
         out.exportMs = msBetween(tExport, tEnd);
@@ -222,7 +224,7 @@ FrameState Vitrectomy::advanceTo(int frame) {
     FrameState state;
     double simMs = 0, contactMs = 0, solveMs = 0, relaxMs = 0, exportMs = 0;
     while (mState->frame < frame) {
-        state = mState->step(mState->frame + 1);
+        state = mState->step(mState->frame + 1, mState->frame + 1 == frame);
         simMs += state.simMs;
         contactMs += state.contactMs;
         solveMs += state.solveMs;
@@ -239,12 +241,13 @@ FrameState Vitrectomy::advanceTo(int frame) {
 }
 
 openvdb::FloatGrid::Ptr Vitrectomy::density() const {
+    if (!mState->density) mState->density = core::exportDensity(mState->lattice);
     return mState->density;
 }
 
 openvdb::GridPtrVec Vitrectomy::grids() const {
     openvdb::GridPtrVec grids;
-    grids.push_back(mState->density);
+    grids.push_back(density());
     grids.push_back(core::exportDisplacement(mState->lattice));
     grids.push_back(core::exportMaterial(mState->lattice));
     return grids;

@@ -110,9 +110,15 @@ openvdb::FloatGrid::Ptr readFloatGrid(const std::string& path, const std::string
     if (file.beginName() == file.endName()) {
         throw InputError(path + ": holds no grids (an empty or truncated OpenVDB file)");
     } else if (name.empty()) {
-        for (auto it = file.beginName(); it != file.endName() && name.empty(); ++it)
-            if (file.readGridMetadata(it.gridName())->isType<openvdb::FloatGrid>())
-                name = it.gridName();
+        try {
+            for (auto it = file.beginName(); it != file.endName() && name.empty(); ++it)
+                if (file.readGridMetadata(it.gridName())->isType<openvdb::FloatGrid>())
+                    name = it.gridName();
+        } catch (const std::exception&) {
+            throw InputError(path +
+                             ": truncated or corrupt OpenVDB file (its grid descriptors "
+                             "cannot be read)");
+        }
         if (name.empty())
             throw InputError(path + ": holds no float grid (its grids: " + gridNames(file) + ")");
     } else if (!file.hasGrid(name)) {

@@ -169,7 +169,7 @@ TEST(HostileInput, EveryKindIsOneLineWithItsPlaceAndNothingWritten) {
         {"ply-count",
          mesh,
          "huge.ply",
-         "declares 2000000000 entries",
+         "declares '2000000000' entries",
          {{"huge.ply",
            "ply\nformat ascii 1.0\nelement vertex 2000000000\nproperty float x\n"
            "end_header\n0\n"}}},

@@ -113,7 +113,7 @@ TEST(HostileScene, MeshHeadersAreCheckedAgainstTheFile) {
                    std::string(100, '\1'));
     std::string m = errorOf(dir, instrumentWithMesh("huge.ply"));
     EXPECT_NE(m.find("scene.json: /instruments/0/mesh ("), std::string::npos) << m;
-    EXPECT_NE(m.find("declares 2000000000 entries"), std::string::npos) << m;
+    EXPECT_NE(m.find("declares '2000000000' entries"), std::string::npos) << m;
     // Within the count limit but longer than the file: truncated.
     writeBytes(dir / "short.ply",
                "ply\nformat ascii 1.0\nelement vertex 1000\nproperty float x\nproperty float y\n"
