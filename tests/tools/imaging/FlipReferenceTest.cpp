@@ -1,7 +1,7 @@
 // FLIP and SSIM against their reference implementations on what users compare: pairs made from
 // rendered frames of the example scenes (blurred, noisy, more saturated, shifted, the next frame,
-// the last frame; six pairs of each). The references come from NVIDIA's flip-evaluator and
-// scikit-image, installed from PyPI into build/reference-venv (tests/reference/
+// the last frame; six pairs of each, at 320x240). The references come from NVIDIA's flip-evaluator
+// and scikit-image, installed from PyPI into build/reference-venv (tests/reference/
 // flip_reference.py); without a network the values stored in tests/reference/
 // flip_reference.json are used for the same frames (the maps then go unchecked), as they are
 // with VITREO_REFERENCE_OFFLINE=1.
@@ -116,18 +116,25 @@ std::vector<Pair> makePairs(const fs::path& dir, std::uint64_t& fingerprint) {
         pairs.push_back(p);
     };
     fs::create_directories(dir / "pairs");
-    for (const auto& [scene, frames] :
-         {std::pair{"default", 48}, std::pair{"side_cutaway", 24}, std::pair{"membrane", 24}}) {
-        const fs::path out = dir / "frames" / scene;
+    // The default scene for its first frames; the two 24-frame scenes also to their last frame
+    // (the default's 48 frames would double the test's time for the same kind of pair).
+    struct Sequence {
+        const char* scene;
+        int last;  // the last frame rendered; its pairs when it is the scene's last
+        bool lastPairs;
+    };
+    for (const Sequence& q : {Sequence{"default", 2, false}, Sequence{"side_cutaway", 23, true},
+                              Sequence{"membrane", 23, true}}) {
+        const std::string s = q.scene;
+        const fs::path out = dir / "frames" / s;
         const test::RunResult r = test::runVitreo(
-            {"render", (kSource / "scenes" / (std::string(scene) + ".json")).string(), "--size",
-             "320x240", "--quiet", "-o", out.string()});
+            {"render", (kSource / "scenes" / (s + ".json")).string(), "--size", "320x240",
+             "--frames", "0:" + std::to_string(q.last), "--quiet", "-o", out.string()});
         EXPECT_EQ(r.exitCode, 0) << r.err;
         char last[32];
-        std::snprintf(last, sizeof last, "frame_%04d.png", frames - 1);
+        std::snprintf(last, sizeof last, "frame_%04d.png", q.last);
         const cv::Mat f0 = rgbFrame(out / "frame_0000.png"), f1 = rgbFrame(out / "frame_0001.png"),
                       f2 = rgbFrame(out / "frame_0002.png"), fl = rgbFrame(out / last);
-        const std::string s = scene;
         int i = 0;
         for (const cv::Mat* base : {&f0, &f1}) {
             const std::string n = s + "-" + std::to_string(i++);
@@ -138,8 +145,9 @@ std::vector<Pair> makePairs(const fs::path& dir, std::uint64_t& fingerprint) {
         }
         write("next-" + s + "-0", f0, f1);
         write("next-" + s + "-1", f1, f2);
-        write("last-" + s + "-0", f0, fl);
-        write("last-" + s + "-1", f1, fl);
+        if (q.lastPairs)
+            for (int k = 0; k < 3; ++k)
+                write("last-" + s + "-" + std::to_string(k), k == 0 ? f0 : k == 1 ? f1 : f2, fl);
     }
     return pairs;
 }
