@@ -229,7 +229,7 @@ RelaxStats relax(Lattice& lattice, const RelaxOptions& options, std::span<const 
         const std::vector<HalfLimits> hard = halfLimitsForAxis(lattice.materials(), c, false);
         RelaxProblem p = problemFor(lattice, c, lim, hold);
         p.hardLimits = hard.data();
-        stats.energyBefore += axisEnergy(p);
+        if (options.measureEnergy) stats.energyBefore += axisEnergy(p);
         float* x = lattice.positions(c);
         float most = 0.0f;
         // The energy is a sum over axes of terms in one axis each, so the axes relax
@@ -250,7 +250,7 @@ RelaxStats relax(Lattice& lattice, const RelaxOptions& options, std::span<const 
             }
         }
         stats.maxMove = std::max(stats.maxMove, most);
-        stats.energyAfter += axisEnergy(p);
+        if (options.measureEnergy) stats.energyAfter += axisEnergy(p);
     }
     stats.iterations = options.iterations;
     return stats;

@@ -36,6 +36,9 @@ struct RelaxOptions {
     int iterations = 10;
     float step = 0.5f;  ///< in (0, 1]
     bool parallel = true;
+    /// Fill RelaxStats' energies (a pass over the lattice before and after, per axis); the
+    /// moves are the same without.
+    bool measureEnergy = true;
 };
 
 struct RelaxStats {

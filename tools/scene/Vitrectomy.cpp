@@ -196,6 +196,7 @@ struct Vitrectomy::State {
         if (scene.vitreous.relaxIterations > 0) {
             core::RelaxOptions options;
             options.iterations = scene.vitreous.relaxIterations;
+            options.measureEnergy = false;  // not reported per frame
             core::relax(lattice, options, held);
         }
         // 5. The state the frame leaves: its density for the renderer and the cache, its
