@@ -152,8 +152,8 @@ std::vector<Pair> makePairs(const fs::path& dir, std::uint64_t& fingerprint) {
     return pairs;
 }
 
-// The reference implementations' values for `pairs`, computed now (a virtual environment under
-// the build tree, made on first use), or null when they cannot be installed.
+// The reference implementations' values for `pairs`, computed when the test runs (a virtual
+// environment under the build tree, made on first use), or null when they cannot be installed.
 nlohmann::json computeReference(const std::vector<Pair>& pairs, const fs::path& dir) {
     const fs::path venv = fs::path(VITREO_BINARY_DIR) / "reference-venv";
     const std::string python = (venv / "bin" / "python").string();
