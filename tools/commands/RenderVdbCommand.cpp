@@ -14,6 +14,7 @@
 #include "render/Renderer.h"
 #include "tools/commands/Commands.h"
 #include "tools/common/Cli.h"
+#include "tools/common/FileExtension.h"
 #include "tools/common/Timing.h"
 #include "tools/imaging/ImageFile.h"
 #include "tools/scene/VolumeFromGrid.h"
@@ -25,12 +26,6 @@ namespace {
 Eigen::Vector3f vec3(const std::string& text, const std::string& what) {
     const std::vector<double> v = ArgParser::toDoubles(text, what, 3);
     return Eigen::Vector3f(float(v[0]), float(v[1]), float(v[2]));
-}
-
-std::string lowerExtension(const std::string& file) {
-    std::string ext = std::filesystem::path(file).extension().string();
-    for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
-    return ext;
 }
 
 ArgParser makeParser() {

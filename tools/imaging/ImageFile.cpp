@@ -8,6 +8,7 @@
 
 #include "core/Error.h"
 #include "tools/common/AtomicFile.h"
+#include "tools/common/FileExtension.h"
 #include "tools/common/ReadFile.h"
 #include "tools/common/StderrCapture.h"
 #include "tools/imaging/ImageProbe.h"
@@ -66,13 +67,6 @@ cv::Mat encodeSrgb(const cv::Mat& linear, int depth, const std::string& name) {
         }
     }
     return out;
-}
-
-std::string lowerExtension(const fs::path& path) {
-    std::string ext = path.extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(),
-                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-    return ext;
 }
 
 // What writeImage stores for `rgba` in a file of `ext`, still in R, G, B, A order.

@@ -66,9 +66,8 @@ void checkCacheFrames(const fs::path& cache, int first, int last) {
 
 openvdb::FloatGrid::Ptr readCacheFrame(const fs::path& cache, int frame,
                                        std::size_t instrumentCount, FrameState& state) {
+    checkCacheFrames(cache, frame, frame);
     const fs::path path = cacheFramePath(cache, frame);
-    if (!fs::exists(path))
-        throw IoError(path.string() + ": cached frame missing (run vitreo simulate first)");
     openvdb::initialize();
     try {
         openvdb::io::File file(path.string());

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "core/Error.h"
+#include "tools/common/FileExtension.h"
 #include "tools/common/ReadFile.h"
 
 namespace vitreo {
@@ -17,13 +18,6 @@ namespace {
 
 // A PLY header is a few hundred bytes; one longer than this is not a header.
 constexpr std::size_t kMaxPlyHeaderBytes = 64 << 10;
-
-std::string lowerExtension(const std::filesystem::path& file) {
-    std::string ext = file.extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(),
-                   [](unsigned char c) { return char(std::tolower(c)); });
-    return ext;
-}
 
 std::string readPrefix(const std::filesystem::path& file, std::size_t bytes) {
     std::ifstream in(file, std::ios::binary);

@@ -10,7 +10,6 @@
 #include "core/Error.h"
 #include "tools/common/MemoryBudget.h"
 #include "tools/common/ReadFile.h"
-#include "tools/common/StderrCapture.h"
 #include "tools/imaging/ImageFile.h"
 #include "tools/scene/VolumeFromGrid.h"
 
@@ -69,8 +68,7 @@ VitreousGrids buildVitreous(const Scene& scene) {
 
     if (v.source == VitreousSpec::Source::Vdb) {
         try {
-            out.density = withStderrCaptured(
-                [&] { return readFloatGrid(v.file.string(), v.gridName); }, "OpenVDB");
+            out.density = readFloatGrid(v.file.string(), v.gridName);
         } catch (const Error& e) {
             throw InputError(scene.file.string() + ": /vitreous/file: " + e.what());
         }
@@ -82,12 +80,7 @@ VitreousGrids buildVitreous(const Scene& scene) {
                          "use a grid with fewer active voxels");
         // The renderer copies the active bounding box densely: two voxels far apart are a
         // lattice of two elements and a box of any size.
-        const openvdb::Coord dim = out.density->evalActiveVoxelBoundingBox().dim();
-        checkMemoryNeed(double(dim.x()) * double(dim.y()) * double(dim.z()) * sizeof(float), where,
-                        "its active bounding box of " + std::to_string(dim.x()) + " x " +
-                            std::to_string(dim.y()) + " x " + std::to_string(dim.z()) +
-                            " voxels, rendered densely,",
-                        "use a grid with a smaller active region");
+        checkDenseCopyFits(out.density->evalActiveVoxelBoundingBox(), where);
         return out;
     }
 

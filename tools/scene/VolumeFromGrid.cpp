@@ -16,6 +16,17 @@
 
 namespace vitreo {
 
+void checkDenseCopyFits(const openvdb::CoordBBox& box, const std::string& where) {
+    // The dense copy holds the whole active bounding box: a grid of one huge tile is a few bytes
+    // in its file and could be more than the machine's memory here.
+    const openvdb::Coord dim = box.dim();
+    checkMemoryNeed(double(dim.x()) * double(dim.y()) * double(dim.z()) * sizeof(float), where,
+                    "its active region of " + std::to_string(dim.x()) + " x " +
+                        std::to_string(dim.y()) + " x " + std::to_string(dim.z()) +
+                        " voxels, rendered densely,",
+                    "use a grid with a smaller active region");
+}
+
 render::VolumeData volumeFromGrid(const openvdb::FloatGrid& grid) {
     render::VolumeData out;
     const openvdb::CoordBBox box = grid.evalActiveVoxelBoundingBox();
@@ -31,14 +42,7 @@ render::VolumeData volumeFromGrid(const openvdb::FloatGrid& grid) {
         for (int c = 0; c < 4; ++c) worldFromVdbIndex(r, c) = static_cast<float>(m(c, r));
     const openvdb::Coord lo = box.min();
     const openvdb::Coord dim = box.dim();
-    // The dense copy holds the whole active bounding box: a grid of one huge tile is a few bytes
-    // in its file and could be more than the machine's memory here.
-    const double denseBytes = double(dim.x()) * double(dim.y()) * double(dim.z()) * sizeof(float);
-    checkMemoryNeed(denseBytes, "grid '" + grid.getName() + "'",
-                    "its active region of " + std::to_string(dim.x()) + " x " +
-                        std::to_string(dim.y()) + " x " + std::to_string(dim.z()) +
-                        " voxels, rendered densely,",
-                    "use a grid with a smaller active region");
+    checkDenseCopyFits(box, "grid '" + grid.getName() + "'");
     out.dims = Eigen::Vector3i(dim.x(), dim.y(), dim.z());
     out.worldFromIndex.matrix() = worldFromVdbIndex;
     out.worldFromIndex.translate(Eigen::Vector3f(float(lo.x()), float(lo.y()), float(lo.z())));
@@ -85,9 +89,8 @@ std::string gridNames(openvdb::io::File& file) {
     return names.empty() ? "none" : names;
 }
 
-}  // namespace
-
-openvdb::FloatGrid::Ptr readFloatGrid(const std::string& path, const std::string& gridName) {
+openvdb::FloatGrid::Ptr readFloatGridUncaptured(const std::string& path,
+                                                const std::string& gridName) {
     static std::once_flag once;
     std::call_once(once, [] { openvdb::initialize(); });
     checkInputFile(path);
@@ -139,9 +142,15 @@ openvdb::FloatGrid::Ptr readFloatGrid(const std::string& path, const std::string
     return grid;
 }
 
+}  // namespace
+
+openvdb::FloatGrid::Ptr readFloatGrid(const std::string& path, const std::string& gridName) {
+    // What OpenVDB prints while it reads becomes part of the one error line.
+    return withStderrCaptured([&] { return readFloatGridUncaptured(path, gridName); }, "OpenVDB");
+}
+
 render::VolumeData loadVdbVolume(const std::string& path, const std::string& gridName) {
-    const openvdb::FloatGrid::Ptr grid =
-        withStderrCaptured([&] { return readFloatGrid(path, gridName); }, "OpenVDB");
+    const openvdb::FloatGrid::Ptr grid = readFloatGrid(path, gridName);
     try {
         return volumeFromGrid(*grid);
     } catch (const Error& e) {

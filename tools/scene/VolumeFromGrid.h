@@ -10,6 +10,10 @@
 
 namespace vitreo {
 
+/// Throws InputError "`where`: its active region of X x Y x Z voxels, rendered densely, would
+/// need ..." when the dense copy of `box` would not fit the memory budget.
+void checkDenseCopyFits(const openvdb::CoordBBox& box, const std::string& where);
+
 /// Copies the active bounding box of `grid` into a dense block (inactive voxels read as the
 /// background value, clamped at 0). The grid's transform must be linear (no frustum);
 /// otherwise throws ValueError. An empty grid gives an empty VolumeData.
