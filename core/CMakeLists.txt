@@ -16,6 +16,7 @@ add_library(vitreo_core STATIC
   SolveGrid.cpp
   SplitCut.cpp
   SplitSolve.cpp
+  Tearing.cpp
   VdbGridsFloatBool.cpp
   VdbGridsVec3fInt32.cpp)
 target_include_directories(vitreo_core PUBLIC ${PROJECT_SOURCE_DIR})

@@ -316,6 +316,20 @@ openvdb::Int32Grid::Ptr exportMaterial(const Lattice& lattice) {
     return grid;
 }
 
+openvdb::Int32Grid::Ptr exportTorn(const Lattice& lattice) {
+    auto grid = openvdb::Int32Grid::create(0);
+    auto acc = grid->getAccessor();
+    if (lattice.tornLinks() > 0) {
+        lattice.forEachElement([&](size_t e, const Coord3& r) {
+            if (lattice.removed(e) || lattice.tornMask(e) == 0) return;
+            acc.setValue(Coord(r[0], r[1], r[2]), lattice.tornMask(e));
+        });
+    }
+    grid->setTransform(transformOf(lattice));
+    grid->setName("torn");
+    return grid;
+}
+
 void writeVdb(const Lattice& lattice, const std::string& path,
               const DensityExportOptions& options) {
     openvdb::initialize();

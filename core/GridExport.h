@@ -46,6 +46,11 @@ openvdb::Vec3fGrid::Ptr exportDisplacement(const Lattice& lattice);
 /// "material": each present element's material index on its rest voxel.
 openvdb::Int32Grid::Ptr exportMaterial(const Lattice& lattice);
 
+/// "torn": each present element's torn links as a bit mask (bit d for direction d: 0 +x,
+/// 1 -x, 2 +y, 3 -y, 4 +z, 5 -z, index space), on its rest voxel, active only where non-zero.
+/// A torn link is marked on both of its elements.
+openvdb::Int32Grid::Ptr exportTorn(const Lattice& lattice);
+
 /// Writes density, displacement and material grids to `path` (readable by vdb_print).
 /// Throws IoError, naming `path`, when the file cannot be written, and ValueError for a
 /// transform transformOf rejects (nothing written then).

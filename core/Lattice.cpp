@@ -261,6 +261,19 @@ void Lattice::resetPositions() {
     }
 }
 
+bool Lattice::tear(size_t e, int d) {
+    int32_t& link = nbr_[e * kDirections + d];
+    if (link == kNone) return false;
+    if (torn_.empty()) torn_.assign(size(), 0);
+    const auto n = static_cast<size_t>(link);
+    nbr_[n * kDirections + opposite(d)] = kNone;
+    link = kNone;
+    torn_[e] |= uint8_t(1u << d);
+    torn_[n] |= uint8_t(1u << opposite(d));
+    ++tornLinks_;
+    return true;
+}
+
 size_t Lattice::remove(std::span<const uint32_t> elements) {
     for (const uint32_t e : elements) {
         if (e >= size()) {
@@ -292,7 +305,7 @@ double Lattice::voxelSize() const {
 
 size_t Lattice::bytesUsed() const {
     size_t bytes = footprint(nbr_) + capacityBytes(density_) + footprint(material_) +
-                   footprint(flags_) + capacityBytes(blocks_) + capacityBytes(blockWordBase_) +
+                   footprint(flags_) + torn_.capacity() + capacityBytes(blocks_) + capacityBytes(blockWordBase_) +
                    capacityBytes(pinned_);
     for (const auto& p : pos_) bytes += footprint(p);
     // unordered_map: one node (key, value, next pointer, cached hash) per entry plus buckets.

@@ -128,6 +128,15 @@ public:
     /// elements were newly removed.
     size_t remove(std::span<const uint32_t> elements);
 
+    /// Tears the link of element e in direction d (both sides): the solver and the relaxation
+    /// ignore it from then on, and both elements record it in their torn masks. Returns false
+    /// (nothing changed) when there is no such link. No range check: e < size(), d < 6.
+    bool tear(size_t e, int d);
+    /// Element e's torn links, bit d for direction d (see Direction); kept after e is removed.
+    uint8_t tornMask(size_t e) const { return torn_.empty() ? 0 : torn_[e]; }
+    /// Links torn so far (each link once).
+    size_t tornLinks() const { return tornLinks_; }
+
     const MaterialTable& materials() const { return materials_; }
     const std::array<double, 16>& worldFromIndex() const { return worldFromIndex_; }
     /// Uniform voxel edge length in world units (length of the transform's first row).
@@ -163,6 +172,8 @@ private:
     LargeVector<uint8_t> flags_;
     std::vector<uint32_t> pinned_;  // sorted; the elements with kPinned
     size_t removedCount_ = 0;
+    std::vector<uint8_t> torn_;  // per element, bit per direction; empty until the first tear
+    size_t tornLinks_ = 0;
 
     std::vector<VoxelBlock> blocks_;
     std::vector<std::array<uint32_t, 8>> blockWordBase_;  // first element of each mask word

@@ -50,6 +50,8 @@ void Material::validate() const {
     checkFinite(eqMinDist, "eqMinDist");
     checkFinite(eqMaxDist, "eqMaxDist");
     checkFinite(eqMaxShear, "eqMaxShear");
+    checkFinite(tearStretch, "tearStretch");
+    checkFinite(tearShear, "tearShear");
     for (int c = 0; c < 3; ++c) {
         std::ostringstream msg;
         const char* a = kAxisName[c];
@@ -58,6 +60,11 @@ void Material::validate() const {
             msg << "negative limit on axis " << a << " (minDist " << minDist[c] << ", maxShear "
                 << maxShear[c] << ", eqMinDist " << eqMinDist[c] << ", eqMaxShear " << eqMaxShear[c]
                 << ")";
+            fail(msg.str());
+        }
+        if (tearStretch[c] < 0.0f || tearShear[c] < 0.0f) {
+            msg << "negative tear margin on axis " << a << " (tearStretch " << tearStretch[c]
+                << ", tearShear " << tearShear[c] << ")";
             fail(msg.str());
         }
         if (minDist[c] > maxDist[c]) {
@@ -96,6 +103,8 @@ Material lerp(const Material& a, const Material& b, float t) {
     m.eqMinDist = mix(a.eqMinDist, b.eqMinDist);
     m.eqMaxDist = mix(a.eqMaxDist, b.eqMaxDist);
     m.eqMaxShear = mix(a.eqMaxShear, b.eqMaxShear);
+    m.tearStretch = mix(a.tearStretch, b.tearStretch);
+    m.tearShear = mix(a.tearShear, b.tearShear);
     // Interpolating between two valid materials keeps every inequality, except for float
     // rounding at the ends of an interval: clamp back inside.
     for (int c = 0; c < 3; ++c) {
@@ -151,6 +160,13 @@ std::vector<HalfLimits> halfLimitsForAxis(const MaterialTable& table, int axis, 
                       0.5f * mat.maxShear[axis]};
         }
     }
+    return out;
+}
+
+std::vector<HalfTear> halfTearForAxis(const MaterialTable& table, int axis) {
+    std::vector<HalfTear> out(table.size());
+    for (size_t m = 0; m < table.size(); ++m)
+        out[m] = {0.5f * table[m].tearStretch[axis], 0.5f * table[m].tearShear[axis]};
     return out;
 }
 

@@ -24,6 +24,15 @@ struct Material {
     std::array<float, 3> eqMinDist{1.0f, 1.0f, 1.0f};
     std::array<float, 3> eqMaxDist{1.0f, 1.0f, 1.0f};
     std::array<float, 3> eqMaxShear{0.0f, 0.0f, 0.0f};
+    /// Tear margins (voxels, >= 0): how far past its hard limits the instruments' constraints
+    /// may force a link before it breaks, along the link axis (stretch or compression) and
+    /// across it (shear), combined from both elements like the hard limits. 0, the default:
+    /// the hard limits are where a link breaks. ChainMail's hard limits are by construction
+    /// the largest deformation a link takes (Schill et al. 1999: the material's maximum
+    /// stretch, compression and shear); the model has no state for a link beyond them, so
+    /// a constraint that forces one further must break it (see core/Tearing.h).
+    std::array<float, 3> tearStretch{0.0f, 0.0f, 0.0f};
+    std::array<float, 3> tearShear{0.0f, 0.0f, 0.0f};
 
     /// Same limits on all three axes; the equilibrium interval is the rest state (offset 1 along
     /// the link axis, no shear).
@@ -80,6 +89,15 @@ struct HalfLimits {
     float hi;     ///< half of maxDist[c]
     float shear;  ///< half of maxShear[c]
 };
+
+/// Half of an element's tear margins on one axis (Material::tearStretch, tearShear).
+struct HalfTear {
+    float stretch;
+    float shear;
+};
+
+/// Per-axis table of half tear margins, indexed by material.
+std::vector<HalfTear> halfTearForAxis(const MaterialTable& table, int axis);
 
 /// Per-axis table of half limits, indexed by material: a link limit is the sum of the two
 /// elements' entries. `equilibrium` picks the relaxation intervals instead of the hard ones.

@@ -46,7 +46,8 @@ float relaxationDeltas(const RelaxProblem& p, float step, float* delta, bool par
     auto body = [&](size_t begin, size_t end) {
         float most = 0.0f;
         for (size_t e = begin; e < end; ++e) {
-            if (p.hold[e]) {
+            const uint8_t hold = p.hold[e];
+            if (hold & kHold) {
                 delta[e] = 0.0f;
                 continue;
             }
@@ -60,7 +61,8 @@ float relaxationDeltas(const RelaxProblem& p, float step, float* delta, bool par
                 sum += excess(p.axis, d, p.positions[n] - xe, le, p.limits[p.material[n]]);
                 ++degree;
             }
-            const float dx = degree ? step * sum / static_cast<float>(degree) : 0.0f;
+            float dx = degree ? step * sum / static_cast<float>(degree) : 0.0f;
+            if (((hold & kNoDown) && dx < 0.0f) || ((hold & kNoUp) && dx > 0.0f)) dx = 0.0f;
             delta[e] = dx;
             most = std::max(most, std::fabs(dx));
         }
@@ -192,8 +194,8 @@ RelaxProblem problemFor(const Lattice& lattice, int axis, const std::vector<Half
 std::vector<uint8_t> holdMask(const Lattice& lattice, std::span<const uint32_t> held) {
     std::vector<uint8_t> hold(lattice.size());
     const uint8_t* flags = lattice.flags();
-    for (size_t e = 0; e < lattice.size(); ++e) hold[e] = flags[e] & (kPinned | kRemoved);
-    for (const uint32_t e : held) hold[e] = 1;
+    for (size_t e = 0; e < lattice.size(); ++e) hold[e] = (flags[e] & (kPinned | kRemoved)) ? kHold : 0;
+    for (const uint32_t e : held) hold[e] = kHold;
     return hold;
 }
 
@@ -209,7 +211,8 @@ double elasticEnergy(const Lattice& lattice) {
     return energy;
 }
 
-RelaxStats relax(Lattice& lattice, const RelaxOptions& options, std::span<const uint32_t> held) {
+RelaxStats relax(Lattice& lattice, const RelaxOptions& options, std::span<const uint32_t> held,
+                 std::span<const SlidingContact> sliding) {
     if (!(options.step > 0.0f && options.step <= 1.0f)) {
         throw ValueError("relax: step must be in (0, 1] (energy could grow otherwise), got " +
                          std::to_string(options.step));
@@ -220,13 +223,31 @@ RelaxStats relax(Lattice& lattice, const RelaxOptions& options, std::span<const 
             throw ValueError("relax: held element " + std::to_string(e) + " out of range");
         }
     }
+    for (const SlidingContact& s : sliding) {
+        if (s.element >= lattice.size()) {
+            throw ValueError("relax: sliding element " + std::to_string(s.element) +
+                             " out of range");
+        }
+    }
     RelaxStats stats;
-    const std::vector<uint8_t> hold = holdMask(lattice, held);
+    const std::vector<uint8_t> baseHold = holdMask(lattice, held);
+    std::vector<uint8_t> hold = baseHold;
     std::vector<float> delta(lattice.size());
     std::vector<uint8_t> accepted(lattice.size());
     for (int c = 0; c < 3; ++c) {
         const std::vector<HalfLimits> lim = halfLimitsForAxis(lattice.materials(), c, true);
         const std::vector<HalfLimits> hard = halfLimitsForAxis(lattice.materials(), c, false);
+        // A normal component this small leaves the axis free (the surface is along it).
+        constexpr float kAlongSurface = 0.05f;
+        if (!sliding.empty()) {
+            hold = baseHold;
+            for (const SlidingContact& s : sliding) {
+                uint8_t& h = hold[s.element];
+                if (h & kHold) continue;
+                if (s.normal[c] > kAlongSurface) h |= kNoDown;
+                if (s.normal[c] < -kAlongSurface) h |= kNoUp;
+            }
+        }
         RelaxProblem p = problemFor(lattice, c, lim, hold);
         p.hardLimits = hard.data();
         if (options.measureEnergy) stats.energyBefore += axisEnergy(p);

@@ -21,6 +21,12 @@
 // elements, in deterministic rounds until no link objects (keepHardLimits). A rejected move is a
 // smaller step on a subset of coordinates; with the bound above, E(x + S d) <= E(x) - step (1 -
 // step) sum_S g^2 / D, so the energy still never increases.
+//
+// Sliding contact: an element against an instrument's surface is held only against entering
+// it. Each axis is relaxed on its own, so the rule is applied per axis: a coordinate whose
+// move would take the element into the surface (against the outward normal's component on
+// that axis) is held, the others move freely, so the element slides along the surface and
+// may leave it, and the sum of the moves never points inside (n . dx >= 0).
 #pragma once
 
 #include <cstdint>
@@ -51,13 +57,22 @@ struct RelaxStats {
 /// Elastic energy of the current state (see above), in voxel^2.
 double elasticEnergy(const Lattice& lattice);
 
-/// Runs `options.iterations` Jacobi sweeps. `held` elements stay put like pinned ones.
-/// Throws ValueError (nothing moved) for a bad step, negative iteration count or an
-/// out-of-range held element.
+/// An element in contact with an instrument, and the surface's outward normal there.
+struct SlidingContact {
+    uint32_t element = 0;
+    Vec3f normal{};
+};
+
+/// Runs `options.iterations` Jacobi sweeps. `held` elements stay put like pinned ones;
+/// `sliding` ones move only along or away from their surface (see above). Throws ValueError
+/// (nothing moved) for a bad step, negative iteration count or an out-of-range element.
 RelaxStats relax(Lattice& lattice, const RelaxOptions& options = {},
-                 std::span<const uint32_t> held = {});
+                 std::span<const uint32_t> held = {},
+                 std::span<const SlidingContact> sliding = {});
 
 // ---- Kernels over plain arrays (one axis).
+
+enum RelaxHold : uint8_t { kHold = 1, kNoDown = 2, kNoUp = 4 };
 
 struct RelaxProblem {
     int axis = 0;
@@ -66,7 +81,8 @@ struct RelaxProblem {
     const uint16_t* material = nullptr;
     const HalfLimits* limits = nullptr;      ///< equilibrium half limits, this axis
     const HalfLimits* hardLimits = nullptr;  ///< hard half limits, this axis (null: unchecked)
-    const uint8_t* hold = nullptr;           ///< non-zero: element keeps its position
+    /// Per element: kHold keeps its position; kNoDown / kNoUp forbid moves down / up.
+    const uint8_t* hold = nullptr;
     const float* positions = nullptr;
 };
 

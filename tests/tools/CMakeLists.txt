@@ -20,6 +20,9 @@ vitreo_tools_suite(vitreo_tests_studies vitreo_studies studies/ShadowStudyTest.c
 vitreo_tools_suite(vitreo_tests_commands vitreo_commands commands/RenderCommandTest.cpp
                    commands/HostileInputTest.cpp
                    commands/GoldenTest.cpp)
+# Simulation caches read back through OpenVDB by code of the test's own (ExportedLinks.h).
+vitreo_tools_suite(vitreo_tests_simulation vitreo_scene simulation/ExportedLinks.cpp
+                   simulation/ExportedLinksTest.cpp)
 # Comparisons with reference implementations installed from PyPI (tests/reference/): labelled
 # `reference`, since their first run needs the network.
 vitreo_tools_suite(vitreo_tests_reference vitreo_imaging imaging/FlipReferenceTest.cpp

@@ -1,6 +1,5 @@
 // `vitreo render`: a scene (or a `vitreo simulate` cache) in, a PNG or EXR sequence and
 // summary.json out.
-#include <sys/resource.h>
 
 #include <chrono>
 #include <cstdio>
@@ -23,16 +22,6 @@
 namespace vitreo {
 
 namespace fs = std::filesystem;
-
-namespace {
-
-double peakRssMb() {
-    rusage usage{};
-    getrusage(RUSAGE_SELF, &usage);
-    return double(usage.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux
-}
-
-}  // namespace
 
 int runRender(const Args& args) {
     ArgParser p("vitreo render",
@@ -103,18 +92,10 @@ int runRender(const Args& args) {
                                                    scene.outputPattern.linear());
         writeImage(outDir / file, image);
         const double renderMs = msSince(t0);
-        frames.push_back({{"frame", f},
-                          {"file", file},
-                          {"sim_ms", state.simMs},
-                          {"contact_ms", state.contactMs},
-                          {"solve_ms", state.solveMs},
-                          {"relax_ms", state.relaxMs},
-                          {"export_ms", state.exportMs},
-                          {"render_ms", renderMs},
-                          {"violated_links", state.violatedLinks},
-                          {"elements", state.elements},
-                          {"cut", state.cut},
-                          {"sponsors", state.sponsors}});
+        nlohmann::json entry = frameSummaryJson(state);
+        entry["file"] = file;
+        entry["render_ms"] = renderMs;
+        frames.push_back(std::move(entry));
         char detail[96];
         std::snprintf(detail, sizeof detail, "sim %.0f ms, render %.0f ms", state.simMs, renderMs);
         progress.step(f - first + 1, detail);

@@ -20,8 +20,9 @@ namespace fs = std::filesystem;
 int runSimulate(const Args& args) {
     ArgParser p("vitreo simulate",
                 "Simulate a scene and write the cache CACHE/frame_0000.vdb ... (grids density, "
-                "displacement,\nmaterial; instrument poses as metadata) for `vitreo render "
-                "--cache CACHE`.");
+                "displacement,\nmaterial, torn; instrument poses and the frame's counts as "
+                "metadata) for `vitreo render\n--cache CACHE`, and CACHE/summary.json with "
+                "per-frame timings and counts.");
     p.positional("SCENE", "scene file")
         .option({"-o", "--output"}, "CACHE", "cache folder")
         .option({"--frames"}, "0:B", "simulate frames 0 to B (default: all)")
@@ -47,9 +48,11 @@ int runSimulate(const Args& args) {
     installInterruptHandler();
     writeCacheInfo(cache, CacheInfo{scene.file, scene.frames});
     Progress progress("simulate", last + 1, quiet);
+    nlohmann::json frames = nlohmann::json::array();
     for (int f = 0; f <= last && !interrupted(); ++f) {
         const FrameState state = sim.advanceTo(f);
         writeCacheFrame(cache, state, sim.grids());
+        frames.push_back(frameSummaryJson(state));
         char detail[64];
         std::snprintf(detail, sizeof detail, "sim %.0f ms", state.simMs);
         progress.step(f + 1, detail);
@@ -59,6 +62,11 @@ int runSimulate(const Args& args) {
         std::cerr << "vitreo simulate: interrupted; re-run to finish\n";
         return 130;
     }
+    const nlohmann::json summary{{"scene", scene.file.string()},
+                                 {"title", scene.title},
+                                 {"frames", frames},
+                                 {"peak_rss_mb", peakRssMb()}};
+    writeTextAtomically(cache / "summary.json", summary.dump(2) + "\n");
     return 0;
 }
 

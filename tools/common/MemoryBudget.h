@@ -15,6 +15,8 @@ inline constexpr double kDefaultMemoryShare = 0.75;
 
 /// Bytes of physical memory (8 GB when the system does not say).
 double physicalMemoryBytes();
+/// The process's peak resident memory so far, MiB (what summary.json reports).
+double peakRssMb();
 
 /// The budget in bytes.
 double memoryBudgetBytes();

@@ -29,6 +29,9 @@ void writeCacheFrame(const fs::path& cache, const FrameState& state,
     meta.insertMeta("vitreo_cut", openvdb::Int64Metadata(int64_t(state.cut)));
     meta.insertMeta("vitreo_sponsors", openvdb::Int64Metadata(int64_t(state.sponsors)));
     meta.insertMeta("vitreo_violated_links", openvdb::Int64Metadata(int64_t(state.violatedLinks)));
+    meta.insertMeta("vitreo_torn_links", openvdb::Int64Metadata(int64_t(state.tornLinks)));
+    meta.insertMeta("vitreo_torn_links_total",
+                    openvdb::Int64Metadata(int64_t(state.tornLinksTotal)));
     meta.insertMeta("vitreo_contact_ms", openvdb::DoubleMetadata(state.contactMs));
     meta.insertMeta("vitreo_solve_ms", openvdb::DoubleMetadata(state.solveMs));
     meta.insertMeta("vitreo_relax_ms", openvdb::DoubleMetadata(state.relaxMs));
@@ -91,6 +94,9 @@ openvdb::FloatGrid::Ptr readCacheFrame(const fs::path& cache, int frame,
             return 0.0;
         };
         state.violatedLinks = std::size_t(std::clamp(number("vitreo_violated_links"), 0.0, 1e15));
+        state.tornLinks = std::size_t(std::clamp(number("vitreo_torn_links"), 0.0, 1e15));
+        state.tornLinksTotal =
+            std::size_t(std::clamp(number("vitreo_torn_links_total"), 0.0, 1e15));
         state.contactMs = number("vitreo_contact_ms");
         state.solveMs = number("vitreo_solve_ms");
         state.relaxMs = number("vitreo_relax_ms");
@@ -109,6 +115,21 @@ openvdb::FloatGrid::Ptr readCacheFrame(const fs::path& cache, int frame,
     } catch (const openvdb::Exception& e) {
         throw InputError(path.string() + ": corrupt cache frame: " + e.what());
     }
+}
+
+nlohmann::json frameSummaryJson(const FrameState& state) {
+    return {{"frame", state.frame},
+            {"sim_ms", state.simMs},
+            {"contact_ms", state.contactMs},
+            {"solve_ms", state.solveMs},
+            {"relax_ms", state.relaxMs},
+            {"export_ms", state.exportMs},
+            {"violated_links", state.violatedLinks},
+            {"torn_links", state.tornLinks},
+            {"torn_links_total", state.tornLinksTotal},
+            {"elements", state.elements},
+            {"cut", state.cut},
+            {"sponsors", state.sponsors}};
 }
 
 void writeCacheInfo(const fs::path& cache, const CacheInfo& info) {

@@ -7,6 +7,7 @@
 #include "core/VdbGrids.h"
 
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "tools/scene/Vitrectomy.h"
@@ -29,6 +30,11 @@ void checkCacheFrames(const std::filesystem::path& cache, int first, int last);
 /// Reads the density grid and the poses of one frame. Throws IoError/InputError naming the file.
 openvdb::FloatGrid::Ptr readCacheFrame(const std::filesystem::path& cache, int frame,
                                        std::size_t instrumentCount, FrameState& state);
+
+/// A frame's simulation figures as they appear per frame in `summary.json` (render and
+/// simulate): frame, sim_ms and its parts, violated_links, torn_links, torn_links_total,
+/// elements, cut, sponsors.
+nlohmann::json frameSummaryJson(const FrameState& state);
 
 void writeCacheInfo(const std::filesystem::path& cache, const CacheInfo& info);
 CacheInfo readCacheInfo(const std::filesystem::path& cache);

@@ -45,6 +45,9 @@ MaterialSpec readMaterial(JsonObject o, MaterialSpec m) {
     if (m.eqMinDist < m.minDist || m.eqMaxDist > m.maxDist || m.eqMaxShear > m.maxShear)
         o.fail("eq_min", "equilibrium limits inside [min, max] and shear");
     if (m.eqMinDist > 1 || m.eqMaxDist < 1) o.fail("eq_min", "eq_min <= 1 <= eq_max");
+    if (o.has("tear_min")) m.tearMin = o.number("tear_min", m.minDist, 0, m.minDist);
+    if (o.has("tear_max")) m.tearMax = o.number("tear_max", m.maxDist, m.maxDist, 20);
+    if (o.has("tear_shear")) m.tearShear = o.number("tear_shear", m.maxShear, m.maxShear, 20);
     o.finish();
     return m;
 }
@@ -180,8 +183,10 @@ InstrumentSpec readInstrument(JsonObject& in, const EyeSpec& eye,
         t.portOffsetMm = in.number("port_offset_mm", t.portOffsetMm, 0, 5);
         t.portSizeMm = in.number("port_size_mm", t.portSizeMm, 0.05, 2);
         t.cutRateCpm = in.number("cut_rate_cpm", t.cutRateCpm, 0, 20000);
-        t.suctionRadiusMm = in.number("suction_radius_mm", t.suctionRadiusMm, 0, 5);
-        t.suctionStrength = in.number("suction_strength", t.suctionStrength, 0, 1);
+        for (const char* old : {"suction_strength", "suction_radius_mm"})
+            if (in.has(old))
+                in.fail(old, "vacuum_mmhg (the aspiration vacuum, 0 to 650 mmHg) in its place");
+        t.vacuumMmHg = in.number("vacuum_mmhg", t.vacuumMmHg, 0, 650);
     }
     if (t.kind == InstrumentKind::LightPipe) {
         LampSpec lamp;

@@ -43,8 +43,9 @@ struct InstrumentSpec {
     double portOffsetMm = 0.3;  // port centre behind the tip
     double portSizeMm = 0.3;
     double cutRateCpm = 5000;
-    double suctionRadiusMm = 1.0;
-    double suctionStrength = 0.3;  // share of the distance to the port covered per frame
+    // Aspiration vacuum; the gel in the port is drawn in at kPortSpeedMmS * vacuum / 650
+    // (see tools/scene/Vitrectomy.h).
+    double vacuumMmHg = 300;
     // Light pipe.
     std::optional<LampSpec> lamp;
     std::vector<PoseKey> keys;
@@ -86,6 +87,8 @@ struct MaterialSpec {
     std::string name;
     double minDist = 0.6, maxDist = 1.6, maxShear = 0.5;
     double eqMinDist = 0.95, eqMaxDist = 1.05, eqMaxShear = 0.05;
+    // Where a link breaks (absolute offsets like min/max/shear); unset: at the hard limits.
+    std::optional<double> tearMin, tearMax, tearShear;
 };
 
 struct VitreousSpec {
@@ -97,8 +100,8 @@ struct VitreousSpec {
     double hyaloidDensity = 0.9, hyaloidThicknessMm = 0.3;
     std::vector<GelRegion> regions;
     std::vector<MaterialSpec> materials;  // explicit, by name
-    MaterialSpec rigid{"rigid", 0.95, 1.05, 0.05, 0.99, 1.01, 0.01};
-    MaterialSpec soft{"soft", 0.5, 2.0, 0.8, 0.95, 1.05, 0.05};
+    MaterialSpec rigid{"rigid", 0.95, 1.05, 0.05, 0.99, 1.01, 0.01, {}, {}, {}};
+    MaterialSpec soft{"soft", 0.5, 2.0, 0.8, 0.95, 1.05, 0.05, {}, {}, {}};
     double anchorBaseWidthMm = 2.0;   // vitreous base band around the ora serrata
     double anchorDiscRadiusMm = 1.0;  // optic disc
     int relaxIterations = 2;

@@ -11,6 +11,8 @@
 #include "core/GridExport.h"
 #include "core/GridImport.h"
 #include "core/Relaxation.h"
+#include "core/Tearing.h"
+#include "tools/scene/InstrumentContact.h"
 #include "tools/scene/VitreousField.h"
 
 namespace vitreo {
@@ -18,6 +20,12 @@ namespace vitreo {
 namespace {
 
 constexpr int kRampLevels = 256;
+// Contact clearance, voxels: pushed elements end this far outside the instrument.
+constexpr float kClearance = 0.5f;
+// Links are checked, and torn, beyond this excess (voxels): what the exported files promise.
+constexpr float kLinkTolerance = 1e-4f;
+// Solves per frame that may release contact holds before the remaining conflicts tear.
+constexpr int kReleaseRounds = 3;
 
 core::Material toCore(const MaterialSpec& m) {
     core::Material c;
@@ -28,6 +36,10 @@ core::Material toCore(const MaterialSpec& m) {
         c.eqMinDist[a] = float(m.eqMinDist);
         c.eqMaxDist[a] = float(m.eqMaxDist);
         c.eqMaxShear[a] = float(m.eqMaxShear);
+        // Tear limits are stored as margins beyond the hard limits.
+        c.tearStretch[a] = float(std::max({m.tearMax ? *m.tearMax - m.maxDist : 0.0,
+                                           m.tearMin ? m.minDist - *m.tearMin : 0.0}));
+        c.tearShear[a] = float(m.tearShear ? *m.tearShear - m.maxShear : 0.0);
     }
     return c;
 }
@@ -70,6 +82,7 @@ struct Vitrectomy::State {
     core::ChainMailSolver solver;
     int frame = -1;
     std::vector<double> cutsDone;     // per instrument: vitrector cuts so far
+    std::vector<PoseKey> prevPoses;   // the instruments in the last frame (empty before it)
     openvdb::FloatGrid::Ptr density;  // of the last frame
 
     explicit State(const Scene& s) : scene(s) {}
@@ -94,7 +107,31 @@ struct Vitrectomy::State {
         }
         frame = -1;
         cutsDone.assign(scene.instruments.size(), 0.0);
+        prevPoses.clear();
         density = nullptr;
+    }
+
+    // The shaft of instrument i in index space at a pose.
+    Shaft shaftOf(const InstrumentSpec& t, const PoseKey& pose) const {
+        const double h = scene.vitreous.spacingMm;
+        Shaft s;
+        s.tip = toEigen(toIndex(pose.tipMm, h));
+        s.axis = pose.direction.cast<float>().normalized();
+        s.length = float(t.lengthMm / h);
+        // Half a voxel of clearance, so pushed elements end outside the shaft.
+        s.radius = float(t.gaugeMm / 2 / h) + kClearance;
+        s.face = kClearance;
+        return s;
+    }
+
+    // The elements whose position differs from `before` (a copy of the three position arrays).
+    std::vector<uint32_t> movedSince(const std::array<std::vector<float>, 3>& before) const {
+        std::vector<uint32_t> moved;
+        const float* x[3] = {lattice.positions(0), lattice.positions(1), lattice.positions(2)};
+        for (size_t e = 0; e < lattice.size(); ++e)
+            if (x[0][e] != before[0][e] || x[1][e] != before[1][e] || x[2][e] != before[2][e])
+                moved.push_back(uint32_t(e));
+        return moved;
     }
 
     // One frame; with `exportState`, also its density and link count (frames only passed
@@ -105,20 +142,18 @@ struct Vitrectomy::State {
         out.frame = f;
         out.timeS = f / scene.fps;
         out.poses = posesAt(scene, out.timeS);
+        if (prevPoses.empty()) prevPoses = out.poses;
         const double h = scene.vitreous.spacingMm;
+        const std::size_t tornBefore = lattice.tornLinks();
 
-        // 1. Instruments push the gel out of their shafts. Sponsors keyed by element so an
-        //    element caught by two instruments gets one target (the first instrument's).
-        std::map<uint32_t, core::Vec3f> sponsors;
+        // 1. The vitrector's knife cuts what sits in its port: a side opening on the shaft's
+        //    surface port_offset_mm behind the tip, facing the posterior pole. Cuts happen at
+        //    the cut rate, so a frame holds cutRate / 60 / fps of them; one clears the port.
         std::vector<uint32_t> toCut;
         for (std::size_t i = 0; i < scene.instruments.size(); ++i) {
             const InstrumentSpec& t = scene.instruments[i];
             if (t.kind != InstrumentKind::Vitrector) continue;
-            // The knife cuts what sits in the port, a side opening on the shaft's surface
-            // port_offset_mm behind the tip, facing the posterior pole. Cuts happen at the cut
-            // rate, so a frame holds cutRate / 60 / fps of them; one is enough to clear the port.
-            const PoseKey& pose = out.poses[i];
-            const Eigen::Vector3f port = portCentre(t, pose, h);
+            const Eigen::Vector3f port = portCentre(t, out.poses[i], h);
             const double cuts = t.cutRateCpm / 60.0 * out.timeS;
             const bool cutNow = t.cutRateCpm > 0 && std::floor(cuts) > std::floor(cutsDone[i]);
             cutsDone[i] = cuts;
@@ -128,83 +163,134 @@ struct Vitrectomy::State {
                  core::elementsInSphere(lattice, {port.x(), port.y(), port.z()}, cutRadius))
                 toCut.push_back(e);
         }
-        std::sort(toCut.begin(), toCut.end());
-        toCut.erase(std::unique(toCut.begin(), toCut.end()), toCut.end());
-        out.cut = core::cutElements(lattice, toCut);
-        toCut.clear();
 
+        // 2. Suction: the gel in the port is drawn into it (toward the shaft's axis) at the
+        //    speed the vacuum gives; those elements are sponsors, so the gel around follows
+        //    through its links, as a tongue. 3. Contact: every other element inside a shaft is
+        //    pushed onto its surface (InstrumentContact.h). Each element gets one target: the
+        //    first instrument's, suction before contact. An element inside a shaft where it
+        //    crosses anchored gel (the trocar's channel through the vitreous base) is removed.
+        std::map<uint32_t, core::Vec3f> suction;
+        std::map<uint32_t, ContactPush> contact;
         for (std::size_t i = 0; i < scene.instruments.size(); ++i) {
             const InstrumentSpec& t = scene.instruments[i];
+            if (t.kind != InstrumentKind::Vitrector || t.vacuumMmHg <= 0) continue;
             const PoseKey& pose = out.poses[i];
+            const Eigen::Vector3f port = portCentre(t, pose, h);
             const Eigen::Vector3f tip = toEigen(toIndex(pose.tipMm, h));
             const Eigen::Vector3f axis = pose.direction.cast<float>().normalized();
-            const Eigen::Vector3f handle = tip - axis * float(t.lengthMm / h);
-            // Half a voxel of clearance so pushed elements end outside the shaft.
-            const float radius = float(t.gaugeMm / 2 / h) + 0.5f;
-            const core::Vec3f a{tip.x(), tip.y(), tip.z()}, b{handle.x(), handle.y(), handle.z()};
-            for (uint32_t e : core::elementsInCapsule(lattice, a, b, radius)) {
-                if (lattice.pinned(e)) {  // the trocar's channel through anchored gel
+            const Eigen::Vector3f onAxis = tip + axis * (port - tip).dot(axis);
+            const Eigen::Vector3f inward = (onAxis - port).normalized();
+            const float pull =
+                float(kPortSpeedMmS * t.vacuumMmHg / kMaxVacuumMmHg / scene.fps / h);
+            const float mouth = float(t.portSizeMm / 2 / h) + kClearance;
+            for (uint32_t e :
+                 core::elementsInSphere(lattice, {port.x(), port.y(), port.z()}, mouth)) {
+                if (lattice.pinned(e)) continue;
+                const Eigen::Vector3f p = toEigen(lattice.position(e));
+                // Drawn in as far as the axis at most.
+                const float depth = std::max(0.0f, (p - onAxis).dot(-inward));
+                const Eigen::Vector3f target = p + inward * std::min(pull, depth);
+                suction.emplace(e, core::Vec3f{target.x(), target.y(), target.z()});
+            }
+        }
+        for (std::size_t i = 0; i < scene.instruments.size(); ++i) {
+            const InstrumentSpec& t = scene.instruments[i];
+            const Shaft now = shaftOf(t, out.poses[i]);
+            const Shaft before = shaftOf(t, prevPoses[i]);
+            const Eigen::Vector3f handle = now.tip - now.axis * now.length;
+            const core::Vec3f a{now.tip.x(), now.tip.y(), now.tip.z()};
+            const core::Vec3f b{handle.x(), handle.y(), handle.z()};
+            for (uint32_t e : core::elementsInCapsule(lattice, a, b, now.radius)) {
+                const Eigen::Vector3f p = toEigen(lattice.position(e));
+                if (!insideShaft(now, p) || suction.count(e) || contact.count(e)) continue;
+                if (lattice.pinned(e)) {
                     toCut.push_back(e);
                     continue;
                 }
-                const Eigen::Vector3f p = toEigen(lattice.position(e));
-                const float s = std::clamp((p - tip).dot(-axis), 0.0f, float(t.lengthMm / h));
-                const Eigen::Vector3f closest = tip - axis * s;
-                Eigen::Vector3f away = p - closest;
-                if (away.norm() < 1e-4f) {
-                    // On the axis: push sideways, in a direction fixed by the element index.
-                    Eigen::Vector3f side = axis.unitOrthogonal();
-                    away = Eigen::AngleAxisf(float(e % 16) * 0.3927f, axis) * side;
-                }
-                const Eigen::Vector3f target = closest + away.normalized() * radius;
-                sponsors.emplace(e, core::Vec3f{target.x(), target.y(), target.z()});
-            }
-            if (t.kind != InstrumentKind::Vitrector) continue;
-            // Suction pulls the gel around the port toward it (the next cut takes it).
-            const Eigen::Vector3f port = portCentre(t, pose, h);
-            const float suction = float(t.suctionRadiusMm / h);
-            if (suction <= 0 || t.suctionStrength <= 0) continue;
-            for (uint32_t e :
-                 core::elementsInSphere(lattice, {port.x(), port.y(), port.z()}, suction)) {
-                if (lattice.pinned(e) || sponsors.count(e)) continue;
-                const Eigen::Vector3f p = toEigen(lattice.position(e));
-                const Eigen::Vector3f target = p + float(t.suctionStrength) * (port - p);
-                sponsors.emplace(e, core::Vec3f{target.x(), target.y(), target.z()});
+                contact.emplace(e, contactPush(now, before, p, e));
             }
         }
         std::sort(toCut.begin(), toCut.end());
         toCut.erase(std::unique(toCut.begin(), toCut.end()), toCut.end());
-        for (uint32_t e : toCut) sponsors.erase(e);
-        out.cut += core::cutElements(lattice, toCut);
+        for (uint32_t e : toCut) {
+            suction.erase(e);
+            contact.erase(e);
+        }
+        out.cut = core::cutElements(lattice, toCut);
+        prevPoses = out.poses;
 
-        // 3. Enhanced ChainMail: the sponsors move, the rest follows within the limits.
+        // 4. Enhanced ChainMail: the sponsors move, the rest follows within the limits. Links
+        //    that conflicting sponsors (or pinned gel) force past their tear limits break
+        //    (core/Tearing.h); one forced within its margin makes the instrument let go of its
+        //    contact element instead, and the frame is solved again without that hold.
         const auto tSolve = std::chrono::steady_clock::now();
         out.contactMs = msBetween(t0, tSolve);
+        std::array<std::vector<float>, 3> before;
+        for (int c = 0; c < 3; ++c)
+            before[c].assign(lattice.positions(c), lattice.positions(c) + lattice.size());
         std::vector<core::Sponsor> list;
-        std::vector<uint32_t> held;
-        list.reserve(sponsors.size());
-        for (const auto& [e, target] : sponsors) {
-            list.push_back({e, target});
-            held.push_back(e);
+        std::vector<uint32_t> moved;
+        for (int round = 0;; ++round) {
+            list.clear();
+            for (const auto& [e, target] : suction) list.push_back({e, target});
+            for (const auto& [e, push] : contact)
+                list.push_back({e, {push.target.x(), push.target.y(), push.target.z()}});
+            std::sort(list.begin(), list.end(),
+                      [](const core::Sponsor& x, const core::Sponsor& y) {
+                          return x.element < y.element;
+                      });
+            if (round > 0) {  // back to the frame's start
+                for (const uint32_t e : moved) {
+                    for (int c = 0; c < 3; ++c) lattice.positions(c)[e] = before[c][e];
+                }
+            }
+            out.moved = list.empty() ? 0 : solver.solve(lattice, list).totalMoves();
+            moved = movedSince(before);
+            // Only links of elements that moved can have changed; the rest held before.
+            std::vector<core::ViolatedLink> violated =
+                moved.empty() ? std::vector<core::ViolatedLink>{}
+                              : core::violatedLinks(lattice, kLinkTolerance, moved);
+            std::vector<core::ViolatedLink> breaking;
+            bool released = false;
+            for (const core::ViolatedLink& v : violated) {
+                const uint32_t ends[2] = {v.element,
+                                          uint32_t(lattice.neighbour(v.element, v.dir))};
+                bool freed = false;
+                if (!v.pastTear && round < kReleaseRounds)
+                    for (const uint32_t e : ends) freed |= contact.erase(e) > 0;
+                released |= freed;
+                if (!freed) breaking.push_back(v);
+            }
+            core::tearLinks(lattice, breaking);
+            if (!released) break;
         }
         out.sponsors = list.size();
-        if (!list.empty()) out.moved = solver.solve(lattice, list).totalMoves();
+        out.tornLinks = lattice.tornLinks() - tornBefore;
+        out.tornLinksTotal = lattice.tornLinks();
 
-        // 4. Elastic relaxation toward equilibrium; instrument-held elements stay put.
+        // 5. Elastic relaxation toward equilibrium: the port's gel stays where suction put
+        //    it, elements against an instrument may slide along it (core/Relaxation.h).
         const auto tRelax = std::chrono::steady_clock::now();
         out.solveMs = msBetween(tSolve, tRelax);
         if (scene.vitreous.relaxIterations > 0) {
+            std::vector<uint32_t> held;
+            for (const auto& [e, target] : suction) held.push_back(e);
+            std::vector<core::SlidingContact> sliding;
+            for (const auto& [e, push] : contact)
+                sliding.push_back({e, {push.normal.x(), push.normal.y(), push.normal.z()}});
             core::RelaxOptions options;
             options.iterations = scene.vitreous.relaxIterations;
             options.measureEnergy = false;  // not reported per frame
-            core::relax(lattice, options, held);
+            core::relax(lattice, options, held, sliding);
         }
-        // 5. The state the frame leaves: its density for the renderer and the cache, its
+        // 6. The state the frame leaves: its density for the renderer and the cache, its
         //    links against their hard limits.
         const auto tExport = std::chrono::steady_clock::now();
         out.relaxMs = msBetween(tRelax, tExport);
         density = exportState ? core::exportDensity(lattice) : nullptr;
-        if (exportState) out.violatedLinks = std::size_t(core::checkLinks(lattice).violatedLinks);
+        if (exportState)
+            out.violatedLinks = std::size_t(core::checkLinks(lattice, kLinkTolerance).violatedLinks);
         out.elements = lattice.activeCount();
         const auto tEnd = std::chrono::steady_clock::now();
         out.exportMs = msBetween(tExport, tEnd);
@@ -251,6 +337,7 @@ openvdb::GridPtrVec Vitrectomy::grids() const {
     grids.push_back(density());
     grids.push_back(core::exportDisplacement(mState->lattice));
     grids.push_back(core::exportMaterial(mState->lattice));
+    grids.push_back(core::exportTorn(mState->lattice));
     return grids;
 }
 
