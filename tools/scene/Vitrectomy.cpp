@@ -26,6 +26,8 @@ constexpr float kClearance = 0.5f;
 constexpr float kLinkTolerance = 1e-4f;
 // Solves per frame that may release contact holds before the remaining conflicts tear.
 constexpr int kReleaseRounds = 3;
+// How far the suction reaches, in mouth radii (port radius plus a voxel).
+constexpr float kSuctionReach = 3.0f;
 
 core::Material toCore(const MaterialSpec& m) {
     core::Material c;
@@ -164,8 +166,8 @@ struct Vitrectomy::State {
                 toCut.push_back(e);
         }
 
-        // 2. Suction: the gel in the port is drawn into it (toward the shaft's axis) at the
-        //    speed the vacuum gives; those elements are sponsors, so the gel around follows
+        // 2. Suction: the gel at the port is drawn into it at the speed the vacuum gives,
+        //    falling off away from it; those elements are sponsors, so the gel around follows
         //    through its links, as a tongue. 3. Contact: every other element inside a shaft is
         //    pushed onto its surface (InstrumentContact.h). Each element gets one target: the
         //    first instrument's, suction before contact. An element inside a shaft where it
@@ -180,17 +182,22 @@ struct Vitrectomy::State {
             const Eigen::Vector3f tip = toEigen(toIndex(pose.tipMm, h));
             const Eigen::Vector3f axis = pose.direction.cast<float>().normalized();
             const Eigen::Vector3f onAxis = tip + axis * (port - tip).dot(axis);
-            const Eigen::Vector3f inward = (onAxis - port).normalized();
+            const Eigen::Vector3f inward = (onAxis - port).normalized();  // into the port
             const float pull =
                 float(kPortSpeedMmS * t.vacuumMmHg / kMaxVacuumMmHg / scene.fps / h);
-            const float mouth = float(t.portSizeMm / 2 / h) + kClearance;
-            for (uint32_t e :
-                 core::elementsInSphere(lattice, {port.x(), port.y(), port.z()}, mouth)) {
+            // The flow converges on the port like a sink's: its speed falls as 1/r^2 from the
+            // port's mouth (the flux through every half-sphere around it is the same), so it
+            // is felt out to kSuctionReach port radii (a ninth of the mouth's speed at 3).
+            const float mouth = float(t.portSizeMm / 2 / h) + 1.0f;
+            const Eigen::Vector3f sink = port + inward * float(t.portSizeMm / 2 / h);
+            for (uint32_t e : core::elementsInSphere(lattice, {sink.x(), sink.y(), sink.z()},
+                                                     mouth * kSuctionReach)) {
                 if (lattice.pinned(e)) continue;
                 const Eigen::Vector3f p = toEigen(lattice.position(e));
-                // Drawn in as far as the axis at most.
-                const float depth = std::max(0.0f, (p - onAxis).dot(-inward));
-                const Eigen::Vector3f target = p + inward * std::min(pull, depth);
+                const float r = (sink - p).norm();
+                if (r < 1e-4f) continue;  // at the sink already
+                const float speed = r <= mouth ? 1.0f : (mouth / r) * (mouth / r);
+                const Eigen::Vector3f target = p + (sink - p) * (std::min(pull * speed, r) / r);
                 suction.emplace(e, core::Vec3f{target.x(), target.y(), target.z()});
             }
         }

@@ -9,6 +9,8 @@
 
 #include "ExportedLinks.h"
 #include "RunVitreo.h"
+#include "tools/common/AtomicFile.h"
+#include "tools/common/ReadFile.h"
 
 namespace vitreo::test {
 namespace {
@@ -51,6 +53,39 @@ TEST(ExportedLinks, Membrane) {
 
 TEST(ExportedLinks, StiffMembrane) {
     simulateAndCheck(kSource / "tests/tools/data/stiff_membrane.json", "stiff_membrane");
+}
+
+// The vacuum sweep: the default scene's first 12 frames at three vacuums; the vitrector cuts
+// more gel per frame with more vacuum (the suction draws it into the port through its links).
+TEST(ExportedLinks, MoreVacuumCutsMore) {
+    std::string text = readFileText(kSource / "scenes/default.json");
+    // Written elsewhere: its meshes by absolute path.
+    for (std::size_t at = 0; (at = text.find("\"meshes/", at)) != std::string::npos;) {
+        const std::string absolute = "\"" + (kSource / "scenes/meshes/").string();
+        text.replace(at, 8, absolute);
+        at += absolute.size();
+    }
+    const std::string key = "\"vacuum_mmhg\": 300";
+    ASSERT_NE(text.find(key), std::string::npos);
+    long previous = -1;
+    for (const int vacuum : {100, 300, 600}) {
+        std::string variant = text;
+        variant.replace(variant.find(key), key.size(), "\"vacuum_mmhg\": " + std::to_string(vacuum));
+        const std::filesystem::path dir = testOutputDir("vacuum-" + std::to_string(vacuum));
+        std::filesystem::create_directories(dir);
+        const std::filesystem::path scene = dir / "scene.json";
+        writeTextAtomically(scene, variant);
+        const RunResult run = runVitreo({"simulate", scene.string(), "-o", (dir / "cache").string(),
+                                         "--frames", "0:11", "--quiet"});
+        ASSERT_EQ(run.exitCode, 0) << run.all();
+        const std::vector<FrameLinks> frames = checkExportedLinks(loadScene(scene), dir / "cache");
+        for (const std::string& failure : linkFailures(frames)) ADD_FAILURE() << vacuum << " mmHg: " << failure;
+        long cut = 0;
+        for (std::size_t i = 1; i < frames.size(); ++i) cut += frames[i].metaCut;
+        std::printf("vacuum %d mmHg: %ld elements cut in frames 1-11\n", vacuum, cut);
+        EXPECT_GT(cut, previous) << vacuum << " mmHg";
+        previous = cut;
+    }
 }
 
 }  // namespace
