@@ -3,6 +3,8 @@
 #include <openvdb/Exceptions.h>
 #include <openvdb/io/File.h>
 #include <openvdb/tools/Morphology.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 
 #include <array>
 #include <bitset>
@@ -168,7 +170,6 @@ openvdb::math::Transform::Ptr transformOf(const Lattice& lattice) {
 
 openvdb::FloatGrid::Ptr exportDensity(const Lattice& lattice, const DensityExportOptions& options) {
     const openvdb::Vec3fGrid::Ptr disp = indexDisplacement(lattice);
-    CornerField corners(*disp);
     // A cell's corners depend on the displacements within two voxels of it (the corner means
     // and, at the boundary, their one-sided gradients). Where none of those moved the cell is
     // its rest cube: it claims its own voxel centre alone, with J = 1 exactly, which is what
@@ -184,82 +185,107 @@ openvdb::FloatGrid::Ptr exportDensity(const Lattice& lattice, const DensityExpor
                                            openvdb::tools::NN_FACE_EDGE_VERTEX,
                                            openvdb::tools::IGNORE_TILES);
     }
-    const auto nearMovedAcc =
-        nearMoved ? std::optional(nearMoved->getConstAccessor()) : std::nullopt;
     // A corner is shared by the 8 cells around it: its displacement is computed once per block
     // of 8^3 elements (the block's 9^3 corners, from origin - 1 to origin + 7 on each axis; the
     // lattice's blocks are 8-aligned), in the same arithmetic, when a cell first asks for it.
-    Coord cacheOrigin(std::numeric_limits<int>::min());
-    std::array<openvdb::Vec3d, 729> cornerValue;
-    std::bitset<729> cornerKnown;
-    auto cornerAt = [&](const Coord& blockOrigin, const Coord& lower) -> openvdb::Vec3d {
-        if (!options.fastPaths) return corners.displacement(lower);
-        if (blockOrigin != cacheOrigin) {
-            cacheOrigin = blockOrigin;
-            cornerKnown.reset();
-        }
-        const Coord o = lower - blockOrigin.offsetBy(-1);  // each in [0, 8]
-        const int index = (o.x() * 9 + o.y()) * 9 + o.z();
-        if (!cornerKnown[index]) {
-            cornerValue[index] = corners.displacement(lower);
-            cornerKnown.set(index);
-        }
-        return cornerValue[index];
+    struct CornerCache {
+        Coord origin{std::numeric_limits<int>::min()};
+        std::array<openvdb::Vec3d, 729> value;
+        std::bitset<729> known;
     };
+    // Each element's claims (voxel, density / J), computed block by block on all threads,
+    // then summed in element order on one: the same sums in the same order as one thread.
+    struct Claim {
+        Coord ijk;
+        float value;
+    };
+    const std::vector<VoxelBlock>& blocks = lattice.blocks();
+    std::vector<std::vector<Claim>> blockClaims(blocks.size());
+    auto claimBlock = [&](size_t b, CornerField& corners, CornerCache& cache,
+                          const openvdb::BoolGrid::ConstAccessor* nearMovedAcc) {
+        std::vector<Claim>& out = blockClaims[b];
+        auto cornerAt = [&](const Coord& blockOrigin, const Coord& lower) -> openvdb::Vec3d {
+            if (!options.fastPaths) return corners.displacement(lower);
+            if (blockOrigin != cache.origin) {
+                cache.origin = blockOrigin;
+                cache.known.reset();
+            }
+            const Coord o = lower - blockOrigin.offsetBy(-1);  // each in [0, 8]
+            const int index = (o.x() * 9 + o.y()) * 9 + o.z();
+            if (!cache.known[index]) {
+                cache.value[index] = corners.displacement(lower);
+                cache.known.set(index);
+            }
+            return cache.value[index];
+        };
+        lattice.forEachInBlock(b, [&](size_t e, const Coord3& r) {
+            if (lattice.removed(e)) return;
+            if (nearMovedAcc && !nearMovedAcc->isValueOn(Coord(r[0], r[1], r[2]))) {
+                out.push_back({Coord(r[0], r[1], r[2]), lattice.density(e)});
+                return;
+            }
+            Cell cell;
+            double lo[3] = {1e30, 1e30, 1e30}, hi[3] = {-1e30, -1e30, -1e30};
+            for (int s = 0; s < 8; ++s) {
+                const int sx = s & 1, sy = (s >> 1) & 1, sz = (s >> 2) & 1;
+                const openvdb::Vec3d d =
+                    cornerAt(Coord(r[0] & ~7, r[1] & ~7, r[2] & ~7),
+                             Coord(r[0] + sx - 1, r[1] + sy - 1, r[2] + sz - 1));
+                const double rest[3] = {r[0] + sx - 0.5, r[1] + sy - 0.5, r[2] + sz - 0.5};
+                for (int c = 0; c < 3; ++c) {
+                    cell.p[s][c] = rest[c] + d[c];
+                    lo[c] = std::min(lo[c], cell.p[s][c]);
+                    hi[c] = std::max(hi[c], cell.p[s][c]);
+                }
+            }
+            const float rho = lattice.density(e);
+            constexpr double kEps = 1e-6;
+            for (int i = static_cast<int>(std::ceil(lo[0] - kEps)); i <= std::floor(hi[0] + kEps);
+                 ++i) {
+                for (int j = static_cast<int>(std::ceil(lo[1] - kEps));
+                     j <= std::floor(hi[1] + kEps); ++j) {
+                    for (int k = static_cast<int>(std::ceil(lo[2] - kEps));
+                         k <= std::floor(hi[2] + kEps); ++k) {
+                        const double q[3] = {double(i), double(j), double(k)};
+                        double u[3], jac = 1.0;
+                        if (!invert(cell, q, u, jac)) continue;
+                        if (u[0] < -kEps || u[0] > 1 + kEps || u[1] < -kEps || u[1] > 1 + kEps ||
+                            u[2] < -kEps || u[2] > 1 + kEps) {
+                            continue;
+                        }
+                        // Local volume ratio; an inverted cell (limits do not allow it) counts
+                        // by magnitude rather than producing negative density.
+                        const double ratio = std::max(std::fabs(jac), 1e-3);
+                        out.push_back({Coord(i, j, k), static_cast<float>(rho / ratio)});
+                    }
+                }
+            }
+        });
+    };
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, blocks.size(), 4),
+                      [&](const tbb::blocked_range<size_t>& range) {
+                          CornerField corners(*disp);
+                          CornerCache cache;
+                          std::optional<openvdb::BoolGrid::ConstAccessor> nearMovedAcc;
+                          if (nearMoved) nearMovedAcc.emplace(nearMoved->getConstAccessor());
+                          for (size_t b = range.begin(); b < range.end(); ++b)
+                              claimBlock(b, corners, cache, nearMovedAcc ? &*nearMovedAcc : nullptr);
+                      });
     // Sum and number of claims per voxel centre.
     auto sum = openvdb::FloatGrid::create(0.0f);
     auto claims = openvdb::FloatGrid::create(0.0f);
     auto sumAcc = sum->getAccessor();
     auto claimAcc = claims->getAccessor();
     double restMass = 0.0;
-
-    lattice.forEachElement([&](size_t e, const Coord3& r) {
-        if (lattice.removed(e)) return;
-        restMass += lattice.density(e);
-        if (nearMovedAcc && !nearMovedAcc->isValueOn(Coord(r[0], r[1], r[2]))) {
-            const Coord ijk(r[0], r[1], r[2]);
-            sumAcc.setValue(ijk, sumAcc.getValue(ijk) + lattice.density(e));
-            claimAcc.setValue(ijk, claimAcc.getValue(ijk) + 1.0f);
-            return;
-        }
-        Cell cell;
-        double lo[3] = {1e30, 1e30, 1e30}, hi[3] = {-1e30, -1e30, -1e30};
-        for (int s = 0; s < 8; ++s) {
-            const int sx = s & 1, sy = (s >> 1) & 1, sz = (s >> 2) & 1;
-            const openvdb::Vec3d d = cornerAt(Coord(r[0] & ~7, r[1] & ~7, r[2] & ~7),
-                                              Coord(r[0] + sx - 1, r[1] + sy - 1, r[2] + sz - 1));
-            const double rest[3] = {r[0] + sx - 0.5, r[1] + sy - 0.5, r[2] + sz - 0.5};
-            for (int c = 0; c < 3; ++c) {
-                cell.p[s][c] = rest[c] + d[c];
-                lo[c] = std::min(lo[c], cell.p[s][c]);
-                hi[c] = std::max(hi[c], cell.p[s][c]);
-            }
-        }
-        const float rho = lattice.density(e);
-        constexpr double kEps = 1e-6;
-        for (int i = static_cast<int>(std::ceil(lo[0] - kEps)); i <= std::floor(hi[0] + kEps);
-             ++i) {
-            for (int j = static_cast<int>(std::ceil(lo[1] - kEps)); j <= std::floor(hi[1] + kEps);
-                 ++j) {
-                for (int k = static_cast<int>(std::ceil(lo[2] - kEps));
-                     k <= std::floor(hi[2] + kEps); ++k) {
-                    const double q[3] = {double(i), double(j), double(k)};
-                    double u[3], jac = 1.0;
-                    if (!invert(cell, q, u, jac)) continue;
-                    if (u[0] < -kEps || u[0] > 1 + kEps || u[1] < -kEps || u[1] > 1 + kEps ||
-                        u[2] < -kEps || u[2] > 1 + kEps) {
-                        continue;
-                    }
-                    // Local volume ratio; an inverted cell (limits do not allow it) counts
-                    // by magnitude rather than producing negative density.
-                    const double ratio = std::max(std::fabs(jac), 1e-3);
-                    const Coord ijk(i, j, k);
-                    sumAcc.setValue(ijk, sumAcc.getValue(ijk) + static_cast<float>(rho / ratio));
-                    claimAcc.setValue(ijk, claimAcc.getValue(ijk) + 1.0f);
-                }
-            }
-        }
+    lattice.forEachElement([&](size_t e, const Coord3&) {
+        if (!lattice.removed(e)) restMass += lattice.density(e);
     });
+    for (const std::vector<Claim>& list : blockClaims) {
+        for (const Claim& c : list) {
+            sumAcc.setValue(c.ijk, sumAcc.getValue(c.ijk) + c.value);
+            claimAcc.setValue(c.ijk, claimAcc.getValue(c.ijk) + 1.0f);
+        }
+    }
 
     // Mean of the claims per voxel.
     for (auto it = sum->tree().beginValueOn(); it; ++it) {

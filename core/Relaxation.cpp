@@ -42,14 +42,33 @@ constexpr float kHardTolerance = 1e-5f;
 
 }  // namespace
 
+namespace {
+
+// Calls fn(e) for the candidates with index in [begin, end) of the candidate list (or of the
+// lattice, when every element is one).
+template <class Fn>
+inline void forCandidates(const RelaxProblem& p, size_t begin, size_t end, Fn&& fn) {
+    if (p.candidates.empty()) {
+        for (size_t e = begin; e < end; ++e) fn(e);
+    } else {
+        for (size_t i = begin; i < end; ++i) fn(size_t{p.candidates[i]});
+    }
+}
+
+size_t candidateCount(const RelaxProblem& p) {
+    return p.candidates.empty() ? p.count : p.candidates.size();
+}
+
+}  // namespace
+
 float relaxationDeltas(const RelaxProblem& p, float step, float* delta, bool parallel) {
     auto body = [&](size_t begin, size_t end) {
         float most = 0.0f;
-        for (size_t e = begin; e < end; ++e) {
+        forCandidates(p, begin, end, [&](size_t e) {
             const uint8_t hold = p.hold[e];
             if (hold & kHold) {
                 delta[e] = 0.0f;
-                continue;
+                return;
             }
             const float xe = p.positions[e];
             const HalfLimits& le = p.limits[p.material[e]];
@@ -65,13 +84,13 @@ float relaxationDeltas(const RelaxProblem& p, float step, float* delta, bool par
             if (((hold & kNoDown) && dx < 0.0f) || ((hold & kNoUp) && dx > 0.0f)) dx = 0.0f;
             delta[e] = dx;
             most = std::max(most, std::fabs(dx));
-        }
+        });
         return most;
     };
-    if (!parallel) return body(0, p.count);
+    if (!parallel) return body(0, candidateCount(p));
     // max is order-independent, so the parallel result equals the serial one bit for bit.
     return tbb::parallel_reduce(
-        tbb::blocked_range<size_t>(0, p.count, kGrain), 0.0f,
+        tbb::blocked_range<size_t>(0, candidateCount(p), kGrain), 0.0f,
         [&](const tbb::blocked_range<size_t>& r, float m) {
             return std::max(m, body(r.begin(), r.end()));
         },
@@ -88,7 +107,8 @@ void acceptWithinHardLimits(const RelaxProblem& p, const float* delta, uint8_t* 
     // interval than it is now rejects the moves of both its elements; repeat with the moves
     // left until no link objects. The accepted set only shrinks, so this ends, and each round
     // reads the previous round's flags only (a Jacobi step), so the result is deterministic.
-    for (size_t e = 0; e < p.count; ++e) accepted[e] = delta[e] != 0.0f;
+    // Non-candidates have no move (and are never accepted): only the candidates are set.
+    forCandidates(p, 0, candidateCount(p), [&](size_t e) { accepted[e] = delta[e] != 0.0f; });
     auto objects = [&](size_t e) {
         const float xe = p.positions[e], moved = xe + delta[e];
         const HalfLimits& le = p.hardLimits[p.material[e]];
@@ -106,17 +126,18 @@ void acceptWithinHardLimits(const RelaxProblem& p, const float* delta, uint8_t* 
     };
     // The first round looks at every moving element.
     auto round = [&](size_t begin, size_t end) {
-        for (size_t e = begin; e < end; ++e) next[e] = accepted[e] && !objects(e);
+        forCandidates(p, begin, end, [&](size_t e) { next[e] = accepted[e] && !objects(e); });
     };
     if (parallel) {
-        tbb::parallel_for(tbb::blocked_range<size_t>(0, p.count, kGrain),
+        tbb::parallel_for(tbb::blocked_range<size_t>(0, candidateCount(p), kGrain),
                           [&](const tbb::blocked_range<size_t>& r) { round(r.begin(), r.end()); });
     } else {
-        round(0, p.count);
+        round(0, candidateCount(p));
     }
     std::vector<uint32_t> rejected;
-    for (size_t e = 0; e < p.count; ++e)
+    forCandidates(p, 0, candidateCount(p), [&](size_t e) {
         if (accepted[e] && !next[e]) rejected.push_back(uint32_t(e));
+    });
     for (const uint32_t e : rejected) accepted[e] = 0;
     // A link objects from both of its ends in the same round (the check is symmetric), so both
     // moves go. Later rounds: an element's check reads only its own and its neighbours' flags,
@@ -125,7 +146,7 @@ void acceptWithinHardLimits(const RelaxProblem& p, const float* delta, uint8_t* 
     // The neighbour table is symmetric (a cut clears both ends), so "the neighbours of a
     // rejected element" are exactly the elements whose checks read its flag. From here on
     // `next` marks the candidates of a round.
-    std::fill(next.begin(), next.end(), uint8_t{0});
+    forCandidates(p, 0, candidateCount(p), [&](size_t e) { next[e] = 0; });
     std::vector<uint32_t> candidates, again;
     while (!rejected.empty()) {
         candidates.clear();
@@ -153,11 +174,12 @@ size_t keepHardLimits(const RelaxProblem& p, float* delta, uint8_t* accepted, bo
     std::vector<uint8_t> next(p.count);
     acceptWithinHardLimits(p, delta, accepted, next, parallel);
     size_t rejected = 0;
-    for (size_t e = 0; e < p.count; ++e)
+    forCandidates(p, 0, candidateCount(p), [&](size_t e) {
         if (!accepted[e] && delta[e] != 0.0f) {
             delta[e] = 0.0f;
             ++rejected;
         }
+    });
     return rejected;
 }
 
@@ -218,6 +240,12 @@ RelaxStats relax(Lattice& lattice, const RelaxOptions& options, std::span<const 
                          std::to_string(options.step));
     }
     if (options.iterations < 0) throw ValueError("relax: negative iteration count");
+    for (size_t i = 0; i < options.candidates.size(); ++i) {
+        if (options.candidates[i] >= lattice.size() ||
+            (i > 0 && options.candidates[i] <= options.candidates[i - 1])) {
+            throw ValueError("relax: candidates must be ascending elements of the lattice");
+        }
+    }
     for (const uint32_t e : held) {
         if (e >= lattice.size()) {
             throw ValueError("relax: held element " + std::to_string(e) + " out of range");
@@ -250,6 +278,7 @@ RelaxStats relax(Lattice& lattice, const RelaxOptions& options, std::span<const 
         }
         RelaxProblem p = problemFor(lattice, c, lim, hold);
         p.hardLimits = hard.data();
+        p.candidates = options.candidates;
         if (options.measureEnergy) stats.energyBefore += axisEnergy(p);
         float* x = lattice.positions(c);
         float most = 0.0f;
@@ -260,14 +289,14 @@ RelaxStats relax(Lattice& lattice, const RelaxOptions& options, std::span<const 
             if (most == 0.0f) break;
             keepHardLimits(p, delta.data(), accepted.data(), options.parallel);
             auto apply = [&](size_t b, size_t e) {
-                for (size_t i = b; i < e; ++i) x[i] += delta[i];
+                forCandidates(p, b, e, [&](size_t i) { x[i] += delta[i]; });
             };
             if (options.parallel) {
                 tbb::parallel_for(
-                    tbb::blocked_range<size_t>(0, lattice.size(), kGrain),
+                    tbb::blocked_range<size_t>(0, candidateCount(p), kGrain),
                     [&](const tbb::blocked_range<size_t>& r) { apply(r.begin(), r.end()); });
             } else {
-                apply(0, lattice.size());
+                apply(0, candidateCount(p));
             }
         }
         stats.maxMove = std::max(stats.maxMove, most);

@@ -45,6 +45,11 @@ struct RelaxOptions {
     /// Fill RelaxStats' energies (a pass over the lattice before and after, per axis); the
     /// moves are the same without.
     bool measureEnergy = true;
+    /// Ascending elements that may lie out of equilibrium; empty: all. Every other element
+    /// must have all its links inside their equilibrium intervals (an element at rest whose
+    /// neighbours are at rest does), so that its move would be zero: then the sweeps visit
+    /// these alone, with the same result.
+    std::span<const uint32_t> candidates = {};
 };
 
 struct RelaxStats {
@@ -84,9 +89,11 @@ struct RelaxProblem {
     /// Per element: kHold keeps its position; kNoDown / kNoUp forbid moves down / up.
     const uint8_t* hold = nullptr;
     const float* positions = nullptr;
+    std::span<const uint32_t> candidates;  ///< RelaxOptions::candidates (empty: all)
 };
 
-/// Per-element Jacobi move for one sweep (0 for held elements); returns the largest |delta|.
+/// Per-element Jacobi move for one sweep (0 for held elements; only the candidates' deltas are
+/// written, the others must be 0 already); returns the largest |delta|.
 float relaxationDeltas(const RelaxProblem& problem, float step, float* delta, bool parallel);
 
 /// Zeroes the deltas of elements whose move could push one of their links further outside its

@@ -131,5 +131,60 @@ TEST(Relaxation, ParallelEqualsSerialAndBadInputThrows) {
     EXPECT_EQ(test::snapshot(a), before);
 }
 
+// Sweeps over candidates only (the displaced elements and a ring of neighbours per sweep, as
+// the simulation loop passes them) give the same bytes as sweeps over every element, and an
+// element pushed against a surface slides along it but never moves into it.
+TEST(Relaxation, CandidatesGiveTheSameBytesAndSlidingHoldsTheNormal) {
+    auto longBar = [] {
+        Lattice l = makeLattice(60, 12, 10, gel(), [](int, int, int) { return uint16_t{0}; });
+        const Sponsor grab{static_cast<uint32_t>(l.find({13, 6, 5})), {15.0f, 7.0f, 5.0f}};
+        solve(l, std::span(&grab, 1));
+        return l;
+    };
+    Lattice full = longBar();
+    Lattice some = longBar();
+    constexpr int kSweeps = 3;
+    std::vector<uint8_t> mark(some.size(), 0);
+    std::vector<uint32_t> ring;
+    some.forEachElement([&](size_t e, const Coord3& r) {
+        const Vec3f p = some.position(e);
+        if (p[0] != float(r[0]) || p[1] != float(r[1]) || p[2] != float(r[2])) {
+            mark[e] = 1;
+            ring.push_back(uint32_t(e));
+        }
+    });
+    ASSERT_FALSE(ring.empty());
+    for (int s = 0; s < kSweeps; ++s) {
+        std::vector<uint32_t> next;
+        for (const uint32_t e : ring)
+            for (int d = 0; d < kDirections; ++d) {
+                const int32_t n = some.neighbour(e, d);
+                if (n >= 0 && !mark[size_t(n)]) {
+                    mark[size_t(n)] = 1;
+                    next.push_back(uint32_t(n));
+                }
+            }
+        ring.swap(next);
+    }
+    std::vector<uint32_t> candidates;
+    for (size_t e = 0; e < mark.size(); ++e)
+        if (mark[e]) candidates.push_back(uint32_t(e));
+    ASSERT_LT(candidates.size(), some.size());
+    const uint32_t grabbed = static_cast<uint32_t>(full.find({13, 6, 5}));
+    relax(full, {.iterations = kSweeps, .candidates = {}}, std::span(&grabbed, 1));
+    relax(some, {.iterations = kSweeps, .candidates = candidates}, std::span(&grabbed, 1));
+    EXPECT_EQ(test::snapshot(full), test::snapshot(some));
+
+    // Sliding: the grabbed element against a surface with outward normal +x may move along y
+    // and z and away (+x), never toward -x.
+    Lattice slide = longBar();
+    const Vec3f at = slide.position(grabbed);
+    const SlidingContact contact{grabbed, {1.0f, 0.0f, 0.0f}};
+    relax(slide, {.iterations = 20, .candidates = {}}, {}, std::span(&contact, 1));
+    const Vec3f after = slide.position(grabbed);
+    EXPECT_GE(after[0], at[0]);
+    EXPECT_NE(after, at) << "the contact element did not slide at all";
+}
+
 }  // namespace
 }  // namespace vitreo::core

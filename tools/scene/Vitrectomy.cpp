@@ -85,6 +85,14 @@ struct Vitrectomy::State {
     int frame = -1;
     std::vector<double> cutsDone;     // per instrument: vitrector cuts so far
     std::vector<PoseKey> prevPoses;   // the instruments in the last frame (empty before it)
+    std::vector<uint32_t> displaced;  // elements that have left their rest position
+    std::vector<uint8_t> isDisplaced;
+
+    void markDisplaced(uint32_t e) {
+        if (isDisplaced[e]) return;
+        isDisplaced[e] = 1;
+        displaced.push_back(e);
+    }
     openvdb::FloatGrid::Ptr density;  // of the last frame
 
     explicit State(const Scene& s) : scene(s) {}
@@ -110,6 +118,8 @@ struct Vitrectomy::State {
         frame = -1;
         cutsDone.assign(scene.instruments.size(), 0.0);
         prevPoses.clear();
+        displaced.clear();
+        isDisplaced.assign(lattice.size(), 0);
         density = nullptr;
     }
 
@@ -286,18 +296,45 @@ struct Vitrectomy::State {
             std::vector<core::SlidingContact> sliding;
             for (const auto& [e, push] : contact)
                 sliding.push_back({e, {push.normal.x(), push.normal.y(), push.normal.z()}});
+            // Only gel that has moved, and its neighbours, can be out of equilibrium; each
+            // sweep can move the next ring of neighbours, so a ring per sweep is added.
+            for (const uint32_t e : moved) markDisplaced(e);
+            std::vector<uint8_t> candidate(lattice.size(), 0);
+            std::vector<uint32_t> ring(displaced), next;
+            for (const uint32_t e : ring) candidate[e] = 1;
+            for (int sweep = 0; sweep < scene.vitreous.relaxIterations; ++sweep) {
+                next.clear();
+                for (const uint32_t e : ring)
+                    for (int d = 0; d < core::kDirections; ++d) {
+                        const int32_t n = lattice.neighbour(e, d);
+                        if (n >= 0 && !candidate[std::size_t(n)]) {
+                            candidate[std::size_t(n)] = 1;
+                            next.push_back(uint32_t(n));
+                        }
+                    }
+                ring.swap(next);
+            }
+            std::vector<uint32_t> candidates;
+            for (std::size_t e = 0; e < candidate.size(); ++e)
+                if (candidate[e]) candidates.push_back(uint32_t(e));
             core::RelaxOptions options;
             options.iterations = scene.vitreous.relaxIterations;
             options.measureEnergy = false;  // not reported per frame
+            options.candidates = candidates;
             core::relax(lattice, options, held, sliding);
         }
+        // Every element this frame moved (the solve's and the relaxation's).
+        moved = movedSince(before);
+        for (const uint32_t e : moved) markDisplaced(e);
         // 6. The state the frame leaves: its density for the renderer and the cache, its
         //    links against their hard limits.
         const auto tExport = std::chrono::steady_clock::now();
         out.relaxMs = msBetween(tRelax, tExport);
         density = exportState ? core::exportDensity(lattice) : nullptr;
+        // Links whose elements did not move this frame are as they were, inside their limits
+        // (or gone), so the links of the moved elements are the ones to count.
         if (exportState)
-            out.violatedLinks = std::size_t(core::checkLinks(lattice, kLinkTolerance).violatedLinks);
+            out.violatedLinks = core::violatedLinks(lattice, kLinkTolerance, moved).size();
         out.elements = lattice.activeCount();
         const auto tEnd = std::chrono::steady_clock::now();
         out.exportMs = msBetween(tExport, tEnd);
