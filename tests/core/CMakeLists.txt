@@ -6,6 +6,7 @@ vitreo_add_test_suite(vitreo_tests_core
   MaterialTest.cpp
   RadixQueueTest.cpp
   RelaxationTest.cpp
+  TearingTest.cpp
   UsageTest.cpp)
 target_link_libraries(vitreo_tests_core PRIVATE vitreo_core)
 
