@@ -43,22 +43,18 @@ std::vector<ViolatedLink> violatedLinks(const Lattice& lattice, float tolerance,
             for (int d = 0; d < kDirections; d += 2) check(uint32_t(e), d);
         return out;
     }
-    // Each link of the given elements once: from its lower end, deduplicated.
-    std::vector<std::pair<uint32_t, uint8_t>> links;
-    links.reserve(around.size() * 3);
+    // Each link of the given elements once, from its lower end: one bit per + direction.
+    std::vector<uint8_t> owned(lattice.size(), 0);
     for (const uint32_t e : around)
         for (int d = 0; d < kDirections; ++d) {
             const int32_t n = lattice.neighbour(e, d);
             if (n < 0) continue;
-            if (d & 1) {
-                links.emplace_back(uint32_t(n), uint8_t(d ^ 1));
-            } else {
-                links.emplace_back(e, uint8_t(d));
-            }
+            const size_t lower = (d & 1) ? size_t(n) : size_t{e};
+            owned[lower] |= uint8_t(1u << (d >> 1));
         }
-    std::sort(links.begin(), links.end());
-    links.erase(std::unique(links.begin(), links.end()), links.end());
-    for (const auto& [e, d] : links) check(e, d);
+    for (size_t e = 0; e < owned.size(); ++e)
+        for (uint8_t bits = owned[e]; bits; bits &= uint8_t(bits - 1))
+            check(uint32_t(e), 2 * __builtin_ctz(bits));
     return out;
 }
 

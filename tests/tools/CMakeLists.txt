@@ -20,9 +20,10 @@ vitreo_tools_suite(vitreo_tests_studies vitreo_studies studies/ShadowStudyTest.c
 vitreo_tools_suite(vitreo_tests_commands vitreo_commands commands/RenderCommandTest.cpp
                    commands/HostileInputTest.cpp
                    commands/GoldenTest.cpp)
-# Simulation caches read back through OpenVDB by code of the test's own (ExportedLinks.h).
+# Simulation caches read back through OpenVDB by code of the test's own (ExportedLinks.h):
+# whole example scenes, labelled `slow` (the sanitizer build skips them).
 vitreo_tools_suite(vitreo_tests_simulation vitreo_scene simulation/ExportedLinks.cpp
-                   simulation/ExportedLinksTest.cpp)
+                   simulation/ExportedLinksTest.cpp LABELS slow)
 # Comparisons with reference implementations installed from PyPI (tests/reference/): labelled
 # `reference`, since their first run needs the network.
 vitreo_tools_suite(vitreo_tests_reference vitreo_imaging imaging/FlipReferenceTest.cpp
