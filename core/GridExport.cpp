@@ -269,7 +269,8 @@ openvdb::FloatGrid::Ptr exportDensity(const Lattice& lattice, const DensityExpor
                           std::optional<openvdb::BoolGrid::ConstAccessor> nearMovedAcc;
                           if (nearMoved) nearMovedAcc.emplace(nearMoved->getConstAccessor());
                           for (size_t b = range.begin(); b < range.end(); ++b)
-                              claimBlock(b, corners, cache, nearMovedAcc ? &*nearMovedAcc : nullptr);
+                              claimBlock(b, corners, cache,
+                                         nearMovedAcc ? &*nearMovedAcc : nullptr);
                       });
     // Sum and number of claims per voxel centre.
     auto sum = openvdb::FloatGrid::create(0.0f);

@@ -305,8 +305,8 @@ double Lattice::voxelSize() const {
 
 size_t Lattice::bytesUsed() const {
     size_t bytes = footprint(nbr_) + capacityBytes(density_) + footprint(material_) +
-                   footprint(flags_) + torn_.capacity() + capacityBytes(blocks_) + capacityBytes(blockWordBase_) +
-                   capacityBytes(pinned_);
+                   footprint(flags_) + torn_.capacity() + capacityBytes(blocks_) +
+                   capacityBytes(blockWordBase_) + capacityBytes(pinned_);
     for (const auto& p : pos_) bytes += footprint(p);
     // unordered_map: one node (key, value, next pointer, cached hash) per entry plus buckets.
     bytes += blockIndex_.size() * (sizeof(uint64_t) * 2 + sizeof(void*) * 2) +

@@ -216,7 +216,8 @@ RelaxProblem problemFor(const Lattice& lattice, int axis, const std::vector<Half
 std::vector<uint8_t> holdMask(const Lattice& lattice, std::span<const uint32_t> held) {
     std::vector<uint8_t> hold(lattice.size());
     const uint8_t* flags = lattice.flags();
-    for (size_t e = 0; e < lattice.size(); ++e) hold[e] = (flags[e] & (kPinned | kRemoved)) ? kHold : 0;
+    for (size_t e = 0; e < lattice.size(); ++e)
+        hold[e] = (flags[e] & (kPinned | kRemoved)) ? kHold : 0;
     for (const uint32_t e : held) hold[e] = kHold;
     return hold;
 }

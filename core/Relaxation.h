@@ -72,8 +72,7 @@ struct SlidingContact {
 /// `sliding` ones move only along or away from their surface (see above). Throws ValueError
 /// (nothing moved) for a bad step, negative iteration count or an out-of-range element.
 RelaxStats relax(Lattice& lattice, const RelaxOptions& options = {},
-                 std::span<const uint32_t> held = {},
-                 std::span<const SlidingContact> sliding = {});
+                 std::span<const uint32_t> held = {}, std::span<const SlidingContact> sliding = {});
 
 // ---- Kernels over plain arrays (one axis).
 

@@ -27,7 +27,8 @@ MaterialTable table(float tearStretch) {
 // A 10-element bar along x, its ends pulled 4 voxels apart beyond what 9 links stretch (1.8):
 // the solve leaves the conflict on some link.
 Lattice pulledBar(float tearStretch) {
-    Lattice l = makeLattice(10, 1, 1, table(tearStretch), [](int, int, int) { return uint16_t{0}; });
+    Lattice l =
+        makeLattice(10, 1, 1, table(tearStretch), [](int, int, int) { return uint16_t{0}; });
     const Sponsor ends[2] = {{uint32_t(l.find({0, 0, 0})), {-2.0f, 0.0f, 0.0f}},
                              {uint32_t(l.find({9, 0, 0})), {11.0f, 0.0f, 0.0f}}};
     solve(l, ends);

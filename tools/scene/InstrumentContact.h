@@ -17,9 +17,9 @@ namespace vitreo {
 struct Shaft {
     Eigen::Vector3f tip{0, 0, 0};
     Eigen::Vector3f axis{0, 0, 1};  ///< unit, from the handle toward the tip
-    float length = 0;                ///< from the tip toward the handle
-    float radius = 0;                ///< the outer radius plus the contact clearance
-    float face = 0;                  ///< the contact clearance ahead of the tip's face
+    float length = 0;               ///< from the tip toward the handle
+    float radius = 0;               ///< the outer radius plus the contact clearance
+    float face = 0;                 ///< the contact clearance ahead of the tip's face
 };
 
 struct ContactPush {

@@ -39,8 +39,8 @@ core::Material toCore(const MaterialSpec& m) {
         c.eqMaxDist[a] = float(m.eqMaxDist);
         c.eqMaxShear[a] = float(m.eqMaxShear);
         // Tear limits are stored as margins beyond the hard limits.
-        c.tearStretch[a] = float(std::max({m.tearMax ? *m.tearMax - m.maxDist : 0.0,
-                                           m.tearMin ? m.minDist - *m.tearMin : 0.0}));
+        c.tearStretch[a] = float(std::max(
+            {m.tearMax ? *m.tearMax - m.maxDist : 0.0, m.tearMin ? m.minDist - *m.tearMin : 0.0}));
         c.tearShear[a] = float(m.tearShear ? *m.tearShear - m.maxShear : 0.0);
     }
     return c;
@@ -193,8 +193,7 @@ struct Vitrectomy::State {
             const Eigen::Vector3f axis = pose.direction.cast<float>().normalized();
             const Eigen::Vector3f onAxis = tip + axis * (port - tip).dot(axis);
             const Eigen::Vector3f inward = (onAxis - port).normalized();  // into the port
-            const float pull =
-                float(kPortSpeedMmS * t.vacuumMmHg / kMaxVacuumMmHg / scene.fps / h);
+            const float pull = float(kPortSpeedMmS * t.vacuumMmHg / kMaxVacuumMmHg / scene.fps / h);
             // The flow converges on the port like a sink's: its speed falls as 1/r^2 from the
             // port's mouth (the flux through every half-sphere around it is the same), so it
             // is felt out to kSuctionReach port radii (a ninth of the mouth's speed at 3).
@@ -253,10 +252,9 @@ struct Vitrectomy::State {
             for (const auto& [e, target] : suction) list.push_back({e, target});
             for (const auto& [e, push] : contact)
                 list.push_back({e, {push.target.x(), push.target.y(), push.target.z()}});
-            std::sort(list.begin(), list.end(),
-                      [](const core::Sponsor& x, const core::Sponsor& y) {
-                          return x.element < y.element;
-                      });
+            std::sort(list.begin(), list.end(), [](const core::Sponsor& x, const core::Sponsor& y) {
+                return x.element < y.element;
+            });
             if (round > 0) {  // back to the frame's start
                 for (const uint32_t e : moved) {
                     for (int c = 0; c < 3; ++c) lattice.positions(c)[e] = before[c][e];
@@ -271,8 +269,7 @@ struct Vitrectomy::State {
             std::vector<core::ViolatedLink> breaking;
             bool released = false;
             for (const core::ViolatedLink& v : violated) {
-                const uint32_t ends[2] = {v.element,
-                                          uint32_t(lattice.neighbour(v.element, v.dir))};
+                const uint32_t ends[2] = {v.element, uint32_t(lattice.neighbour(v.element, v.dir))};
                 bool freed = false;
                 if (!v.pastTear && round < kReleaseRounds)
                     for (const uint32_t e : ends) freed |= contact.erase(e) > 0;

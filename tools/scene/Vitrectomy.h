@@ -27,19 +27,19 @@ inline constexpr double kPortSpeedMmS = 20;
 struct FrameState {
     int frame = 0;
     double timeS = 0;
-    std::vector<PoseKey> poses;     // one per scene instrument
-    double simMs = 0;               // the frame's simulation: the four parts below and little else
-    double contactMs = 0;           // instruments: pushes, suction and cuts gathered as sponsors
-    double solveMs = 0;             // the Enhanced ChainMail solve
-    double relaxMs = 0;             // elastic relaxation
-    double exportMs = 0;            // the deformed density resampled, the links counted
-    std::size_t violatedLinks = 0;  // links outside their hard limits after the frame
-    std::size_t tornLinks = 0;      // links torn in this frame
-    std::size_t tornLinksTotal = 0; // links torn so far
-    std::size_t elements = 0;       // live gel elements
-    std::size_t cut = 0;            // removed in this frame
-    std::size_t sponsors = 0;       // elements pushed or pulled by instruments
-    std::size_t moved = 0;          // element-axis moves of the solve
+    std::vector<PoseKey> poses;      // one per scene instrument
+    double simMs = 0;                // the frame's simulation: the four parts below and little else
+    double contactMs = 0;            // instruments: pushes, suction and cuts gathered as sponsors
+    double solveMs = 0;              // the Enhanced ChainMail solve
+    double relaxMs = 0;              // elastic relaxation
+    double exportMs = 0;             // the deformed density resampled, the links counted
+    std::size_t violatedLinks = 0;   // links outside their hard limits after the frame
+    std::size_t tornLinks = 0;       // links torn in this frame
+    std::size_t tornLinksTotal = 0;  // links torn so far
+    std::size_t elements = 0;        // live gel elements
+    std::size_t cut = 0;             // removed in this frame
+    std::size_t sponsors = 0;        // elements pushed or pulled by instruments
+    std::size_t moved = 0;           // element-axis moves of the solve
 };
 
 class Vitrectomy {

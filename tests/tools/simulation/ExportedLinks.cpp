@@ -30,11 +30,12 @@ std::vector<Limits> limitsOf(const Scene& scene) {
         // The ramp's levels as floats, the way a float table holds them.
         const float t = float(l) / float(kRamp - 1);
         auto mix = [t](double a, double b) { return double((1.0f - t) * float(a) + t * float(b)); };
-        out.push_back({mix(r.minDist, s.minDist), mix(r.maxDist, s.maxDist),
-                       mix(r.maxShear, s.maxShear)});
+        out.push_back(
+            {mix(r.minDist, s.minDist), mix(r.maxDist, s.maxDist), mix(r.maxShear, s.maxShear)});
     }
     for (const MaterialSpec& m : scene.vitreous.materials)
-        out.push_back({double(float(m.minDist)), double(float(m.maxDist)), double(float(m.maxShear))});
+        out.push_back(
+            {double(float(m.minDist)), double(float(m.maxDist)), double(float(m.maxShear))});
     return out;
 }
 
@@ -145,23 +146,39 @@ std::vector<std::string> linkFailures(const std::vector<FrameLinks>& frames) {
     long cutsSoFar = 0;
     for (std::size_t i = 0; i < frames.size(); ++i) {
         const FrameLinks& f = frames[i];
-        if (f.violated) fail(f, "links outside their limits (count, worst voxels)", double(f.violated), f.worst);
-        if (f.metaViolated != 0) fail(f, "metadata violated_links not 0", double(f.metaViolated), 0);
-        if (f.asymmetricTorn) fail(f, "torn masks not symmetric or not where non-zero", double(f.asymmetricTorn), 0);
-        if (f.metaElements != f.elements) fail(f, "metadata elements against the material grid", double(f.metaElements), double(f.elements));
-        if (f.metaTornTotal < f.tornPresent) fail(f, "torn_links_total below the torn links in the masks", double(f.metaTornTotal), double(f.tornPresent));
+        if (f.violated)
+            fail(f, "links outside their limits (count, worst voxels)", double(f.violated),
+                 f.worst);
+        if (f.metaViolated != 0)
+            fail(f, "metadata violated_links not 0", double(f.metaViolated), 0);
+        if (f.asymmetricTorn)
+            fail(f, "torn masks not symmetric or not where non-zero", double(f.asymmetricTorn), 0);
+        if (f.metaElements != f.elements)
+            fail(f, "metadata elements against the material grid", double(f.metaElements),
+                 double(f.elements));
+        if (f.metaTornTotal < f.tornPresent)
+            fail(f, "torn_links_total below the torn links in the masks", double(f.metaTornTotal),
+                 double(f.tornPresent));
         if (i > 0) {
             const FrameLinks& p = frames[i - 1];
             const long cut = p.elements - f.elements;
             cutsSoFar += cut;
-            if (f.metaCut != cut) fail(f, "metadata cut against the elements that went", double(f.metaCut), double(cut));
-            if (f.metaTorn != f.metaTornTotal - p.metaTornTotal) fail(f, "torn_links against the totals", double(f.metaTorn), double(f.metaTornTotal - p.metaTornTotal));
-            if (cut == 0 && std::fabs(f.mass - p.mass) > 1e-6 * p.mass) fail(f, "mass changed without a cut", f.mass, p.mass);
+            if (f.metaCut != cut)
+                fail(f, "metadata cut against the elements that went", double(f.metaCut),
+                     double(cut));
+            if (f.metaTorn != f.metaTornTotal - p.metaTornTotal)
+                fail(f, "torn_links against the totals", double(f.metaTorn),
+                     double(f.metaTornTotal - p.metaTornTotal));
+            if (cut == 0 && std::fabs(f.mass - p.mass) > 1e-6 * p.mass)
+                fail(f, "mass changed without a cut", f.mass, p.mass);
             if (f.mass > p.mass * (1 + 1e-6)) fail(f, "mass grew", f.mass, p.mass);
             // Without any cut so far every torn link is between present elements.
-            if (cutsSoFar == 0 && f.metaTornTotal != f.tornPresent) fail(f, "torn_links_total against the masks", double(f.metaTornTotal), double(f.tornPresent));
+            if (cutsSoFar == 0 && f.metaTornTotal != f.tornPresent)
+                fail(f, "torn_links_total against the masks", double(f.metaTornTotal),
+                     double(f.tornPresent));
         } else if (f.metaTorn != f.metaTornTotal) {
-            fail(f, "first frame's torn_links against its total", double(f.metaTorn), double(f.metaTornTotal));
+            fail(f, "first frame's torn_links against its total", double(f.metaTorn),
+                 double(f.metaTornTotal));
         }
     }
     return fails;

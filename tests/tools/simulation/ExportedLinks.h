@@ -32,8 +32,7 @@ struct FrameLinks {
 
 /// Reads every frame_NNNN.vdb of `cache` in order. Throws std::runtime_error on a file that
 /// lacks the grids.
-std::vector<FrameLinks> checkExportedLinks(const Scene& scene,
-                                           const std::filesystem::path& cache);
+std::vector<FrameLinks> checkExportedLinks(const Scene& scene, const std::filesystem::path& cache);
 
 /// Failures of the frames against what `simulate` promises (one line each; none: all hold).
 std::vector<std::string> linkFailures(const std::vector<FrameLinks>& frames);

@@ -20,20 +20,23 @@ const std::filesystem::path kSource = VITREO_SOURCE_DIR;
 std::vector<FrameLinks> simulateAndCheck(const std::filesystem::path& sceneFile,
                                          const std::string& name) {
     const std::filesystem::path dir = testOutputDir("exported-links-" + name);
-    const RunResult run = runVitreo({"simulate", sceneFile.string(), "-o", dir.string(), "--quiet"});
+    const RunResult run =
+        runVitreo({"simulate", sceneFile.string(), "-o", dir.string(), "--quiet"});
     EXPECT_EQ(run.exitCode, 0) << run.all();
     const Scene scene = loadScene(sceneFile);
     std::vector<FrameLinks> frames = checkExportedLinks(scene, dir);
     EXPECT_EQ(int(frames.size()), scene.frames);
-    for (const std::string& failure : linkFailures(frames)) ADD_FAILURE() << name << ": " << failure;
+    for (const std::string& failure : linkFailures(frames))
+        ADD_FAILURE() << name << ": " << failure;
     long torn = 0;
     for (const FrameLinks& f : frames) {
         torn += f.metaTorn;
         EXPECT_EQ(f.membraneTorn, 0) << name << " frame " << f.frame;
     }
-    std::printf("%s: %zu frames, %ld links torn, last frame %ld elements, membrane moved %.3f mm in z\n",
-                name.c_str(), frames.size(), torn, frames.empty() ? 0L : frames.back().elements,
-                frames.empty() ? 0.0 : frames.back().membraneMeanDzMm);
+    std::printf(
+        "%s: %zu frames, %ld links torn, last frame %ld elements, membrane moved %.3f mm in z\n",
+        name.c_str(), frames.size(), torn, frames.empty() ? 0L : frames.back().elements,
+        frames.empty() ? 0.0 : frames.back().membraneMeanDzMm);
     return frames;
 }
 
@@ -70,7 +73,8 @@ TEST(ExportedLinks, MoreVacuumCutsMore) {
     long previous = -1;
     for (const int vacuum : {100, 300, 600}) {
         std::string variant = text;
-        variant.replace(variant.find(key), key.size(), "\"vacuum_mmhg\": " + std::to_string(vacuum));
+        variant.replace(variant.find(key), key.size(),
+                        "\"vacuum_mmhg\": " + std::to_string(vacuum));
         const std::filesystem::path dir = testOutputDir("vacuum-" + std::to_string(vacuum));
         std::filesystem::create_directories(dir);
         const std::filesystem::path scene = dir / "scene.json";
@@ -79,7 +83,8 @@ TEST(ExportedLinks, MoreVacuumCutsMore) {
                                          "--frames", "0:11", "--quiet"});
         ASSERT_EQ(run.exitCode, 0) << run.all();
         const std::vector<FrameLinks> frames = checkExportedLinks(loadScene(scene), dir / "cache");
-        for (const std::string& failure : linkFailures(frames)) ADD_FAILURE() << vacuum << " mmHg: " << failure;
+        for (const std::string& failure : linkFailures(frames))
+            ADD_FAILURE() << vacuum << " mmHg: " << failure;
         long cut = 0;
         for (std::size_t i = 1; i < frames.size(); ++i) cut += frames[i].metaCut;
         std::printf("vacuum %d mmHg: %ld elements cut in frames 1-11\n", vacuum, cut);
