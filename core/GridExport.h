@@ -5,6 +5,7 @@
 
 #include "core/VdbGrids.h"
 
+#include <memory>
 #include <string>
 
 #include "core/Lattice.h"
@@ -24,6 +25,10 @@ struct DensityExportOptions {
     /// displacement is computed once per block instead of once per cell that shares it. Off:
     /// the plain algorithm, which the tests compare with.
     bool fastPaths = true;
+    /// Displacements, the moved mask and the claims on dense boxes (over the lattice's blocks,
+    /// and over the claimed voxels) instead of grids, when the lattice fills at least an
+    /// eighth of its bounding box: the same bytes without tree walks. Off: always the grids.
+    bool denseBox = true;
 };
 
 /// The lattice's index-to-world transform as an OpenVDB transform. Throws ValueError when it
@@ -38,6 +43,27 @@ openvdb::math::Transform::Ptr transformOf(const Lattice& lattice);
 /// the material; a centre claimed by two cells (on a shared face) gets their mean.
 openvdb::FloatGrid::Ptr exportDensity(const Lattice& lattice,
                                       const DensityExportOptions& options = {});
+
+/// exportDensity for one lattice that changes a little between calls (a simulation's frames):
+/// keeps each block's claims and recomputes only the blocks within two voxels of an element
+/// that moved or was removed since the last call (what a cell's corners depend on). The same
+/// bytes as exportDensity with the same options.
+class DensityExporter {
+public:
+    explicit DensityExporter(DensityExportOptions options = {});
+    ~DensityExporter();
+    DensityExporter(const DensityExporter&) = delete;
+    DensityExporter& operator=(const DensityExporter&) = delete;
+
+    /// The density of `lattice` now. A lattice of another size starts over.
+    openvdb::FloatGrid::Ptr exportDensity(const Lattice& lattice);
+    /// Blocks whose claims the last call computed (all of them on the first).
+    size_t lastBlocksComputed() const;
+
+private:
+    struct State;
+    std::unique_ptr<State> state_;
+};
 
 /// "displacement": position minus rest position of each present element, in world units, on
 /// the rest voxels.

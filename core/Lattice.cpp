@@ -197,6 +197,15 @@ Coord3 Lattice::restCoord(size_t e) const {
     return {block.origin[0] + w, block.origin[1] + (bit >> 3), block.origin[2] + (bit & 7)};
 }
 
+int32_t Lattice::blockAt(const Coord3& ijk) const {
+    const auto it = blockIndex_.find(blockKey(ijk));
+    if (it == blockIndex_.end()) return kNone;
+    const Coord3& o = blocks_[it->second].origin;
+    for (int c = 0; c < 3; ++c)
+        if (ijk[c] - o[c] < 0 || ijk[c] - o[c] > 7) return kNone;
+    return static_cast<int32_t>(it->second);
+}
+
 int32_t Lattice::find(const Coord3& ijk) const {
     const auto it = blockIndex_.find(blockKey(ijk));
     if (it == blockIndex_.end()) return kNone;

@@ -102,6 +102,8 @@ public:
 
     /// Element at rest coordinate ijk, or kNone (also for removed elements).
     int32_t find(const Coord3& ijk) const;
+    /// Index into blocks() of the block holding voxel ijk, or kNone.
+    int32_t blockAt(const Coord3& ijk) const;
 
     /// Pinned elements never move in a solve or a relaxation.
     void setPinned(size_t e, bool pinned);

@@ -81,6 +81,8 @@ float relaxationDeltas(const RelaxProblem& p, float step, float* delta, bool par
                 ++degree;
             }
             float dx = degree ? step * sum / static_cast<float>(degree) : 0.0f;
+            if (std::fabs(dx) < p.settle) dx = 0.0f;
+            if (dx != 0.0f && p.unsettled) p.unsettled[e] = 1;
             if (((hold & kNoDown) && dx < 0.0f) || ((hold & kNoUp) && dx > 0.0f)) dx = 0.0f;
             delta[e] = dx;
             most = std::max(most, std::fabs(dx));
@@ -241,6 +243,7 @@ RelaxStats relax(Lattice& lattice, const RelaxOptions& options, std::span<const 
                          std::to_string(options.step));
     }
     if (options.iterations < 0) throw ValueError("relax: negative iteration count");
+    if (!(options.settle >= 0.0f)) throw ValueError("relax: settle must be >= 0");
     for (size_t i = 0; i < options.candidates.size(); ++i) {
         if (options.candidates[i] >= lattice.size() ||
             (i > 0 && options.candidates[i] <= options.candidates[i - 1])) {
@@ -261,6 +264,7 @@ RelaxStats relax(Lattice& lattice, const RelaxOptions& options, std::span<const 
     RelaxStats stats;
     const std::vector<uint8_t> baseHold = holdMask(lattice, held);
     std::vector<uint8_t> hold = baseHold;
+    std::vector<uint8_t> unsettled(options.unsettled ? lattice.size() : 0, 0);
     std::vector<float> delta(lattice.size());
     std::vector<uint8_t> accepted(lattice.size());
     for (int c = 0; c < 3; ++c) {
@@ -280,6 +284,8 @@ RelaxStats relax(Lattice& lattice, const RelaxOptions& options, std::span<const 
         RelaxProblem p = problemFor(lattice, c, lim, hold);
         p.hardLimits = hard.data();
         p.candidates = options.candidates;
+        p.settle = options.settle;
+        p.unsettled = options.unsettled ? unsettled.data() : nullptr;
         if (options.measureEnergy) stats.energyBefore += axisEnergy(p);
         float* x = lattice.positions(c);
         float most = 0.0f;
@@ -292,6 +298,17 @@ RelaxStats relax(Lattice& lattice, const RelaxOptions& options, std::span<const 
             auto apply = [&](size_t b, size_t e) {
                 forCandidates(p, b, e, [&](size_t i) { x[i] += delta[i]; });
             };
+            if (options.unsettled) {
+                // A move changes its neighbours' moves in the next sweep, or the next call's.
+                forCandidates(p, 0, candidateCount(p), [&](size_t i) {
+                    if (delta[i] == 0.0f) return;
+                    unsettled[i] = 1;
+                    for (int d = 0; d < kDirections; ++d) {
+                        const int32_t n = p.neighbours[i * kDirections + d];
+                        if (n >= 0) unsettled[size_t(n)] = 1;
+                    }
+                });
+            }
             if (options.parallel) {
                 tbb::parallel_for(
                     tbb::blocked_range<size_t>(0, candidateCount(p), kGrain),
@@ -304,6 +321,11 @@ RelaxStats relax(Lattice& lattice, const RelaxOptions& options, std::span<const 
         if (options.measureEnergy) stats.energyAfter += axisEnergy(p);
     }
     stats.iterations = options.iterations;
+    if (options.unsettled) {
+        options.unsettled->clear();
+        for (size_t e = 0; e < unsettled.size(); ++e)
+            if (unsettled[e]) options.unsettled->push_back(uint32_t(e));
+    }
     return stats;
 }
 

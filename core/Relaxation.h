@@ -50,6 +50,14 @@ struct RelaxOptions {
     /// neighbours are at rest does), so that its move would be zero: then the sweeps visit
     /// these alone, with the same result.
     std::span<const uint32_t> candidates = {};
+    /// Moves shorter than this (voxels) are not made: an element that close to equilibrium is
+    /// at rest. 0: every move, down to float precision.
+    float settle = 0.0f;
+    /// When set, receives (ascending) every element that may still be out of equilibrium
+    /// after the sweeps: those with a move in some sweep (made or refused) and the
+    /// neighbours of those that moved. The next relaxation's candidates are these plus what
+    /// moved, was held or lost links in between (and their neighbours).
+    std::vector<uint32_t>* unsettled = nullptr;
 };
 
 struct RelaxStats {
@@ -89,6 +97,8 @@ struct RelaxProblem {
     const uint8_t* hold = nullptr;
     const float* positions = nullptr;
     std::span<const uint32_t> candidates;  ///< RelaxOptions::candidates (empty: all)
+    float settle = 0.0f;                   ///< RelaxOptions::settle
+    uint8_t* unsettled = nullptr;          ///< per element: set where a move was wanted
 };
 
 /// Per-element Jacobi move for one sweep (0 for held elements; only the candidates' deltas are

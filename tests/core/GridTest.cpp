@@ -8,6 +8,7 @@
 #include <string>
 
 #include "core/ChainMail.h"
+#include "core/Cutting.h"
 #include "core/Error.h"
 #include "core/GridExport.h"
 #include "core/GridImport.h"
@@ -181,16 +182,24 @@ TEST(GridExport, FastPathsGiveTheSameBytes) {
         solve(l, std::vector<Sponsor>{
                      {grabbed, {float(g.x()) + 0.6f, float(g.y()) + 0.3f, float(g.z()) - 0.2f}}});
         for (const bool conserve : {false, true}) {
-            const auto fast = exportDensity(l, {.conserveMass = conserve, .fastPaths = true});
-            const auto full = exportDensity(l, {.conserveMass = conserve, .fastPaths = false});
-            ASSERT_EQ(fast->activeVoxelCount(), full->activeVoxelCount());
-            auto fullAcc = full->getConstAccessor();
-            std::size_t differ = 0;
-            for (auto it = fast->cbeginValueOn(); it; ++it) {
-                float v = 0;
-                if (!fullAcc.probeValue(it.getCoord(), v) || v != *it) ++differ;
-            }
-            EXPECT_EQ(differ, 0u) << "conserveMass " << conserve;
+            const auto full =
+                exportDensity(l, {.conserveMass = conserve, .fastPaths = false, .denseBox = false});
+            for (const bool fastPaths : {false, true})
+                for (const bool denseBox : {false, true}) {
+                    const auto fast = exportDensity(
+                        l,
+                        {.conserveMass = conserve, .fastPaths = fastPaths, .denseBox = denseBox});
+                    ASSERT_EQ(fast->activeVoxelCount(), full->activeVoxelCount());
+                    EXPECT_EQ(fast->tree().leafCount(), full->tree().leafCount());
+                    auto fullAcc = full->getConstAccessor();
+                    std::size_t differ = 0;
+                    for (auto it = fast->cbeginValueOn(); it; ++it) {
+                        float v = 0;
+                        if (!fullAcc.probeValue(it.getCoord(), v) || v != *it) ++differ;
+                    }
+                    EXPECT_EQ(differ, 0u) << "conserveMass " << conserve << " fastPaths "
+                                          << fastPaths << " denseBox " << denseBox;
+                }
         }
         // Some of the block moved, most did not: both paths were exercised.
         std::size_t moved = 0;
@@ -202,6 +211,49 @@ TEST(GridExport, FastPathsGiveTheSameBytes) {
         EXPECT_GT(moved, 10u);
         EXPECT_LT(moved, l.size() / 2);
     }
+}
+
+// The exporter that recomputes only the blocks near what changed gives, frame after frame,
+// the bytes a full export gives: moves here and there, a cut, a move back to rest.
+TEST(GridExport, ExporterRecomputesOnlyWhatChangedWithTheSameBytes) {
+    auto density = openvdb::FloatGrid::create(0.0f);
+    auto acc = density->getAccessor();
+    for (int i = 0; i < 48; ++i)
+        for (int j = 0; j < 24; ++j)
+            for (int k = 0; k < 24; ++k) acc.setValue({i, j, k}, 1.0f + 0.01f * float(j % 5));
+    Lattice l = latticeFromGrid(*density, limitTable(), nullptr);
+    DensityExporter exporter;
+    auto same = [&](const char* step) {
+        const auto incremental = exporter.exportDensity(l);
+        const auto full = exportDensity(l);
+        ASSERT_EQ(incremental->activeVoxelCount(), full->activeVoxelCount()) << step;
+        EXPECT_EQ(incremental->tree().leafCount(), full->tree().leafCount()) << step;
+        auto fullAcc = full->getConstAccessor();
+        std::size_t differ = 0;
+        for (auto it = incremental->cbeginValueOn(); it; ++it) {
+            float v = 0;
+            if (!fullAcc.probeValue(it.getCoord(), v) || v != *it) ++differ;
+        }
+        EXPECT_EQ(differ, 0u) << step;
+    };
+    same("rest");
+    EXPECT_EQ(exporter.lastBlocksComputed(), l.blocks().size());
+    auto grab = [&](Coord3 at, Vec3f by) {
+        const uint32_t e = static_cast<uint32_t>(l.find(at));
+        const Vec3f p = l.position(e);
+        solve(l, std::vector<Sponsor>{{e, {p[0] + by[0], p[1] + by[1], p[2] + by[2]}}});
+    };
+    grab({6, 12, 12}, {0.7f, 0.2f, -0.3f});
+    same("a grab at one end");
+    EXPECT_LT(exporter.lastBlocksComputed(), l.blocks().size());
+    grab({40, 6, 6}, {-0.5f, 0.4f, 0.6f});
+    same("a grab at the other end");
+    cutSphere(l, {20.0f, 12.0f, 12.0f}, 2.5f);
+    same("a cut");
+    l.resetPositions();
+    same("back to rest");
+    EXPECT_EQ(exporter.exportDensity(l)->activeVoxelCount(), exportDensity(l)->activeVoxelCount());
+    EXPECT_EQ(exporter.lastBlocksComputed(), 0u);
 }
 
 TEST(GridExport, WritesAVdbFileWithThreeGrids) {

@@ -26,6 +26,9 @@ constexpr float kClearance = 0.5f;
 constexpr float kLinkTolerance = 1e-4f;
 // Solves per frame that may release contact holds before the remaining conflicts tear.
 constexpr int kReleaseRounds = 3;
+// Relaxation moves shorter than this (voxels; 0.25 um at the default spacing) are not made:
+// gel that close to equilibrium is at rest, and stops costing work.
+constexpr float kSettleVoxels = 1e-3f;
 // How far the suction reaches, in mouth radii (port radius plus a voxel).
 constexpr float kSuctionReach = 3.0f;
 
@@ -83,17 +86,13 @@ struct Vitrectomy::State {
     core::Lattice lattice;
     core::ChainMailSolver solver;
     int frame = -1;
-    std::vector<double> cutsDone;     // per instrument: vitrector cuts so far
-    std::vector<PoseKey> prevPoses;   // the instruments in the last frame (empty before it)
-    std::vector<uint32_t> displaced;  // elements that have left their rest position
-    std::vector<uint8_t> isDisplaced;
-
-    void markDisplaced(uint32_t e) {
-        if (isDisplaced[e]) return;
-        isDisplaced[e] = 1;
-        displaced.push_back(e);
-    }
-    openvdb::FloatGrid::Ptr density;  // of the last frame
+    std::vector<double> cutsDone;    // per instrument: vitrector cuts so far
+    std::vector<PoseKey> prevPoses;  // the instruments in the last frame (empty before it)
+    // What the next relaxation must look at (core::RelaxOptions::unsettled): the last one's
+    // unsettled gel and held elements, and what changed since (solve moves, cuts, tears).
+    std::vector<uint32_t> unsettled, heldBefore, changed;
+    openvdb::FloatGrid::Ptr density;                  // of the last frame
+    std::unique_ptr<core::DensityExporter> exporter;  // recomputes what changed since its last
 
     explicit State(const Scene& s) : scene(s) {}
 
@@ -115,11 +114,13 @@ struct Vitrectomy::State {
             const core::Coord3& c = lattice.restCoord(e);
             if (pinnedAcc.isValueOn(openvdb::Coord(c[0], c[1], c[2]))) lattice.setPinned(e, true);
         }
+        exporter = std::make_unique<core::DensityExporter>();
         frame = -1;
         cutsDone.assign(scene.instruments.size(), 0.0);
         prevPoses.clear();
-        displaced.clear();
-        isDisplaced.assign(lattice.size(), 0);
+        unsettled.clear();
+        heldBefore.clear();
+        changed.clear();
         density = nullptr;
     }
 
@@ -233,6 +234,11 @@ struct Vitrectomy::State {
             suction.erase(e);
             contact.erase(e);
         }
+        // The cut elements' neighbours lose links: the relaxation looks at them again.
+        for (const uint32_t e : toCut)
+            for (int d = 0; d < core::kDirections; ++d)
+                if (const int32_t n = lattice.neighbour(e, d); n >= 0)
+                    changed.push_back(uint32_t(n));
         out.cut = core::cutElements(lattice, toCut);
         prevPoses = out.poses;
 
@@ -276,6 +282,10 @@ struct Vitrectomy::State {
                 released |= freed;
                 if (!freed) breaking.push_back(v);
             }
+            for (const core::ViolatedLink& v : breaking) {  // both ends lose a link
+                changed.push_back(v.element);
+                changed.push_back(uint32_t(lattice.neighbour(v.element, v.dir)));
+            }
             core::tearLinks(lattice, breaking);
             if (!released) break;
         }
@@ -293,23 +303,33 @@ struct Vitrectomy::State {
             std::vector<core::SlidingContact> sliding;
             for (const auto& [e, push] : contact)
                 sliding.push_back({e, {push.normal.x(), push.normal.y(), push.normal.z()}});
-            // Only gel that has moved, and its neighbours, can be out of equilibrium; each
-            // sweep can move the next ring of neighbours, so a ring per sweep is added.
-            for (const uint32_t e : moved) markDisplaced(e);
+            // Only gel out of equilibrium moves: what the last relaxation left unsettled or
+            // held, what moved or lost links since, and their neighbours; each sweep can move
+            // the next ring of neighbours, so a ring per further sweep is added.
             std::vector<uint8_t> candidate(lattice.size(), 0);
-            std::vector<uint32_t> ring(displaced), next;
-            for (const uint32_t e : ring) candidate[e] = 1;
-            for (int sweep = 0; sweep < scene.vitreous.relaxIterations; ++sweep) {
+            std::vector<uint32_t> ring;
+            auto add = [&](uint32_t e) {
+                if (!candidate[e]) {
+                    candidate[e] = 1;
+                    ring.push_back(e);
+                }
+            };
+            auto addWithNeighbours = [&](uint32_t e) {
+                add(e);
+                for (int d = 0; d < core::kDirections; ++d)
+                    if (const int32_t n = lattice.neighbour(e, d); n >= 0) add(uint32_t(n));
+            };
+            for (const uint32_t e : unsettled) add(e);
+            for (const uint32_t e : heldBefore) add(e);
+            for (const uint32_t e : changed) addWithNeighbours(e);
+            for (const uint32_t e : moved) addWithNeighbours(e);
+            std::vector<uint32_t> next;
+            for (int sweep = 1; sweep < scene.vitreous.relaxIterations; ++sweep) {
                 next.clear();
-                for (const uint32_t e : ring)
-                    for (int d = 0; d < core::kDirections; ++d) {
-                        const int32_t n = lattice.neighbour(e, d);
-                        if (n >= 0 && !candidate[std::size_t(n)]) {
-                            candidate[std::size_t(n)] = 1;
-                            next.push_back(uint32_t(n));
-                        }
-                    }
                 ring.swap(next);
+                for (const uint32_t e : next)
+                    for (int d = 0; d < core::kDirections; ++d)
+                        if (const int32_t n = lattice.neighbour(e, d); n >= 0) add(uint32_t(n));
             }
             std::vector<uint32_t> candidates;
             for (std::size_t e = 0; e < candidate.size(); ++e)
@@ -318,16 +338,20 @@ struct Vitrectomy::State {
             options.iterations = scene.vitreous.relaxIterations;
             options.measureEnergy = false;  // not reported per frame
             options.candidates = candidates;
+            options.settle = kSettleVoxels;
+            options.unsettled = &unsettled;
             core::relax(lattice, options, held, sliding);
+            heldBefore = held;
+            for (const core::SlidingContact& c : sliding) heldBefore.push_back(c.element);
+            changed.clear();
         }
         // Every element this frame moved (the solve's and the relaxation's).
         moved = movedSince(before);
-        for (const uint32_t e : moved) markDisplaced(e);
         // 6. The state the frame leaves: its density for the renderer and the cache, its
         //    links against their hard limits.
         const auto tExport = std::chrono::steady_clock::now();
         out.relaxMs = msBetween(tRelax, tExport);
-        density = exportState ? core::exportDensity(lattice) : nullptr;
+        density = exportState ? exporter->exportDensity(lattice) : nullptr;
         // Links whose elements did not move this frame are as they were, inside their limits
         // (or gone), so the links of the moved elements are the ones to count.
         if (exportState)
@@ -369,7 +393,7 @@ FrameState Vitrectomy::advanceTo(int frame) {
 }
 
 openvdb::FloatGrid::Ptr Vitrectomy::density() const {
-    if (!mState->density) mState->density = core::exportDensity(mState->lattice);
+    if (!mState->density) mState->density = mState->exporter->exportDensity(mState->lattice);
     return mState->density;
 }
 
