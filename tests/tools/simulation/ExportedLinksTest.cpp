@@ -4,6 +4,9 @@
 // tears while the blunt tip carries it.
 #include <gtest/gtest.h>
 
+#include <openvdb/io/File.h>
+#include <openvdb/openvdb.h>
+
 #include <cstdio>
 #include <string>
 
@@ -56,6 +59,46 @@ TEST(ExportedLinks, Membrane) {
 
 TEST(ExportedLinks, StiffMembrane) {
     simulateAndCheck(kSource / "tests/tools/data/stiff_membrane.json", "stiff_membrane");
+}
+
+// Whether grid `name` of both files has the same active voxels with the same values.
+template <class Grid>
+bool sameVoxels(openvdb::io::File& a, openvdb::io::File& b, const char* name) {
+    const auto ga = openvdb::gridPtrCast<Grid>(a.readGrid(name));
+    const auto gb = openvdb::gridPtrCast<Grid>(b.readGrid(name));
+    if (!ga || !gb || ga->activeVoxelCount() != gb->activeVoxelCount()) return false;
+    auto acc = gb->getConstAccessor();
+    for (auto it = ga->cbeginValueOn(); it; ++it) {
+        typename Grid::ValueType v;
+        if (!acc.probeValue(it.getCoord(), v) || !(v == *it)) return false;
+    }
+    return true;
+}
+
+// Same scene, same grids, whatever the thread count: the default scene's first 9 frames on one
+// worker thread and on all of them (the files differ only in their timing metadata).
+TEST(ExportedLinks, SameGridsWhateverTheThreadCount) {
+    const std::filesystem::path one = testOutputDir("threads-1"),
+                                all = testOutputDir("threads-all");
+    const std::string scene = (kSource / "scenes/default.json").string();
+    for (const auto& [dir, env] :
+         {std::pair{one, std::string("VITREO_THREADS=1")}, std::pair{all, std::string()}}) {
+        const RunResult run =
+            runVitreo({"simulate", scene, "-o", dir.string(), "--frames", "0:8", "--quiet"}, env);
+        ASSERT_EQ(run.exitCode, 0) << run.all();
+    }
+    openvdb::initialize();
+    for (int f = 0; f <= 8; ++f) {
+        char name[32];
+        std::snprintf(name, sizeof name, "frame_%04d.vdb", f);
+        openvdb::io::File a((one / name).string()), b((all / name).string());
+        a.open();
+        b.open();
+        EXPECT_TRUE(sameVoxels<openvdb::FloatGrid>(a, b, "density")) << name;
+        EXPECT_TRUE(sameVoxels<openvdb::Vec3fGrid>(a, b, "displacement")) << name;
+        EXPECT_TRUE(sameVoxels<openvdb::Int32Grid>(a, b, "material")) << name;
+        EXPECT_TRUE(sameVoxels<openvdb::Int32Grid>(a, b, "torn")) << name;
+    }
 }
 
 // The vacuum sweep: the default scene's first 12 frames at three vacuums; the vitrector cuts
