@@ -7,6 +7,7 @@ add_library(vitreo_core STATIC
   AxisSolve.cpp
   ChainMailSolver.cpp
   Cutting.cpp
+  DensityExport.cpp
   GridExport.cpp
   GridImport.cpp
   Lattice.cpp

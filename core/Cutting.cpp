@@ -31,8 +31,23 @@ std::vector<uint32_t> elementsInCapsule(const Lattice& lattice, const Vec3f& a, 
     const float ab[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
     const float len2 = ab[0] * ab[0] + ab[1] * ab[1] + ab[2] * ab[2];
     const float r2 = radius * radius;
+    // The capsule's bounding box (padded a little against rounding) rejects most elements
+    // with three comparisons per axis before the distance is computed.
+    float lo[3], hi[3];
+    for (int c = 0; c < 3; ++c) {
+        const float pad = radius * (1.0f + 1e-5f) + 1e-4f;
+        lo[c] = std::min(a[c], b[c]) - pad;
+        hi[c] = std::max(a[c], b[c]) + pad;
+    }
+    const float* x = lattice.positions(0);
+    const float* y = lattice.positions(1);
+    const float* z = lattice.positions(2);
     std::vector<uint32_t> inside;
     for (size_t e = 0; e < lattice.size(); ++e) {
+        if (x[e] < lo[0] || x[e] > hi[0] || y[e] < lo[1] || y[e] > hi[1] || z[e] < lo[2] ||
+            z[e] > hi[2]) {
+            continue;
+        }
         if (lattice.removed(e)) continue;
         const Vec3f p = lattice.position(e);
         const float ap[3] = {p[0] - a[0], p[1] - a[1], p[2] - a[2]};

@@ -1,5 +1,6 @@
 // Deformed lattice back to OpenVDB grids: the density resampled from the deformed positions,
-// the displacement field on the rest lattice and the material index grid, and a .vdb writer.
+// the displacement field on the rest lattice, the material index and torn-link grids, and a .vdb
+// writer (the density's rasterisation is core/DensityExport.cpp).
 // Its grid types are compiled once, in the units of core/VdbGrids.h.
 #pragma once
 

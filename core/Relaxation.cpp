@@ -298,8 +298,10 @@ RelaxStats relax(Lattice& lattice, const RelaxOptions& options, std::span<const 
             auto apply = [&](size_t b, size_t e) {
                 forCandidates(p, b, e, [&](size_t i) { x[i] += delta[i]; });
             };
-            if (options.unsettled) {
-                // A move changes its neighbours' moves in the next sweep, or the next call's.
+            if (options.unsettled && it + 1 == options.iterations) {
+                // The last sweep's moves change their neighbours' next moves (the next call's);
+                // earlier sweeps' are seen by the sweeps after them, which mark what still
+                // wants to move.
                 forCandidates(p, 0, candidateCount(p), [&](size_t i) {
                     if (delta[i] == 0.0f) return;
                     unsettled[i] = 1;
