@@ -136,6 +136,14 @@ public:
 
     openvdb::Vec3d displacement(const Coord& lower) {
         openvdb::Vec3f d[8];
+        // Inside a dense box with all 8 present (most corners): the same mean, read directly.
+        if constexpr (requires { acc_.allEight(lower, d); }) {
+            if (acc_.allEight(lower, d)) {
+                openvdb::Vec3d sum(0.0);
+                for (int s = 0; s < 8; ++s) sum += openvdb::Vec3d(d[s]);
+                return sum / 8.0;
+            }
+        }
         bool present[8];
         int n = 0;
         for (int s = 0; s < 8; ++s) {
@@ -201,6 +209,19 @@ struct DenseField {
 /// A DenseField read the way CornerField reads a grid accessor.
 struct DenseLookup {
     const DenseField* field;
+    /// The 8 voxels lower + (0|1, 0|1, 0|1), in CornerField's order, when all are present.
+    bool allEight(const Coord& lower, openvdb::Vec3f d[8]) const {
+        const Coord upper = lower.offsetBy(1);
+        if (!field->inside(lower) || !field->inside(upper)) return false;
+        const size_t base = field->index(lower);
+        const size_t sx = size_t(field->ny) * size_t(field->nz), sy = size_t(field->nz);
+        for (int s = 0; s < 8; ++s) {
+            const size_t i = base + ((s & 1) ? sx : 0) + (((s >> 1) & 1) ? sy : 0) + ((s >> 2) & 1);
+            if (!field->present[i]) return false;
+            d[s] = field->disp[i];
+        }
+        return true;
+    }
     bool probeValue(const Coord& c, openvdb::Vec3f& v) const {
         if (!field->inside(c)) return false;
         const size_t i = field->index(c);
