@@ -86,10 +86,9 @@ struct SolveStats {
 
 /// Result of checking every link against its hard limits.
 struct LinkCheck {
-    uint64_t links = 0;          ///< link-axis constraint pairs checked (3 per link)
-    uint64_t violated = 0;       ///< pairs violated by more than the tolerance
-    uint64_t violatedLinks = 0;  ///< links (face-neighbour pairs) violated on any axis
-    float maxExcess = 0;         ///< largest violation in voxels
+    uint64_t links = 0;     ///< link-axis constraint pairs checked (3 per link)
+    uint64_t violated = 0;  ///< pairs violated by more than the tolerance
+    float maxExcess = 0;    ///< largest violation in voxels
 };
 
 /// Bits of float precision a solve's grid leaves below the largest coordinate it can reach.

@@ -13,8 +13,6 @@ namespace vitreo::core {
 
 LinkCheck checkLinks(const Lattice& lattice, float tolerance) {
     LinkCheck check;
-    // Per element, one bit per link it owns (directions 0, 2, 4): violated on some axis.
-    std::vector<uint8_t> violatedLink(lattice.size(), 0);
     for (int c = 0; c < 3; ++c) {
         const std::vector<HalfLimits> lim = halfLimitsForAxis(lattice.materials(), c);
         const float* x = lattice.positions(c);
@@ -30,16 +28,11 @@ LinkCheck checkLinks(const Lattice& lattice, float tolerance) {
                     impl::allowed(c, d, x[n], a.lo + b.lo, a.hi + b.hi, a.shear + b.shear);
                 const float excess = std::max(iv.lo - x[e], x[e] - iv.hi);
                 ++check.links;
-                if (excess > tolerance) {
-                    ++check.violated;
-                    violatedLink[e] |= uint8_t(1u << (d / 2));
-                }
+                if (excess > tolerance) ++check.violated;
                 check.maxExcess = std::max(check.maxExcess, excess);
             }
         }
     }
-    for (const uint8_t bits : violatedLink)
-        check.violatedLinks += uint64_t((bits & 1) + ((bits >> 1) & 1) + ((bits >> 2) & 1));
     return check;
 }
 

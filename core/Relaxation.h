@@ -54,9 +54,9 @@ struct RelaxOptions {
     /// at rest. 0: every move, down to float precision.
     float settle = 0.0f;
     /// When set, receives (ascending) every element that may still be out of equilibrium
-    /// after the sweeps: those with a move in some sweep (made or refused) and the
-    /// neighbours of those that moved. The next relaxation's candidates are these plus what
-    /// moved, was held or lost links in between (and their neighbours).
+    /// after the sweeps: those that wanted a move in some sweep (made or refused), and those
+    /// that moved in the last sweep with their neighbours. The next relaxation's candidates are
+    /// these plus what moved, was held or lost links in between (and their neighbours).
     std::vector<uint32_t>* unsettled = nullptr;
 };
 

@@ -37,7 +37,7 @@ Lattice pulledBar(float tearStretch) {
 
 TEST(Tearing, ForcedLinksBreakAndTheRestHold) {
     Lattice l = pulledBar(0.0f);
-    ASSERT_GT(checkLinks(l).violatedLinks, 0u);
+    ASSERT_GT(checkLinks(l).violated, 0u);
     const std::vector<ViolatedLink> violated = violatedLinks(l);
     ASSERT_FALSE(violated.empty());
     for (const ViolatedLink& v : violated) {
@@ -51,7 +51,7 @@ TEST(Tearing, ForcedLinksBreakAndTheRestHold) {
 
     EXPECT_EQ(tearLinks(l, violated), violated.size());
     EXPECT_EQ(l.tornLinks(), violated.size());
-    EXPECT_EQ(checkLinks(l).violatedLinks, 0u);
+    EXPECT_EQ(checkLinks(l).violated, 0u);
     for (const ViolatedLink& v : violated) {
         EXPECT_EQ(l.neighbour(v.element, v.dir), Lattice::kNone);
         EXPECT_TRUE(l.tornMask(v.element) & (1u << kPosX));

@@ -343,8 +343,8 @@ struct Vitrectomy::State {
             core::relax(lattice, options, held, sliding);
             heldBefore = held;
             for (const core::SlidingContact& c : sliding) heldBefore.push_back(c.element);
-            changed.clear();
         }
+        changed.clear();
         // Every element this frame moved (the solve's and the relaxation's).
         moved = movedSince(before);
         // 6. The state the frame leaves: its density for the renderer and the cache, its
