@@ -51,6 +51,7 @@ void Material::validate() const {
     checkFinite(eqMaxDist, "eqMaxDist");
     checkFinite(eqMaxShear, "eqMaxShear");
     checkFinite(tearStretch, "tearStretch");
+    checkFinite(tearCompress, "tearCompress");
     checkFinite(tearShear, "tearShear");
     for (int c = 0; c < 3; ++c) {
         std::ostringstream msg;
@@ -62,9 +63,9 @@ void Material::validate() const {
                 << ")";
             fail(msg.str());
         }
-        if (tearStretch[c] < 0.0f || tearShear[c] < 0.0f) {
+        if (tearStretch[c] < 0.0f || tearCompress[c] < 0.0f || tearShear[c] < 0.0f) {
             msg << "negative tear margin on axis " << a << " (tearStretch " << tearStretch[c]
-                << ", tearShear " << tearShear[c] << ")";
+                << ", tearCompress " << tearCompress[c] << ", tearShear " << tearShear[c] << ")";
             fail(msg.str());
         }
         if (minDist[c] > maxDist[c]) {
@@ -104,6 +105,7 @@ Material lerp(const Material& a, const Material& b, float t) {
     m.eqMaxDist = mix(a.eqMaxDist, b.eqMaxDist);
     m.eqMaxShear = mix(a.eqMaxShear, b.eqMaxShear);
     m.tearStretch = mix(a.tearStretch, b.tearStretch);
+    m.tearCompress = mix(a.tearCompress, b.tearCompress);
     m.tearShear = mix(a.tearShear, b.tearShear);
     // Interpolating between two valid materials keeps every inequality, except for float
     // rounding at the ends of an interval: clamp back inside.
@@ -166,7 +168,8 @@ std::vector<HalfLimits> halfLimitsForAxis(const MaterialTable& table, int axis, 
 std::vector<HalfTear> halfTearForAxis(const MaterialTable& table, int axis) {
     std::vector<HalfTear> out(table.size());
     for (size_t m = 0; m < table.size(); ++m)
-        out[m] = {0.5f * table[m].tearStretch[axis], 0.5f * table[m].tearShear[axis]};
+        out[m] = {0.5f * table[m].tearStretch[axis], 0.5f * table[m].tearCompress[axis],
+                  0.5f * table[m].tearShear[axis]};
     return out;
 }
 

@@ -25,13 +25,14 @@ struct Material {
     std::array<float, 3> eqMaxDist{1.0f, 1.0f, 1.0f};
     std::array<float, 3> eqMaxShear{0.0f, 0.0f, 0.0f};
     /// Tear margins (voxels, >= 0): how far past its hard limits the instruments' constraints
-    /// may force a link before it breaks, along the link axis (stretch or compression) and
-    /// across it (shear), combined from both elements like the hard limits. 0, the default:
-    /// the hard limits are where a link breaks. ChainMail's hard limits are by construction
-    /// the largest deformation a link takes (Schill et al. 1999: the material's maximum
-    /// stretch, compression and shear); the model has no state for a link beyond them, so
+    /// may force a link before it breaks, along the link axis (stretch beyond maxDist,
+    /// compression below minDist) and across it (shear), combined from both elements like the hard
+    /// limits. 0, the default: the hard limits are where a link breaks. ChainMail's hard limits are
+    /// by construction the largest deformation a link takes (Schill et al. 1999: the material's
+    /// maximum stretch, compression and shear); the model has no state for a link beyond them, so
     /// a constraint that forces one further must break it (see core/Tearing.h).
     std::array<float, 3> tearStretch{0.0f, 0.0f, 0.0f};
+    std::array<float, 3> tearCompress{0.0f, 0.0f, 0.0f};
     std::array<float, 3> tearShear{0.0f, 0.0f, 0.0f};
 
     /// Same limits on all three axes; the equilibrium interval is the rest state (offset 1 along
@@ -90,9 +91,11 @@ struct HalfLimits {
     float shear;  ///< half of maxShear[c]
 };
 
-/// Half of an element's tear margins on one axis (Material::tearStretch, tearShear).
+/// Half of an element's tear margins on one axis (Material::tearStretch, tearCompress,
+/// tearShear).
 struct HalfTear {
     float stretch;
+    float compress;
     float shear;
 };
 

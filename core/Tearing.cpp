@@ -29,11 +29,16 @@ std::vector<ViolatedLink> violatedLinks(const Lattice& lattice, float tolerance,
             const float* x = lattice.positions(c);
             const impl::Interval iv =
                 impl::allowed(c, d, x[n], a.lo + b.lo, a.hi + b.hi, a.shear + b.shear);
-            const float excess = std::max(iv.lo - x[e], x[e] - iv.hi);
+            // n is e's + neighbour (d even): e below its interval stretches the link, above
+            // it compresses it.
+            const float below = iv.lo - x[e], above = x[e] - iv.hi;
+            const float excess = std::max(below, above);
             if (!(excess > tolerance)) continue;
             worst = std::max(worst, excess);
             const HalfTear ta = tear[c][mat[e]], tb = tear[c][mat[n]];
-            const float margin = axisOf(d) == c ? ta.stretch + tb.stretch : ta.shear + tb.shear;
+            const float margin = axisOf(d) != c   ? ta.shear + tb.shear
+                                 : below >= above ? ta.stretch + tb.stretch
+                                                  : ta.compress + tb.compress;
             if (excess > margin + tolerance) past = true;
         }
         if (worst > 0) out.push_back({e, uint8_t(d), worst, past});

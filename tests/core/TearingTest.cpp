@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <tuple>
+
 #include "core/ChainMail.h"
 #include "core/Error.h"
 #include "core/GridExport.h"
@@ -14,11 +16,12 @@ namespace {
 
 using test::makeLattice;
 
-MaterialTable table(float tearStretch) {
+MaterialTable table(float tearStretch, float tearCompress = 0.0f) {
     Material m = Material::isotropic(0.8f, 1.2f, 0.2f);
     m.eqMinDist = m.eqMaxDist = {1.0f, 1.0f, 1.0f};
     m.eqMaxShear = {0.0f, 0.0f, 0.0f};
     m.tearStretch = {tearStretch, tearStretch, tearStretch};
+    m.tearCompress = {tearCompress, tearCompress, tearCompress};
     MaterialTable t;
     t.add(m);
     return t;
@@ -26,11 +29,12 @@ MaterialTable table(float tearStretch) {
 
 // A 10-element bar along x, its ends pulled 4 voxels apart beyond what 9 links stretch (1.8):
 // the solve leaves the conflict on some link.
-Lattice pulledBar(float tearStretch) {
-    Lattice l =
-        makeLattice(10, 1, 1, table(tearStretch), [](int, int, int) { return uint16_t{0}; });
-    const Sponsor ends[2] = {{uint32_t(l.find({0, 0, 0})), {-2.0f, 0.0f, 0.0f}},
-                             {uint32_t(l.find({9, 0, 0})), {11.0f, 0.0f, 0.0f}}};
+// `by` < 0 pushes the ends together past what 9 links compress (1.8) instead.
+Lattice pulledBar(float tearStretch, float tearCompress = 0.0f, float by = 2.0f) {
+    Lattice l = makeLattice(10, 1, 1, table(tearStretch, tearCompress),
+                            [](int, int, int) { return uint16_t{0}; });
+    const Sponsor ends[2] = {{uint32_t(l.find({0, 0, 0})), {-by, 0.0f, 0.0f}},
+                             {uint32_t(l.find({9, 0, 0})), {9.0f + by, 0.0f, 0.0f}}};
     solve(l, ends);
     return l;
 }
@@ -74,6 +78,15 @@ TEST(Tearing, AMarginBeyondTheExcessKeepsTheLink) {
     const std::vector<ViolatedLink> violated = violatedLinks(l);
     ASSERT_FALSE(violated.empty());
     for (const ViolatedLink& v : violated) EXPECT_FALSE(v.pastTear);
+    // Stretch and compression have margins of their own.
+    for (const auto& [stretch, compress, by, kept] :
+         {std::tuple{0.0f, 10.0f, 2.0f, false}, std::tuple{0.0f, 10.0f, -1.0f, true},
+          std::tuple{10.0f, 0.0f, -1.0f, false}}) {
+        const Lattice bar = pulledBar(stretch, compress, by);
+        const std::vector<ViolatedLink> forced = violatedLinks(bar);
+        ASSERT_FALSE(forced.empty()) << by;
+        for (const ViolatedLink& v : forced) EXPECT_EQ(v.pastTear, !kept) << stretch << " " << by;
+    }
     Material bad = Material::isotropic(0.8f, 1.2f, 0.2f);
     bad.tearShear = {-1.0f, 0.0f, 0.0f};
     EXPECT_THROW(bad.validate(), ValueError);

@@ -42,8 +42,8 @@ core::Material toCore(const MaterialSpec& m) {
         c.eqMaxDist[a] = float(m.eqMaxDist);
         c.eqMaxShear[a] = float(m.eqMaxShear);
         // Tear limits are stored as margins beyond the hard limits.
-        c.tearStretch[a] = float(std::max(
-            {m.tearMax ? *m.tearMax - m.maxDist : 0.0, m.tearMin ? m.minDist - *m.tearMin : 0.0}));
+        c.tearStretch[a] = float(m.tearMax ? *m.tearMax - m.maxDist : 0.0);
+        c.tearCompress[a] = float(m.tearMin ? m.minDist - *m.tearMin : 0.0);
         c.tearShear[a] = float(m.tearShear ? *m.tearShear - m.maxShear : 0.0);
     }
     return c;
