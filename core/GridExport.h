@@ -28,7 +28,7 @@ struct DensityExportOptions {
     bool fastPaths = true;
     /// Displacements, the moved mask and the claims on dense boxes (over the lattice's blocks,
     /// and over the claimed voxels) instead of grids, when the lattice fills at least an
-    /// eighth of its bounding box: the same bytes without tree walks. Off: always the grids.
+    /// quarter of its bounding box: the same bytes without tree walks. Off: always the grids.
     bool denseBox = true;
 };
 

@@ -231,8 +231,10 @@ struct DenseLookup {
     }
 };
 
-/// The dense path is taken when the box holds at most this many voxels per element.
-constexpr size_t kDenseVoxelsPerElement = 8;
+/// The dense path is taken when the box holds at most this many voxels per element: its arrays
+/// (about 22 bytes a voxel) then stay within the lattice's own footprint (about 200 bytes an
+/// element, README's memory budget).
+constexpr size_t kDenseVoxelsPerElement = 4;
 
 /// The lattice's block box, or nothing when the lattice is too sparse for a dense field.
 std::optional<DenseField> denseField(const Lattice& lattice) {
