@@ -27,7 +27,7 @@ struct DensityExportOptions {
     /// the plain algorithm, which the tests compare with.
     bool fastPaths = true;
     /// Displacements, the moved mask and the claims on dense boxes (over the lattice's blocks,
-    /// and over the claimed voxels) instead of grids, when the lattice fills at least an
+    /// and over the claimed voxels) instead of grids, when the lattice fills at least a
     /// quarter of its bounding box: the same bytes without tree walks. Off: always the grids.
     bool denseBox = true;
 };
