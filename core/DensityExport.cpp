@@ -2,6 +2,7 @@
 // element cell rasterised onto the voxel centres it covers, on all threads, summed in element
 // order; the exporter keeps each block's claims between calls and recomputes what changed.
 #include <openvdb/tools/Morphology.h>
+#include <openvdb/tree/LeafManager.h>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
@@ -10,6 +11,7 @@
 #include <cmath>
 #include <limits>
 #include <optional>
+#include <utility>
 
 #include "core/GridExport.h"
 #include "core/impl/DeformedCell.h"
@@ -36,17 +38,38 @@ struct Claim {
     float value;
 };
 
-// What DensityExporter keeps between calls: every block's claims, and the blocks to compute.
+// Arrays a call fills from scratch, kept so that the next call reuses their memory instead of
+// faulting in fresh pages (tens of megabytes a frame for the default eye).
+struct Scratch {
+    DenseField dense;
+    std::vector<float> total, count;
+    std::vector<double> blockMass;
+};
+
+// What DensityExporter keeps between calls: every block's claims, the blocks to compute, the
+// scratch arrays, and the dense field with the elements that changed since it was filled.
 struct ClaimReuse {
     std::vector<std::vector<Claim>> claims;
     std::vector<uint32_t> todo;
+    Scratch scratch;
+    bool denseCurrent = false;  ///< scratch.dense holds the last call's lattice
+    std::vector<std::pair<uint32_t, Coord3>> changed;  ///< elements and their rest voxels
 };
 
 openvdb::FloatGrid::Ptr rasterise(const Lattice& lattice, const DensityExportOptions& options,
                                   ClaimReuse* reuse) {
     // The displacements on a dense box when the lattice fills its box well enough, else on a
     // grid; both give the same values, and the same bytes below.
-    const std::optional<DenseField> dense = options.denseBox ? denseField(lattice) : std::nullopt;
+    Scratch ownScratch;
+    Scratch& scratch = reuse ? reuse->scratch : ownScratch;
+    const DenseField* dense = nullptr;
+    if (options.denseBox && reuse && reuse->denseCurrent) {
+        for (const auto& [e, r] : reuse->changed) setDenseElement(lattice, scratch.dense, e, r);
+        dense = &scratch.dense;
+    } else if (options.denseBox && denseField(lattice, scratch.dense)) {
+        dense = &scratch.dense;
+    }
+    if (reuse) reuse->denseCurrent = dense != nullptr;
     const openvdb::Vec3fGrid::Ptr disp = dense ? nullptr : indexDisplacement(lattice);
     // A cell's corners depend on the displacements within two voxels of it (the corner means
     // and, at the boundary, their one-sided gradients). Where none of those moved the cell is
@@ -54,10 +77,7 @@ openvdb::FloatGrid::Ptr rasterise(const Lattice& lattice, const DensityExportOpt
     // the inversion below computes for it, so it is written directly (the same float sums in
     // the same order). Most of the gel is at rest in a frame.
     openvdb::BoolGrid::Ptr nearMoved;
-    std::vector<uint8_t> nearMovedDense;
-    if (options.fastPaths && dense) {
-        nearMovedDense = nearMovedMask(*dense);
-    } else if (options.fastPaths) {
+    if (options.fastPaths && !dense) {
         nearMoved = openvdb::BoolGrid::create(false);
         auto movedAcc = nearMoved->getAccessor();
         for (auto it = disp->cbeginValueOn(); it; ++it)
@@ -145,12 +165,20 @@ openvdb::FloatGrid::Ptr rasterise(const Lattice& lattice, const DensityExportOpt
         [&](const tbb::blocked_range<size_t>& range) {
             CornerCache cache;
             if (dense) {
-                CornerField<DenseLookup> corners(DenseLookup{&*dense});
-                auto atRest = [&](const Coord& c) {
-                    return options.fastPaths && !nearMovedDense[dense->index(c)];
-                };
-                for (size_t i = range.begin(); i < range.end(); ++i)
+                CornerField<DenseLookup> corners(DenseLookup{dense});
+                for (size_t i = range.begin(); i < range.end(); ++i) {
+                    const Coord3& o = blocks[todo[i]].origin;
+                    const Coord origin(o[0], o[1], o[2]);
+                    const std::array<uint8_t, 64> near = options.fastPaths
+                                                             ? nearDisplaced(*dense, origin)
+                                                             : std::array<uint8_t, 64>{};
+                    auto atRest = [&](const Coord& c) {
+                        const Coord l = c - origin;
+                        return options.fastPaths &&
+                               !((near[size_t(l.x() * 8 + l.y())] >> l.z()) & 1);
+                    };
                     claimBlock(todo[i], corners, cache, atRest);
+                }
                 return;
             }
             CornerField<openvdb::Vec3fGrid::ConstAccessor> corners(disp->getConstAccessor());
@@ -165,10 +193,6 @@ openvdb::FloatGrid::Ptr rasterise(const Lattice& lattice, const DensityExportOpt
     // Sum and number of claims per voxel centre, then their mean: in element order, on a dense
     // box over the claims for a compact lattice, else through grid accessors (same floats).
     auto sum = openvdb::FloatGrid::create(0.0f);
-    double restMass = 0.0;
-    lattice.forEachElement([&](size_t e, const Coord3&) {
-        if (!lattice.removed(e)) restMass += lattice.density(e);
-    });
     if (dense) {
         Coord lo(std::numeric_limits<int>::max()), hi(std::numeric_limits<int>::min());
         for (const std::vector<Claim>& list : blockClaims)
@@ -182,7 +206,10 @@ openvdb::FloatGrid::Ptr rasterise(const Lattice& lattice, const DensityExportOpt
             hi = Coord(hi.x() | 7, hi.y() | 7, hi.z() | 7);
             const size_t ny = size_t(hi.y() - lo.y() + 1), nz = size_t(hi.z() - lo.z() + 1);
             const size_t volume = size_t(hi.x() - lo.x() + 1) * ny * nz;
-            std::vector<float> total(volume, 0.0f), count(volume, 0.0f);
+            std::vector<float>& total = scratch.total;
+            std::vector<float>& count = scratch.count;
+            total.assign(volume, 0.0f);
+            count.assign(volume, 0.0f);
             auto at = [&](const Coord& c) {
                 return (size_t(c.x() - lo.x()) * ny + size_t(c.y() - lo.y())) * nz +
                        size_t(c.z() - lo.z());
@@ -193,24 +220,37 @@ openvdb::FloatGrid::Ptr rasterise(const Lattice& lattice, const DensityExportOpt
                     total[i] = total[i] + c.value;
                     count[i] = count[i] + 1.0f;
                 }
-            auto& tree = sum->tree();
-            for (int x = lo.x(); x <= hi.x(); x += 8)
-                for (int y = lo.y(); y <= hi.y(); y += 8)
-                    for (int z = lo.z(); z <= hi.z(); z += 8) {
-                        openvdb::FloatTree::LeafNodeType* leaf = nullptr;
+            // Each leaf's voxels from its own part of the box: the leaves in parallel, added to
+            // the tree in one order afterwards.
+            using Leaf = openvdb::FloatTree::LeafNodeType;
+            const int leavesY = int(ny / 8), leavesZ = int(nz / 8);
+            const int leavesX = (hi.x() - lo.x() + 1) / 8;
+            std::vector<Leaf*> leaves(size_t(leavesX) * size_t(leavesY) * size_t(leavesZ), nullptr);
+            tbb::parallel_for(
+                tbb::blocked_range<size_t>(0, leaves.size(), 8),
+                [&](const tbb::blocked_range<size_t>& range) {
+                    for (size_t l = range.begin(); l < range.end(); ++l) {
+                        const int lz = int(l % size_t(leavesZ)),
+                                  ly = int(l / size_t(leavesZ) % size_t(leavesY));
+                        const int lx = int(l / (size_t(leavesZ) * size_t(leavesY)));
+                        const Coord origin = lo.offsetBy(8 * lx, 8 * ly, 8 * lz);
+                        Leaf* leaf = nullptr;
                         for (int i = 0; i < 8; ++i)
                             for (int j = 0; j < 8; ++j) {
-                                const size_t row = at(Coord(x + i, y + j, z));
+                                const size_t row = at(origin.offsetBy(i, j, 0));
                                 for (int k = 0; k < 8; ++k) {
                                     if (count[row + size_t(k)] == 0.0f) continue;
-                                    if (!leaf) leaf = tree.touchLeaf(Coord(x, y, z));
+                                    if (!leaf) leaf = new Leaf(origin, 0.0f, false);
                                     leaf->setValueOn(
-                                        openvdb::FloatTree::LeafNodeType::coordToOffset(
-                                            Coord(x + i, y + j, z + k)),
+                                        Leaf::coordToOffset(origin.offsetBy(i, j, k)),
                                         total[row + size_t(k)] / count[row + size_t(k)]);
                                 }
                             }
+                        leaves[l] = leaf;
                     }
+                });
+            for (Leaf* leaf : leaves)
+                if (leaf) sum->tree().addLeaf(leaf);
         }
     } else {
         auto claims = openvdb::FloatGrid::create(0.0f);
@@ -228,13 +268,33 @@ openvdb::FloatGrid::Ptr rasterise(const Lattice& lattice, const DensityExportOpt
         }
     }
     if (options.conserveMass) {
+        // The rest mass and the sampled mass as sums of per-block and per-leaf sums, added in
+        // block and tree order: the same doubles whatever the thread count, and the same for
+        // both paths above (they make the same tree).
+        std::vector<double>& blockMass = scratch.blockMass;
+        blockMass.assign(blocks.size(), 0.0);
+        tbb::parallel_for(tbb::blocked_range<size_t>(0, blocks.size(), 16),
+                          [&](const tbb::blocked_range<size_t>& range) {
+                              for (size_t b = range.begin(); b < range.end(); ++b)
+                                  lattice.forEachInBlock(b, [&](size_t e, const Coord3&) {
+                                      if (!lattice.removed(e)) blockMass[b] += lattice.density(e);
+                                  });
+                          });
+        double restMass = 0.0;
+        for (const double m : blockMass) restMass += m;
+        openvdb::tree::LeafManager<openvdb::FloatTree> leaves(sum->tree());
+        std::vector<double> leafMass(leaves.leafCount(), 0.0);
+        leaves.foreach ([&](const openvdb::FloatTree::LeafNodeType& leaf, size_t l) {
+            for (auto it = leaf.cbeginValueOn(); it; ++it) leafMass[l] += *it;
+        });
         double sampled = 0.0;
-        for (auto it = sum->tree().cbeginValueOn(); it; ++it) sampled += *it;
+        for (const double m : leafMass) sampled += m;
         if (sampled > 0.0 && restMass > 0.0) {
             const double factor = restMass / sampled;
-            for (auto it = sum->tree().beginValueOn(); it; ++it) {
-                it.setValue(static_cast<float>(*it * factor));
-            }
+            leaves.foreach ([&](openvdb::FloatTree::LeafNodeType& leaf, size_t) {
+                for (auto it = leaf.beginValueOn(); it; ++it)
+                    it.setValue(static_cast<float>(*it * factor));
+            });
         }
     }
     sum->setTransform(transformOf(lattice));
@@ -272,9 +332,12 @@ openvdb::FloatGrid::Ptr DensityExporter::exportDensity(const Lattice& lattice) {
     State& s = *state_;
     const size_t n = lattice.size();
     std::vector<uint32_t>& todo = s.reuse.todo;
+    auto& changed = s.reuse.changed;
     todo.clear();
+    changed.clear();
     if (!s.started || s.removed.size() != n || s.reuse.claims.size() != lattice.blocks().size()) {
         for (size_t b = 0; b < lattice.blocks().size(); ++b) todo.push_back(uint32_t(b));
+        s.reuse.denseCurrent = false;
     } else {
         // A cell's claims depend on the displacements and presence of the elements within two
         // voxels of it: the blocks that hold such a cell of a changed element are computed,
@@ -299,6 +362,7 @@ openvdb::FloatGrid::Ptr DensityExporter::exportDensity(const Lattice& lattice) {
                     x[1][e] == s.positions[1][e] && x[2][e] == s.positions[2][e]) {
                     return;
                 }
+                changed.emplace_back(uint32_t(e), r);
                 // Per axis: -1, 0 or +1 where the cube r +- 2 crosses into the next block.
                 int lo[3], hi[3];
                 for (int c = 0; c < 3; ++c) {

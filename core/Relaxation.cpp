@@ -59,6 +59,15 @@ size_t candidateCount(const RelaxProblem& p) {
     return p.candidates.empty() ? p.count : p.candidates.size();
 }
 
+// fn(e) for every candidate, on all threads when `parallel` (fn must touch e's own data only).
+template <class Fn>
+void eachCandidate(const RelaxProblem& p, bool parallel, Fn&& fn) {
+    if (!parallel) return forCandidates(p, 0, candidateCount(p), fn);
+    tbb::parallel_for(
+        tbb::blocked_range<size_t>(0, candidateCount(p), kGrain),
+        [&](const tbb::blocked_range<size_t>& r) { forCandidates(p, r.begin(), r.end(), fn); });
+}
+
 }  // namespace
 
 float relaxationDeltas(const RelaxProblem& p, float step, float* delta, bool parallel) {
@@ -110,7 +119,7 @@ void acceptWithinHardLimits(const RelaxProblem& p, const float* delta, uint8_t* 
     // left until no link objects. The accepted set only shrinks, so this ends, and each round
     // reads the previous round's flags only (a Jacobi step), so the result is deterministic.
     // Non-candidates have no move (and are never accepted): only the candidates are set.
-    forCandidates(p, 0, candidateCount(p), [&](size_t e) { accepted[e] = delta[e] != 0.0f; });
+    eachCandidate(p, parallel, [&](size_t e) { accepted[e] = delta[e] != 0.0f; });
     auto objects = [&](size_t e) {
         const float xe = p.positions[e], moved = xe + delta[e];
         const HalfLimits& le = p.hardLimits[p.material[e]];
@@ -127,28 +136,23 @@ void acceptWithinHardLimits(const RelaxProblem& p, const float* delta, uint8_t* 
         return false;
     };
     // The first round looks at every moving element.
-    auto round = [&](size_t begin, size_t end) {
-        forCandidates(p, begin, end, [&](size_t e) { next[e] = accepted[e] && !objects(e); });
-    };
-    if (parallel) {
-        tbb::parallel_for(tbb::blocked_range<size_t>(0, candidateCount(p), kGrain),
-                          [&](const tbb::blocked_range<size_t>& r) { round(r.begin(), r.end()); });
-    } else {
-        round(0, candidateCount(p));
-    }
+    // `next` is 2 where a move is rejected, 0 elsewhere (objects() reads `accepted` only).
+    eachCandidate(p, parallel, [&](size_t e) { next[e] = accepted[e] && objects(e) ? 2 : 0; });
     std::vector<uint32_t> rejected;
     forCandidates(p, 0, candidateCount(p), [&](size_t e) {
-        if (accepted[e] && !next[e]) rejected.push_back(uint32_t(e));
+        if (next[e]) rejected.push_back(uint32_t(e));
     });
-    for (const uint32_t e : rejected) accepted[e] = 0;
+    for (const uint32_t e : rejected) {
+        accepted[e] = 0;
+        next[e] = 0;
+    }
     // A link objects from both of its ends in the same round (the check is symmetric), so both
     // moves go. Later rounds: an element's check reads only its own and its neighbours' flags,
     // so only the neighbours of what the last round rejected can change their answer; those
     // are checked (against the last round's flags, as a full sweep would) and nothing else.
     // The neighbour table is symmetric (a cut clears both ends), so "the neighbours of a
     // rejected element" are exactly the elements whose checks read its flag. From here on
-    // `next` marks the candidates of a round.
-    forCandidates(p, 0, candidateCount(p), [&](size_t e) { next[e] = 0; });
+    // `next` (all 0 again) marks the candidates of a round.
     std::vector<uint32_t> candidates, again;
     while (!rejected.empty()) {
         candidates.clear();
@@ -266,7 +270,7 @@ RelaxStats relax(Lattice& lattice, const RelaxOptions& options, std::span<const 
     std::vector<uint8_t> hold = baseHold;
     std::vector<uint8_t> unsettled(options.unsettled ? lattice.size() : 0, 0);
     std::vector<float> delta(lattice.size());
-    std::vector<uint8_t> accepted(lattice.size());
+    std::vector<uint8_t> accepted(lattice.size()), next(lattice.size());
     for (int c = 0; c < 3; ++c) {
         const std::vector<HalfLimits> lim = halfLimitsForAxis(lattice.materials(), c, true);
         const std::vector<HalfLimits> hard = halfLimitsForAxis(lattice.materials(), c, false);
@@ -294,7 +298,11 @@ RelaxStats relax(Lattice& lattice, const RelaxOptions& options, std::span<const 
         for (int it = 0; it < options.iterations; ++it) {
             most = relaxationDeltas(p, options.step, delta.data(), options.parallel);
             if (most == 0.0f) break;
-            keepHardLimits(p, delta.data(), accepted.data(), options.parallel);
+            // keepHardLimits, with its scratch kept across sweeps and no count.
+            acceptWithinHardLimits(p, delta.data(), accepted.data(), next, options.parallel);
+            eachCandidate(p, options.parallel, [&](size_t i) {
+                if (!accepted[i]) delta[i] = 0.0f;
+            });
             auto apply = [&](size_t b, size_t e) {
                 forCandidates(p, b, e, [&](size_t i) { x[i] += delta[i]; });
             };

@@ -13,7 +13,6 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
-#include <optional>
 #include <vector>
 
 #include "core/Lattice.h"
@@ -195,6 +194,7 @@ struct DenseField {
     Coord hi;
     std::vector<openvdb::Vec3f> disp;
     std::vector<uint8_t> present;
+    std::vector<uint8_t> displaced;  ///< present with a non-zero displacement
 
     size_t index(const Coord& c) const {
         return (size_t(c.x() - lo.x()) * size_t(ny) + size_t(c.y() - lo.y())) * size_t(nz) +
@@ -236,10 +236,26 @@ struct DenseLookup {
 /// element, README's memory budget).
 constexpr size_t kDenseVoxelsPerElement = 4;
 
-/// The lattice's block box, or nothing when the lattice is too sparse for a dense field.
-std::optional<DenseField> denseField(const Lattice& lattice) {
+/// Writes element e (at rest voxel r) into the field.
+inline void setDenseElement(const Lattice& lattice, DenseField& f, size_t e, const Coord3& r) {
+    const size_t i = f.index(Coord(r[0], r[1], r[2]));
+    if (lattice.removed(e)) {
+        f.present[i] = 0;
+        f.displaced[i] = 0;
+        f.disp[i] = openvdb::Vec3f(0.0f);
+        return;
+    }
+    const Vec3f p = lattice.position(e);
+    f.present[i] = 1;
+    f.disp[i] = openvdb::Vec3f(p[0] - float(r[0]), p[1] - float(r[1]), p[2] - float(r[2]));
+    f.displaced[i] = f.disp[i] != openvdb::Vec3f(0.0f);
+}
+
+/// Fills `f` (reusing its arrays) with the lattice's block box; false when the lattice is too
+/// sparse for a dense field.
+bool denseField(const Lattice& lattice, DenseField& f) {
     const std::vector<VoxelBlock>& blocks = lattice.blocks();
-    if (blocks.empty()) return std::nullopt;
+    if (blocks.empty()) return false;
     Coord lo(std::numeric_limits<int>::max()), hi(std::numeric_limits<int>::min());
     for (const VoxelBlock& b : blocks) {
         for (int c = 0; c < 3; ++c) {
@@ -249,65 +265,56 @@ std::optional<DenseField> denseField(const Lattice& lattice) {
     }
     const size_t volume =
         size_t(hi.x() - lo.x() + 1) * size_t(hi.y() - lo.y() + 1) * size_t(hi.z() - lo.z() + 1);
-    if (volume > kDenseVoxelsPerElement * std::max<size_t>(lattice.activeCount(), 1))
-        return std::nullopt;
-    DenseField f;
+    if (volume > kDenseVoxelsPerElement * std::max<size_t>(lattice.activeCount(), 1)) return false;
     f.lo = lo;
     f.hi = hi;
     f.ny = hi.y() - lo.y() + 1;
     f.nz = hi.z() - lo.z() + 1;
     f.disp.assign(volume, openvdb::Vec3f(0.0f));
     f.present.assign(volume, 0);
+    f.displaced.assign(volume, 0);
     // Each element writes its own voxel: the blocks in parallel.
     tbb::parallel_for(tbb::blocked_range<size_t>(0, blocks.size(), 16),
                       [&](const tbb::blocked_range<size_t>& range) {
                           for (size_t b = range.begin(); b < range.end(); ++b)
                               lattice.forEachInBlock(b, [&](size_t e, const Coord3& r) {
-                                  if (lattice.removed(e)) return;
-                                  const Vec3f p = lattice.position(e);
-                                  const size_t i = f.index(Coord(r[0], r[1], r[2]));
-                                  f.present[i] = 1;
-                                  f.disp[i] = openvdb::Vec3f(p[0] - float(r[0]), p[1] - float(r[1]),
-                                                             p[2] - float(r[2]));
+                                  setDenseElement(lattice, f, e, r);
                               });
                       });
-    return f;
+    return true;
 }
 
-/// Voxels of the field within Chebyshev distance 2 of a displaced element (what
-/// dilateActiveValues with NN_FACE_EDGE_VERTEX twice marks): a cube, so the maximum over 5
-/// along each axis in turn; along x and y whole z-rows at a time.
-std::vector<uint8_t> nearMovedMask(const DenseField& f) {
-    const size_t nx = size_t(f.hi.x() - f.lo.x() + 1), ny = size_t(f.ny), nz = size_t(f.nz);
-    std::vector<uint8_t> mask(f.present.size(), 0), tmp(f.present.size(), 0);
-    for (size_t i = 0; i < mask.size(); ++i)
-        mask[i] = f.present[i] && f.disp[i] != openvdb::Vec3f(0.0f);
-    // z: within each row.
-    for (size_t row = 0; row < nx * ny; ++row) {
-        const uint8_t* in = mask.data() + row * nz;
-        uint8_t* out = tmp.data() + row * nz;
-        for (size_t z = 0; z < nz; ++z) {
-            uint8_t m = 0;
-            for (size_t k = z >= 2 ? z - 2 : 0; k <= std::min(nz - 1, z + 2); ++k) m |= in[k];
-            out[z] = m;
-        }
-    }
-    // y, then x: rows ORed together.
-    auto rows = [&](const std::vector<uint8_t>& in, std::vector<uint8_t>& out, size_t count,
-                    size_t stride, size_t outer) {
-        std::fill(out.begin(), out.end(), uint8_t{0});
-        for (size_t o = 0; o < outer; ++o)
-            for (size_t at = 0; at < count; ++at) {
-                uint8_t* dst = out.data() + o * count * stride + at * stride;
-                for (size_t k = at >= 2 ? at - 2 : 0; k <= std::min(count - 1, at + 2); ++k) {
-                    const uint8_t* src = in.data() + o * count * stride + k * stride;
-                    for (size_t z = 0; z < stride; ++z) dst[z] |= src[z];
-                }
+/// Per cell of the 8^3 block at `origin` (bit z of row x * 8 + y): whether a displaced element
+/// lies within Chebyshev distance 2 of it (what dilateActiveValues with NN_FACE_EDGE_VERTEX
+/// twice marks on the displaced elements); a cell without one is its rest cube. From a 12^3
+/// window of the field: rows of 12 z bits dilated by shifts, then rows ORed along y and x.
+std::array<uint8_t, 64> nearDisplaced(const DenseField& f, const Coord& origin) {
+    std::array<uint16_t, 144> window{};  // x * 12 + y, bit k: z = origin.z - 2 + k
+    for (int x = 0; x < 12; ++x)
+        for (int y = 0; y < 12; ++y) {
+            uint16_t row = 0;
+            for (int z = 0; z < 12; ++z) {
+                const Coord c = origin.offsetBy(x - 2, y - 2, z - 2);
+                if (f.inside(c) && f.displaced[f.index(c)]) row |= uint16_t(1u << z);
             }
-    };
-    rows(tmp, mask, ny, nz, nx);      // y: rows of nz within each x-slab
-    rows(mask, tmp, nx, ny * nz, 1);  // x: slabs of ny * nz
-    return tmp;
+            window[size_t(x * 12 + y)] =
+                uint16_t(row | (row << 1) | (row << 2) | (row >> 1) | (row >> 2));
+        }
+    std::array<uint16_t, 96> alongY{};  // x * 8 + y (output y), still 12 x
+    for (int x = 0; x < 12; ++x)
+        for (int y = 0; y < 8; ++y) {
+            uint16_t m = 0;
+            for (int k = 0; k < 5; ++k) m |= window[size_t(x * 12 + y + k)];
+            alongY[size_t(x * 8 + y)] = m;
+        }
+    std::array<uint8_t, 64> out{};
+    for (int x = 0; x < 8; ++x)
+        for (int y = 0; y < 8; ++y) {
+            uint16_t m = 0;
+            for (int k = 0; k < 5; ++k) m |= alongY[size_t((x + k) * 8 + y)];
+            out[size_t(x * 8 + y)] = uint8_t(m >> 2);  // bits 2..9: z = origin.z .. + 7
+        }
+    return out;
 }
 
 }  // namespace

@@ -1,6 +1,8 @@
 #include "tools/scene/Vitrectomy.h"
 
+#include <tbb/parallel_invoke.h>
 #include <Eigen/Geometry>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -351,11 +353,16 @@ struct Vitrectomy::State {
         //    links against their hard limits.
         const auto tExport = std::chrono::steady_clock::now();
         out.relaxMs = msBetween(tRelax, tExport);
-        density = exportState ? exporter->exportDensity(lattice) : nullptr;
+        density = nullptr;
         // Links whose elements did not move this frame are as they were, inside their limits
-        // (or gone), so the links of the moved elements are the ones to count.
+        // (or gone), so the links of the moved elements are the ones to count. Both only read
+        // the lattice: the count runs beside the export's serial parts.
         if (exportState)
-            out.violatedLinks = core::violatedLinks(lattice, kLinkTolerance, moved).size();
+            tbb::parallel_invoke([&] { density = exporter->exportDensity(lattice); },
+                                 [&] {
+                                     out.violatedLinks =
+                                         core::violatedLinks(lattice, kLinkTolerance, moved).size();
+                                 });
         out.elements = lattice.activeCount();
         const auto tEnd = std::chrono::steady_clock::now();
         out.exportMs = msBetween(tExport, tEnd);
