@@ -136,6 +136,7 @@ openvdb::FloatGrid::Ptr rasterise(const Lattice& lattice, const DensityExportOpt
                 }
             }
             cell.prepare();
+            const CellOutsideTest outsideTest(cell);
             const float rho = lattice.density(e);
             constexpr double kEps = 1e-6;
             for (int i = static_cast<int>(std::ceil(lo[0] - kEps)); i <= std::floor(hi[0] + kEps);
@@ -145,6 +146,9 @@ openvdb::FloatGrid::Ptr rasterise(const Lattice& lattice, const DensityExportOpt
                     for (int k = static_cast<int>(std::ceil(lo[2] - kEps));
                          k <= std::floor(hi[2] + kEps); ++k) {
                         const double q[3] = {double(i), double(j), double(k)};
+                        // Rounding in the test is far below its margin; a point it rejects is
+                        // one the inversion below would not accept either.
+                        if (outsideTest.outside(q, 1e-4)) continue;
                         double u[3], jac = 1.0;
                         if (!invert(cell, q, u, jac)) continue;
                         if (u[0] < -kEps || u[0] > 1 + kEps || u[1] < -kEps || u[1] > 1 + kEps ||
@@ -335,7 +339,9 @@ openvdb::FloatGrid::Ptr DensityExporter::exportDensity(const Lattice& lattice) {
     auto& changed = s.reuse.changed;
     todo.clear();
     changed.clear();
-    if (!s.started || s.removed.size() != n || s.reuse.claims.size() != lattice.blocks().size()) {
+    const bool full =
+        !s.started || s.removed.size() != n || s.reuse.claims.size() != lattice.blocks().size();
+    if (full) {
         for (size_t b = 0; b < lattice.blocks().size(); ++b) todo.push_back(uint32_t(b));
         s.reuse.denseCurrent = false;
     } else {
@@ -353,40 +359,59 @@ openvdb::FloatGrid::Ptr DensityExporter::exportDensity(const Lattice& lattice) {
                                          o[2] + 8 * (i % 3 - 1)});
             }
         }
-        std::vector<uint8_t> dirty(blocks.size(), 0);
+        // Per block, on all threads: its changed elements and the 27 neighbours they reach;
+        // then, in block order, the lists joined and the reached blocks marked.
         const float* x[3] = {lattice.positions(0), lattice.positions(1), lattice.positions(2)};
-        for (size_t b = 0; b < blocks.size(); ++b) {
-            lattice.forEachInBlock(b, [&](size_t e, const Coord3& r) {
-                const bool gone = lattice.removed(e);
-                if (gone == bool(s.removed[e]) && x[0][e] == s.positions[0][e] &&
-                    x[1][e] == s.positions[1][e] && x[2][e] == s.positions[2][e]) {
-                    return;
-                }
-                changed.emplace_back(uint32_t(e), r);
-                // Per axis: -1, 0 or +1 where the cube r +- 2 crosses into the next block.
-                int lo[3], hi[3];
-                for (int c = 0; c < 3; ++c) {
-                    const int local = r[c] & 7;
-                    lo[c] = local < 2 ? -1 : 0;
-                    hi[c] = local > 5 ? 1 : 0;
-                }
-                for (int i = lo[0]; i <= hi[0]; ++i)
-                    for (int j = lo[1]; j <= hi[1]; ++j)
-                        for (int k = lo[2]; k <= hi[2]; ++k) {
-                            const int32_t n =
-                                s.neighbours[b][size_t((i + 1) * 9 + (j + 1) * 3 + k + 1)];
-                            if (n >= 0) dirty[size_t(n)] = 1;
+        std::vector<std::vector<std::pair<uint32_t, Coord3>>> blockChanged(blocks.size());
+        std::vector<uint32_t> reaches(blocks.size(), 0);  // bit (i + 1) * 9 + (j + 1) * 3 + k + 1
+        tbb::parallel_for(
+            tbb::blocked_range<size_t>(0, blocks.size(), 8),
+            [&](const tbb::blocked_range<size_t>& range) {
+                for (size_t b = range.begin(); b < range.end(); ++b)
+                    lattice.forEachInBlock(b, [&](size_t e, const Coord3& r) {
+                        const bool gone = lattice.removed(e);
+                        if (gone == bool(s.removed[e]) && x[0][e] == s.positions[0][e] &&
+                            x[1][e] == s.positions[1][e] && x[2][e] == s.positions[2][e]) {
+                            return;
                         }
+                        blockChanged[b].emplace_back(uint32_t(e), r);
+                        // Per axis: -1, 0 or +1 where the cube r +- 2 crosses into the next block.
+                        int lo[3], hi[3];
+                        for (int c = 0; c < 3; ++c) {
+                            const int local = r[c] & 7;
+                            lo[c] = local < 2 ? -1 : 0;
+                            hi[c] = local > 5 ? 1 : 0;
+                        }
+                        for (int i = lo[0]; i <= hi[0]; ++i)
+                            for (int j = lo[1]; j <= hi[1]; ++j)
+                                for (int k = lo[2]; k <= hi[2]; ++k)
+                                    reaches[b] |= 1u << ((i + 1) * 9 + (j + 1) * 3 + k + 1);
+                    });
             });
+        std::vector<uint8_t> dirty(blocks.size(), 0);
+        for (size_t b = 0; b < blocks.size(); ++b) {
+            changed.insert(changed.end(), blockChanged[b].begin(), blockChanged[b].end());
+            for (int i = 0; i < 27; ++i) {
+                const int32_t nb = s.neighbours[b][size_t(i)];
+                if (((reaches[b] >> i) & 1) && nb >= 0) dirty[size_t(nb)] = 1;
+            }
         }
         for (size_t b = 0; b < dirty.size(); ++b)
             if (dirty[b]) todo.push_back(uint32_t(b));
     }
     openvdb::FloatGrid::Ptr grid = rasterise(lattice, s.options, &s.reuse);
-    for (int c = 0; c < 3; ++c)
-        s.positions[c].assign(lattice.positions(c), lattice.positions(c) + n);
-    s.removed.resize(n);
-    for (size_t e = 0; e < n; ++e) s.removed[e] = lattice.removed(e) ? 1 : 0;
+    // What the next call compares with: everything after a full pass, else what changed.
+    if (full) {
+        for (int c = 0; c < 3; ++c)
+            s.positions[c].assign(lattice.positions(c), lattice.positions(c) + n);
+        s.removed.resize(n);
+        for (size_t e = 0; e < n; ++e) s.removed[e] = lattice.removed(e) ? 1 : 0;
+    } else {
+        for (const auto& [e, r] : changed) {
+            for (int c = 0; c < 3; ++c) s.positions[c][e] = lattice.positions(c)[e];
+            s.removed[e] = lattice.removed(e) ? 1 : 0;
+        }
+    }
     s.started = true;
     return grid;
 }

@@ -62,6 +62,53 @@ double det3(const double m[3][3]) {
            m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
 }
 
+/// A test that proves points outside a cell without Newton's iterations. About the cell's
+/// centre c = (1/2, 1/2, 1/2), X(u) = X(c) + J(c) (u - c) + R(u), and with s = u - c in
+/// [-1/2, 1/2]^3 the remainder is e s_u s_v + f s_u s_w + g s_v s_w + h (s_u s_v s_w + (s_u s_v +
+/// s_u s_w + s_v s_w) / 2), so |R_k| <= (|e_k| + |f_k| + |g_k|) / 4 + |h_k| / 2. A point q = X(u*)
+/// of the cell then has |u* - u0| <= |J(c)^-1| |R| per component, u0 = c + J(c)^-1 (q - X(c)):
+/// where u0 lies further outside [0, 1] than that, q is not in the cell.
+struct CellOutsideTest {
+    bool usable = false;
+    double centre[3], inverse[3][3], bound[3];
+
+    explicit CellOutsideTest(const Cell& cell) {
+        const double c[3] = {0.5, 0.5, 0.5};
+        double j[3][3];
+        cell.eval(c, centre, j);
+        const double det = det3(j);
+        if (!(std::fabs(det) > 1e-9)) return;
+        for (int r = 0; r < 3; ++r)
+            for (int k = 0; k < 3; ++k) {
+                // inverse = adj(J) / det; adj's (r, k) entry is J's (k, r) cofactor.
+                const int k1 = (k + 1) % 3, k2 = (k + 2) % 3, r1 = (r + 1) % 3, r2 = (r + 2) % 3;
+                inverse[r][k] = (j[k1][r1] * j[k2][r2] - j[k1][r2] * j[k2][r1]) / det;
+            }
+        double rem[3];
+        for (int k = 0; k < 3; ++k)
+            rem[k] = (std::fabs(cell.m[4][k]) + std::fabs(cell.m[5][k]) + std::fabs(cell.m[6][k])) /
+                         4.0 +
+                     std::fabs(cell.m[7][k]) / 2.0;
+        for (int r = 0; r < 3; ++r)
+            bound[r] = std::fabs(inverse[r][0]) * rem[0] + std::fabs(inverse[r][1]) * rem[1] +
+                       std::fabs(inverse[r][2]) * rem[2];
+        usable = true;
+    }
+
+    /// True only where q is certainly outside the cell by more than `margin` in u.
+    bool outside(const double q[3], double margin) const {
+        if (!usable) return false;
+        const double d[3] = {q[0] - centre[0], q[1] - centre[1], q[2] - centre[2]};
+        for (int r = 0; r < 3; ++r) {
+            const double u0 =
+                0.5 + inverse[r][0] * d[0] + inverse[r][1] * d[1] + inverse[r][2] * d[2];
+            const double slack = bound[r] + margin;
+            if (u0 < -slack || u0 > 1.0 + slack) return true;
+        }
+        return false;
+    }
+};
+
 /// Newton's method for X(u) = q; returns false if it does not converge. It starts where the
 /// cell's first corner and edges put q (exact for a translated unit cube, close for the nearly
 /// rigid cells of gel), clamped to the cell.
