@@ -6,16 +6,34 @@
 
 namespace vitreo::render {
 
-/// The lamp at the light pipe's tip. Irradiance falls with the square of the distance:
-/// E = intensity * colour / d^2 (d in mm) inside the cone.
+/// How a spot's radiant intensity falls off with the angle theta from its axis.
+enum class SpotProfile {
+    /// I(theta) = I0 cos^n(theta) for theta < 90 degrees: a smooth beam, as from a fibre's end
+    /// (n = 1: a Lambertian disc).
+    CosineLobe,
+    /// I0 inside (1 - falloff) of the cone's half angle, then falling linearly in the angle to 0
+    /// at the half angle (the spot light of Mitsuba 3 and pbrt).
+    Cone,
+};
+
+/// The exponent n of a cosine lobe whose intensity falls to a tenth of the axis's at half the
+/// full angle `fullAngleDeg`: cos^n(theta_half) = 1/10. The published beam angles of light
+/// pipes give the cone that is seen lit, which is where the light has fallen that far.
+float cosineLobeExponent(float fullAngleDeg);
+
+/// The lamp at the light pipe's tip, a disc of radius sourceRadiusMm facing along `direction`.
+/// Irradiance at distance d (mm): E = I(theta) * colour / (d^2 + R^2): 1/d^2 far from the disc,
+/// and on the axis exactly the irradiance of a Lambertian disc of that intensity at any
+/// distance, so that it stays finite at the tip. Units are the caller's: intensity in W/sr
+/// (or cd) makes E W/mm^2 (or lm/mm^2), and the images radiance in W/(sr mm^2).
 struct SpotLight {
     Eigen::Vector3f position{0.0f, 0.0f, 0.0f};
-    Eigen::Vector3f direction{0.0f, 0.0f, -1.0f};  // along the cone's axis (normalised on use)
-    float coneAngleDeg = 70.0f;                    // full opening angle of the cone
-    /// Fraction of the cone's half angle over which the light fades to 0 at the edge
-    /// (0: hard edge, 1: fades all the way from the axis).
-    float falloff = 0.2f;
-    float intensity = 100.0f;
+    Eigen::Vector3f direction{0.0f, 0.0f, -1.0f};  // along the beam's axis (normalised on use)
+    SpotProfile profile = SpotProfile::CosineLobe;
+    float exponent = 3.5f;       // CosineLobe: n
+    float coneAngleDeg = 70.0f;  // Cone: full opening angle
+    float falloff = 0.2f;        // Cone: share of the half angle over which it fades to 0
+    float intensity = 100.0f;    // I0, on the axis
     Eigen::Vector3f colour{1.0f, 1.0f, 1.0f};
     /// Radius of the emitting disc (mm): soft shadow edges grow with it (PCSS).
     float sourceRadiusMm = 0.25f;

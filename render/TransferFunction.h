@@ -13,9 +13,13 @@ struct TransferFunction {
     Eigen::Vector3f scattering{0.1f, 0.1f, 0.1f};     // per mm per unit density
     /// Densities below this are treated as empty (like vdb_render's -cutoff).
     float densityCutoff = 0.005f;
-    /// Henyey-Greenstein anisotropy in [-0.95, 0.95]; 0 scatters evenly (phase normalised to 1,
-    /// as in vdb_render). Forward scattering (> 0) makes the lamp's cone glow towards its tip.
+    /// Henyey-Greenstein anisotropy in [-0.95, 0.95]; 0 scatters evenly. The phase function is
+    /// normalised over the sphere (1 / 4 pi at g = 0). Forward scattering (> 0) makes the gel
+    /// glow where the camera looks towards the lamp, and little elsewhere.
     float anisotropy = 0.0f;
+    /// vdb_render's convention instead: the phase function 4 pi times larger (1 at g = 0), so
+    /// that the same -light values give vdb_render's images.
+    bool vdbRenderPhase = false;
     /// Gradient-based highlights where the lamp reflects off gel surfaces (Blinn-Phong on the
     /// density gradient); 0 turns them off.
     float specular = 0.0f;

@@ -1,17 +1,25 @@
 // Shared by mesh.frag, volume.frag and lightvolume.comp: the lamp(s), their shadow maps.
-// Light i: type 0 = spot, 1 = directional. Irradiance of a spot: intensity * colour / d^2
-// inside the cone, smoothly faded to 0 over the last `falloff` of the cone's half angle.
+// Light i: type 0 = spot, 1 = directional. A spot is a disc of radius R with radiant intensity
+// I(theta) along its axis, I0 cos^n(theta) (profile 0) or a cone falling linearly in the angle
+// from the inner to the outer half angle (profile 1); its irradiance at distance d is
+// I(theta) / (d^2 + R^2) (render/Light.h). A directional light's radiance is its irradiance.
 
 #define LIGHT_SPOT 0
 #define LIGHT_DIRECTIONAL 1
+#define LIGHT_PROFILE_LOBE 0
+#define LIGHT_PROFILE_CONE 1
+#define INV_PI 0.31830988618
+#define INV_4PI 0.07957747155
 
 uniform int uLightCount;
 uniform int uLightType[MAX_LIGHTS];
 uniform vec3 uLightPos[MAX_LIGHTS];        // spot: position (world)
-uniform vec3 uLightDir[MAX_LIGHTS];        // spot: cone axis; directional: direction to light
-uniform vec3 uLightRadiance[MAX_LIGHTS];   // colour * intensity
-uniform float uLightCosOuter[MAX_LIGHTS];  // cos of half the cone angle
-uniform float uLightCosInner[MAX_LIGHTS];  // cos where the fade to the edge starts
+uniform vec3 uLightDir[MAX_LIGHTS];        // spot: beam axis; directional: direction to light
+uniform vec3 uLightRadiance[MAX_LIGHTS];   // spot: colour * I0; directional: irradiance
+uniform int uLightProfile[MAX_LIGHTS];
+uniform float uLightExponent[MAX_LIGHTS];    // lobe: n
+uniform float uLightOuterAngle[MAX_LIGHTS];  // cone: half angle (rad)
+uniform float uLightInnerAngle[MAX_LIGHTS];  // cone: where the fade starts (rad)
 uniform float uLightSourceRadius[MAX_LIGHTS];
 uniform int uLightShadowed[MAX_LIGHTS];
 uniform mat4 uShadowClipFromWorld[MAX_LIGHTS];
@@ -22,6 +30,13 @@ uniform float uShadowTexel[MAX_LIGHTS];    // 1 / shadow map size
 uniform sampler2D uShadowDepth[MAX_LIGHTS];       // nearest, raw linear depth / far
 uniform sampler2DShadow uShadowCompare[MAX_LIGHTS];  // bilinear depth comparison
 
+// Henyey-Greenstein phase function, normalised over the sphere (1 / 4 pi at g = 0); cosTheta
+// between the light's direction of travel and the scattered direction.
+float phaseHG(float g, float cosTheta) {
+    float den = 1.0 + g * g - 2.0 * g * cosTheta;
+    return INV_4PI * (1.0 - g * g) / (den * sqrt(den));
+}
+
 // Direction from p to light i (unit) and its unshadowed irradiance there.
 vec3 lightIncident(int i, vec3 p, out vec3 toLight) {
     if (uLightType[i] == LIGHT_DIRECTIONAL) {
@@ -29,11 +44,19 @@ vec3 lightIncident(int i, vec3 p, out vec3 toLight) {
         return uLightRadiance[i];
     }
     vec3 d = uLightPos[i] - p;
-    float dist2 = max(dot(d, d), 1e-4);
-    toLight = d * inversesqrt(dist2);
+    float dist2 = dot(d, d);
+    toLight = d * inversesqrt(max(dist2, 1e-12));
     float cosAngle = dot(-toLight, uLightDir[i]);
-    float cone = smoothstep(uLightCosOuter[i], uLightCosInner[i], cosAngle);
-    return uLightRadiance[i] * (cone / dist2);
+    float profile;
+    if (uLightProfile[i] == LIGHT_PROFILE_CONE) {
+        float angle = acos(clamp(cosAngle, -1.0, 1.0));
+        float width = max(uLightOuterAngle[i] - uLightInnerAngle[i], 1e-6);
+        profile = clamp((uLightOuterAngle[i] - angle) / width, 0.0, 1.0);
+    } else {
+        profile = cosAngle > 0.0 ? pow(cosAngle, uLightExponent[i]) : 0.0;
+    }
+    float r = uLightSourceRadius[i];
+    return uLightRadiance[i] * (profile / max(dist2 + r * r, 1e-8));
 }
 
 // Light-space depth of p as stored in the shadow map (mm).

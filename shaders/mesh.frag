@@ -1,8 +1,11 @@
 #version 450 core
 #include "lights.glsl"
 #include "volume_common.glsl"
-// Opaque meshes: Blinn-Phong under the lamps, with PCSS shadows from the shadow map and
-// dimmed by the gel's transmittance towards each lamp (from the light volume).
+// Opaque meshes under the lamps, with PCSS shadows from the shadow map and dimmed by the gel's
+// transmittance towards each lamp (from the light volume). The BRDF is Lambert plus a
+// normalised Blinn-Phong lobe, f = albedo / pi + ks (n + 8) / (8 pi) (n.h)^n (Akenine-Moller,
+// Haines and Hoffman, Real-Time Rendering, 3rd ed., section 7.6): reflected radiance
+// L = f E (n.l) for irradiance E, energy-conserving for albedo + ks <= 1.
 in vec3 vWorld;
 in vec3 vNormal;
 in vec3 vObject;
@@ -76,8 +79,8 @@ vec3 lightContribution(int i, vec3 n, vec3 v, vec3 albedo) {
     if (nl <= 0.0 || max(e.r, max(e.g, e.b)) <= 0.0) return vec3(0.0);
     vec3 lit = e * meshVisibility(i, vWorld, n, true) * gelTransmittance(i, vWorld);
     vec3 h = normalize(l + v);
-    float spec = uSpecular * pow(max(dot(n, h), 0.0), uShininess);
-    return lit * (albedo * nl + spec * nl);
+    float spec = uSpecular * (uShininess + 8.0) * (0.125 * INV_PI) * pow(max(dot(n, h), 0.0), uShininess);
+    return lit * nl * (albedo * INV_PI + vec3(spec));
 }
 
 void main() {
@@ -88,7 +91,11 @@ void main() {
     if (uFundus != 0) albedo = fundusColor(vObject);
     if (uHasTexture != 0) albedo *= texture(uTexture, vUv).rgb;
 
-    vec3 color = albedo * uAmbient * (uAmbientCoaxial != 0 ? max(dot(n, v), 0.0) : 1.0);
+    // The microscope's light: coaxial, an irradiance along the view (Lambert); otherwise a
+    // uniform radiance from every direction, which a Lambertian surface reflects as albedo times
+    // that radiance.
+    vec3 color = uAmbientCoaxial != 0 ? albedo * INV_PI * uAmbient * max(dot(n, v), 0.0)
+                                      : albedo * uAmbient;
     // Constant light indices: see lightvolume.comp.
     if (uLightCount > 0) color += lightContribution(0, n, v, albedo);
     if (uLightCount > 1) color += lightContribution(1, n, v, albedo);

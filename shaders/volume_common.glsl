@@ -11,6 +11,8 @@ uniform mat4 uWorldFromIndex;
 uniform vec3 uAbsorption;  // per mm per unit density
 uniform vec3 uScattering;
 uniform float uCutoff;
+uniform float uAnisotropy;  // Henyey-Greenstein g
+uniform float uPhaseScale;  // 1, or 4 pi for vdb_render's unnormalised phase function
 uniform sampler3D uLightVolume[MAX_LIGHTS];  // rgb: gel transmittance, a: mesh visibility
 
 vec3 texFromIndex(vec3 pIdx) {

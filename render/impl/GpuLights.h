@@ -13,7 +13,10 @@ struct GpuLight {
     int type = 0;  // 0 spot, 1 directional (LIGHT_SPOT, LIGHT_DIRECTIONAL)
     Eigen::Vector3f position = Eigen::Vector3f::Zero(), direction = Eigen::Vector3f::UnitZ();
     Eigen::Vector3f radiance = Eigen::Vector3f::Zero();
-    float cosOuter = 0, cosInner = 1, sourceRadius = 0;
+    int profile = 0;                       // 0 cosine lobe, 1 cone (LIGHT_PROFILE_*)
+    float exponent = 1;                    // cosine lobe: n
+    float outerAngle = 0, innerAngle = 0;  // cone: half angle, and where the fade starts (rad)
+    float sourceRadius = 0;
     bool wantsShadow = false, shadowed = false;
     Eigen::Matrix4f shadowClipFromWorld = Eigen::Matrix4f::Identity();
     Eigen::Vector3f shadowOrigin = Eigen::Vector3f::Zero();

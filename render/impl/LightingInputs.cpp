@@ -2,6 +2,7 @@
 #include "render/impl/LightingInputs.h"
 
 #include <algorithm>
+#include <numbers>
 #include <string>
 
 #include "render/impl/GlObjects.h"
@@ -24,7 +25,6 @@ void bindLightingTextures(const Frame& f) {
         bindTexture(gl, kUnitLightVolume + i, GL_TEXTURE_3D,
                     v.present ? v.lightVolume[i] : t.dummy3d);
     }
-    bindTexture(gl, kUnitInScatter, GL_TEXTURE_3D, v.present ? v.inScatter : t.dummy3d);
     bindTexture(gl, kUnitHighlight, GL_TEXTURE_3D, v.present ? v.highlight : t.dummy3d);
 }
 
@@ -41,8 +41,10 @@ void setLightingUniforms(ShaderProgram& p, const Frame& f) {
         p.set("uLightPos" + k, l.position);
         p.set("uLightDir" + k, l.direction);
         p.set("uLightRadiance" + k, l.radiance);
-        p.set("uLightCosOuter" + k, l.cosOuter);
-        p.set("uLightCosInner" + k, l.cosInner);
+        p.set("uLightProfile" + k, l.profile);
+        p.set("uLightExponent" + k, l.exponent);
+        p.set("uLightOuterAngle" + k, l.outerAngle);
+        p.set("uLightInnerAngle" + k, l.innerAngle);
         p.set("uLightSourceRadius" + k, l.sourceRadius);
         p.set("uLightShadowed" + k, l.shadowed ? 1 : 0);
         p.set("uShadowClipFromWorld" + k, l.shadowClipFromWorld);
@@ -61,6 +63,8 @@ void setLightingUniforms(ShaderProgram& p, const Frame& f) {
     p.set("uAbsorption", tf.absorption);
     p.set("uScattering", tf.scattering);
     p.set("uCutoff", std::max(tf.densityCutoff, 1e-30f));
+    p.set("uAnisotropy", tf.anisotropy);
+    p.set("uPhaseScale", tf.vdbRenderPhase ? 4.0f * std::numbers::pi_v<float> : 1.0f);
 }
 
 }  // namespace vitreo::render::impl

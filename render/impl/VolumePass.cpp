@@ -34,6 +34,7 @@ void marchVolume(const Frame& f) {
     p.set("uStep", rs.stepVoxels);
     p.set("uMinT", rs.minTransmittance);
     p.set("uAmbient", Eigen::Vector3f(f.ambient.colour * f.ambient.intensity));
+    p.set("uAmbientCoaxial", f.ambient.coaxial ? 1 : 0);
     gl.BindVertexArray(f.targets.emptyVao);
     gl.DrawArrays(GL_TRIANGLES, 0, 3);
     gl.Finish();

@@ -21,6 +21,7 @@ SpotLight lamp(float sourceRadius) {
     SpotLight l;
     l.position = kLamp;
     l.direction = kAim - kLamp;
+    l.profile = SpotProfile::Cone;  // a hard-edged cone: the plane is unlit outside it
     l.coneAngleDeg = 60.0f;
     l.falloff = 0.1f;
     l.intensity = 400.0f;

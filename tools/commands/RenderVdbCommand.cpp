@@ -56,6 +56,12 @@ ArgParser makeParser() {
     p.option({"--gl"}, "osmesa|egl", "OpenGL backend", "osmesa");
     p.option({"--light-res"}, "N", "largest dimension of the light-transmittance volume (voxels)",
              "64");
+    p.option(
+        {"--radiometry"}, "vdb_render|physical",
+        "vdb_render: its convention, a phase function of 1 at g = 0 (the -light colour is 4 pi "
+        "times an irradiance); physical: the -light colour is the irradiance and the phase "
+        "function is normalised (1 / 4 pi), so that the image is radiance",
+        "vdb_render");
     p.flag({"-v"}, "verbose: print timings");
     p.flag({"--linear-png"},
            "write PNG values linearly (no sRGB curve), RGB only, as vdb_render does");
@@ -136,6 +142,10 @@ render::TransferFunction transferFromOptions(const ArgParser& p, float voxelMm) 
     tf.densityCutoff = static_cast<float>(p.getDouble("-cutoff", 0.0, 1.0));
     tf.shadowGain = static_cast<float>(p.getDouble("-gain", 0.0, 1e6));
     tf.anisotropy = 0.0f;
+    const std::string radiometry = p.get("--radiometry");
+    if (radiometry != "vdb_render" && radiometry != "physical")
+        throw UsageError("--radiometry " + radiometry + ": expected vdb_render or physical");
+    tf.vdbRenderPhase = radiometry == "vdb_render";
     tf.specular = 0.0f;
 
     return tf;

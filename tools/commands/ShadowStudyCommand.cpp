@@ -137,10 +137,11 @@ void renderConfigs(const StudySetup& setup, StudyRendering& rendering,
         images.noInstruments = noInstruments[lampKey];
         const std::string gelKey = cacheKey(c, {StudyParam::Density});
         if (!noLamp.count(gelKey)) {
-            const double intensity = work.instruments[setup.lightPipe].lamp->intensity;
-            work.instruments[setup.lightPipe].lamp->intensity = 0;
+            LampSpec& lamp = *work.instruments[setup.lightPipe].lamp;
+            const LampSpec on = lamp;
+            lamp.intensityCd = 0.0;
             noLamp[gelKey] = renderer.renderFrame(density, poses, 0.0);
-            work.instruments[setup.lightPipe].lamp->intensity = intensity;
+            lamp = on;
         }
         images.noLamp = noLamp[gelKey];
 

@@ -111,8 +111,8 @@ EyeMeshes buildEyeMeshes(const Scene& scene) {
 
     render::SurfaceMaterial retina;
     retina.baseColor = {0.62f, 0.22f, 0.12f};
-    retina.specular = 0.05f;
-    retina.shininess = 16;
+    retina.specular = float(eye.retinaSpecular);
+    retina.shininess = float(eye.retinaShininess);
     retina.castsShadow = false;
     retina.proceduralFundus = eye.fundus == "procedural";
     if (!retina.proceduralFundus) retina.texturePath = eye.fundus;

@@ -84,6 +84,8 @@ EyeSpec readEye(JsonObject eye, const std::filesystem::path& dir) {
         e.fundus = resolveFile(eye, "fundus_image", dir).string();
         checkImageFile(e.fundus, eye.where("fundus_image") + " (" + e.fundus + ")");
     }
+    e.retinaSpecular = eye.number("retina_specular", e.retinaSpecular, 0, 1);
+    e.retinaShininess = eye.number("retina_shininess", e.retinaShininess, 1, 10000);
     e.lens = eye.boolean("lens", e.lens);
     e.iris = eye.boolean("iris", e.iris);
     if (auto cut = eye.optionalObject("cutaway")) {
@@ -157,6 +159,7 @@ VitreousSpec readVitreous(JsonObject gel, const std::filesystem::path& dir) {
         v.albedo = tf->number("albedo", v.albedo, 0, 1);
         v.color = tf->vec3("color", v.color, 0, 1);
         v.specular = tf->number("specular", v.specular, 0, 10);
+        v.anisotropy = tf->number("g", v.anisotropy, -0.95, 0.95);
         tf->finish();
     }
     gel.finish();
@@ -191,9 +194,20 @@ InstrumentSpec readInstrument(JsonObject& in, const EyeSpec& eye,
     if (t.kind == InstrumentKind::LightPipe) {
         LampSpec lamp;
         if (auto l = in.optionalObject("lamp")) {
+            lamp.cone = l->string("profile", "lobe", {"lobe", "cone"}) == "cone";
             lamp.coneAngleDeg = l->number("cone_angle_deg", lamp.coneAngleDeg, 1, 170);
+            if (l->has("exponent")) {
+                if (lamp.cone) l->fail("exponent", "no exponent with the cone profile");
+                lamp.exponent = l->number("exponent", std::nullopt, 0, 10000);
+            }
+            if (l->has("falloff") && !lamp.cone)
+                l->fail("falloff", "no falloff with the lobe profile (it is smooth)");
             lamp.falloff = l->number("falloff", lamp.falloff, 0, 1);
-            lamp.intensity = l->number("intensity", lamp.intensity, 0, 1e6);
+            if (l->has("flux_lm") && l->has("intensity"))
+                l->fail("intensity", "either flux_lm or intensity, not both");
+            lamp.fluxLm = l->number("flux_lm", lamp.fluxLm, 0, 1e4);
+            if (l->has("intensity"))
+                lamp.intensityCd = l->number("intensity", std::nullopt, 0, 1e6);
             lamp.color = l->vec3("color", lamp.color, 0, 10);
             lamp.sourceSizeMm = l->number("source_size_mm", lamp.sourceSizeMm, 0, 5);
             l->finish();
@@ -242,7 +256,11 @@ RenderSpec readRender(JsonObject r) {
     rs.height = r.integer("height", rs.height, 1, 8192);
     rs.stepVoxels = r.number("step_voxels", rs.stepVoxels, 0.05, 8);
     rs.gl = r.string("gl", rs.gl, {"osmesa", "egl"});
-    rs.microscopeLight = r.number("microscope_light", rs.microscopeLight, 0, 10);
+    if (r.has("microscope_light"))
+        r.fail("microscope_light",
+               "microscope_lux (the microscope's illuminance, lux) in its place");
+    rs.microscopeLux = r.number("microscope_lux", rs.microscopeLux, 0, 1e6);
+    rs.whiteLuminance = r.number("white_luminance", rs.whiteLuminance, 1e-3, 1e9);
     rs.shadowMapSize = r.integer("shadow_map_size", rs.shadowMapSize, 64, 8192);
     r.finish();
     return rs;

@@ -20,12 +20,19 @@ struct PoseKey {
     Eigen::Vector3d direction = -Eigen::Vector3d::UnitZ();
 };
 
-/// The light pipe's lamp: a spot light at the fibre's tip (50-100 degree cones, scenes/README.md).
+/// The light pipe's lamp: the fibre's end at the tip, a beam of 50-100 degrees (scenes/README.md).
 struct LampSpec {
-    double coneAngleDeg = 80;  // full angle
-    double falloff = 0.25;     // share of the cone's half angle over which light fades to 0
-    double intensity = 60;     // radiant intensity, arbitrary units at 1 mm
-    Eigen::Vector3d color{1.0, 0.96, 0.88};
+    bool cone = false;  // profile "cone" (a hard-edged cone) instead of the default "lobe"
+    /// lobe: the full angle at half intensity (the exponent of cos^n follows from it);
+    /// cone: the full opening angle.
+    double coneAngleDeg = 70;
+    std::optional<double> exponent;  // lobe: cos^n's n, instead of the angle
+    double falloff = 0.25;           // cone: share of its half angle over which light fades to 0
+    /// The light leaving the fibre, lumens (published light pipes: 20-56 lm), unless
+    /// `intensityCd` gives the intensity on the axis directly.
+    double fluxLm = 25;
+    std::optional<double> intensityCd;
+    Eigen::Vector3d color{1.0, 0.96, 0.88};  // relative; scaled to a luminance of 1
     double sourceSizeMm = 0.4;  // diameter of the emitting fibre end: soft shadow edges
 };
 
@@ -65,6 +72,9 @@ struct EyeSpec {
     double scleraThicknessMm = 0.5;
     double pupilDiameterMm = 8;         // dilated for surgery
     std::string fundus = "procedural";  // or an image path (resolved)
+    // The retina's specular lobe (normalised Blinn-Phong, render/Mesh.h): the sheen of the
+    // inner limiting membrane.
+    double retinaSpecular = 0.02, retinaShininess = 16;
     bool lens = true;
     bool iris = true;
     // Cutaway for side views: everything of the eye's shell with n.x > offset is removed.
@@ -109,15 +119,17 @@ struct VitreousSpec {
     double extinctionPerMm = 0.12;
     double albedo = 0.9;
     Eigen::Vector3d color{0.92, 0.95, 1.0};
-    double specular = 0.5;
+    double specular = 0;      // gel highlights (render/TransferFunction.h), off by default
+    double anisotropy = 0.8;  // Henyey-Greenstein g: forward scattering (scenes/README.md)
 };
 
 struct RenderSpec {
     int width = 640, height = 480;
     double stepVoxels = 1.0;
     std::string gl = "osmesa";
-    double microscopeLight = 0.15;  // coaxial/ambient light strength
-    int shadowMapSize = 1024;
+    double microscopeLux = 0;       // the microscope's coaxial illuminance; off in posterior work
+    double whiteLuminance = 40000;  // cd/m^2 shown as white
+    int shadowMapSize = 4096;
 };
 
 struct Scene {

@@ -1,5 +1,8 @@
 #include "tools/scene/SceneRenderer.h"
 
+#include <algorithm>
+#include <cmath>
+
 #include "core/Error.h"
 #include "tools/common/StderrCapture.h"
 #include "tools/scene/VolumeFromGrid.h"
@@ -37,7 +40,7 @@ void SceneRenderer::updateGelOptics() {
     tf.scattering = sigmaT * float(v.albedo) * color;
     tf.absorption = Eigen::Vector3f::Constant(sigmaT) - tf.scattering;
     tf.specular = float(v.specular);
-    tf.anisotropy = 0.3f;  // the vitreous scatters forward, so the lamp's cone glows
+    tf.anisotropy = float(v.anisotropy);
     mRenderer->setTransferFunction(tf);
 }
 
@@ -49,7 +52,43 @@ render::Camera SceneRenderer::camera(double timeS) const {
                                   c.up.cast<float>(), float(c.fovDeg));
 }
 
+namespace {
+
+// Photometric units: a lamp of I cd lights a surface d mm away with E = I / d^2 cd/mm^2 =
+// 1e6 I / d^2 lux, which a Lambertian surface of albedo a reflects as a luminance a E / pi
+// cd/m^2; the renderer's images are luminance / white_luminance.
+constexpr double kMm2PerM2 = 1e6;
+
+// The lamp's intensity on its axis (cd): given, or its flux over the solid angle its profile
+// fills, Omega = int I(theta) / I0 dOmega: 2 pi / (n + 1) for cos^n, by quadrature for the cone.
+double axisIntensityCd(const LampSpec& lamp, const render::SpotLight& spot) {
+    if (lamp.intensityCd) return *lamp.intensityCd;
+    double omega;
+    if (spot.profile == render::SpotProfile::CosineLobe) {
+        omega = 2 * M_PI / (spot.exponent + 1);
+    } else {
+        const double outer = spot.coneAngleDeg * M_PI / 360, inner = outer * (1 - spot.falloff);
+        constexpr int kSteps = 4096;
+        omega = 0;
+        for (int k = 0; k < kSteps; ++k) {
+            const double theta = (k + 0.5) * outer / kSteps;
+            const double f = theta <= inner ? 1.0 : (outer - theta) / std::max(outer - inner, 1e-9);
+            omega += 2 * M_PI * f * std::sin(theta) * outer / kSteps;
+        }
+    }
+    return lamp.fluxLm / omega;
+}
+
+// The colour scaled to a luminance (Rec. 709 weights) of 1, so that the flux is the lamp's.
+Eigen::Vector3f unitLuminance(const Eigen::Vector3d& c) {
+    const double y = 0.2126 * c.x() + 0.7152 * c.y() + 0.0722 * c.z();
+    return (y > 0 ? c / y : c).cast<float>();
+}
+
+}  // namespace
+
 render::Lights SceneRenderer::lights(const std::vector<PoseKey>& poses) const {
+    const double toDisplay = 1.0 / mScene.render.whiteLuminance;
     render::Lights lights;
     for (std::size_t i = 0; i < mScene.instruments.size() && i < poses.size(); ++i) {
         const InstrumentSpec& t = mScene.instruments[i];
@@ -57,15 +96,19 @@ render::Lights SceneRenderer::lights(const std::vector<PoseKey>& poses) const {
         render::SpotLight spot;
         spot.position = poses[i].tipMm.cast<float>();
         spot.direction = poses[i].direction.cast<float>();
-        spot.coneAngleDeg = float(t.lamp->coneAngleDeg);
-        spot.falloff = float(t.lamp->falloff);
-        spot.intensity = float(t.lamp->intensity);
-        spot.colour = t.lamp->color.cast<float>();
+        const LampSpec& lamp = *t.lamp;
+        spot.profile = lamp.cone ? render::SpotProfile::Cone : render::SpotProfile::CosineLobe;
+        spot.coneAngleDeg = float(lamp.coneAngleDeg);
+        spot.falloff = float(lamp.falloff);
+        spot.exponent = lamp.exponent ? float(*lamp.exponent)
+                                      : render::cosineLobeExponent(float(lamp.coneAngleDeg));
+        spot.intensity = float(axisIntensityCd(lamp, spot) * kMm2PerM2 * toDisplay);
+        spot.colour = unitLuminance(lamp.color);
         spot.sourceRadiusMm = float(t.lamp->sourceSizeMm / 2);
         lights.spots.push_back(spot);
     }
     lights.ambient.coaxial = true;
-    lights.ambient.intensity = float(mScene.render.microscopeLight);
+    lights.ambient.intensity = float(mScene.render.microscopeLux * toDisplay);
     return lights;
 }
 
