@@ -59,6 +59,14 @@ vec3 lightIncident(int i, vec3 p, out vec3 toLight) {
     return uLightRadiance[i] * (profile / max(dist2 + r * r, 1e-8));
 }
 
+// The factor the in-scatter volume is stored with (shaders/inscatter.comp): d^2 + R^2 to the
+// first light when it is a spot, else 1.
+float inScatterWeight(vec3 p) {
+    if (uLightCount == 0 || uLightType[0] != LIGHT_SPOT) return 1.0;
+    vec3 d = p - uLightPos[0];
+    return dot(d, d) + uLightSourceRadius[0] * uLightSourceRadius[0];
+}
+
 // Light-space depth of p as stored in the shadow map (mm).
 float lightDepth(int i, vec3 p) {
     if (uLightType[i] == LIGHT_DIRECTIONAL) return dot(p - uShadowOrigin[i], -uLightDir[i]);

@@ -3,10 +3,10 @@
 #include "volume_common.glsl"
 // The gel, front to back over the opaque meshes: emission-absorption with the lamps' single
 // scattering (Beer-Lambert per step: dT = exp(-sigma_t h), in-scatter albedo * S * T (1 - dT),
-// the form vdb_render integrates, S = sum_i E_i T_i V_i p(cos theta_i): each lamp's
-// irradiance and Henyey-Greenstein phase evaluated per sample, its transmittance and shadow
-// read from its light volume), gradient highlights (precomputed per light voxel), stopping at
-// the opaque depth, early ray termination and empty-space skipping over the occupancy grid.
+// the form vdb_render integrates, S = sum_i E_i T_i V_i p(cos theta_i) precomputed per light
+// voxel by inscatter.comp, its distance weight divided out per sample), gradient highlights
+// (also per light voxel), stopping at the opaque depth, early ray termination and empty-space
+// skipping over the occupancy grid.
 uniform mat4 uWorldFromClip;
 uniform vec3 uEye;
 uniform mat3 uWorldRayFromNdc;  // camera axes scaled by tan(half fov)
@@ -16,17 +16,9 @@ uniform sampler2D uOpaqueDepth;
 uniform float uStep;  // voxels
 uniform float uMinT;
 uniform vec3 uAmbient;
-uniform sampler3D uHighlight;  // from highlight.comp (GEL_HIGHLIGHTS)
+uniform sampler3D uInScatter;  // from inscatter.comp, times inScatterWeight
+uniform sampler3D uHighlight;  // from inscatter.comp (GEL_HIGHLIGHTS)
 uniform int uAmbientCoaxial;
-
-// Lamp i's light at sample p scattered towards the camera (ray direction dir): cos theta
-// between the light's travel (-toLight) and the scattered direction (-dir).
-vec3 scatteredFrom(int i, vec3 pWorld, vec3 pIdx, vec3 dir) {
-    vec3 l;
-    vec3 e = lightIncident(i, pWorld, l);
-    vec4 lv = textureLod(uLightVolume[i], texFromIndex(pIdx), 0.0);
-    return e * lv.rgb * (lv.a * uPhaseScale * phaseHG(uAnisotropy, dot(l, dir)));
-}
 
 layout(location = 0) out vec4 outColor;
 layout(location = 1) out float outSamples;
@@ -99,11 +91,9 @@ void main() {
         }
         vec3 dT = exp(-sigmaT * (rho * h));
         vec3 inScatter = ambient;
-        vec3 pWorld = uEye + dir * (t - 0.5 * h);
-        // Constant light indices: see lightvolume.comp.
-        if (uLightCount > 0) inScatter += scatteredFrom(0, pWorld, pIdx, dir);
-        if (uLightCount > 1) inScatter += scatteredFrom(1, pWorld, pIdx, dir);
-        if (uLightCount > 2) inScatter += scatteredFrom(2, pWorld, pIdx, dir);
+        if (uLightCount > 0)
+            inScatter += textureLod(uInScatter, texFromIndex(pIdx), 0.0).rgb /
+                         inScatterWeight(uEye + dir * (t - 0.5 * h));
         vec3 highlight = vec3(0.0);
 #if GEL_HIGHLIGHTS
         // llvmpipe runs both sides of every branch under a mask, so optional work is compiled

@@ -17,6 +17,7 @@ struct GpuVolume {
     bool present = false;
     GLuint density = 0, occupancy = 0;
     GLuint lightVolume[kMaxLights] = {};
+    GLuint inScatter = 0;  // the lamps' light scattered towards the eye, per light voxel
     GLuint highlight = 0;  // the lamps' light reflected off gel surfaces towards the eye
     Eigen::Vector3i dims = Eigen::Vector3i::Zero(), occupancyDims = Eigen::Vector3i::Ones();
     Eigen::Vector3i lightVolumeDims = Eigen::Vector3i::Zero();

@@ -21,6 +21,7 @@ void bindSamplerUnits(ShaderProgram& p) {
     p.set("uOpaqueDepth", kUnitOpaqueDepth);
     p.set("uTexture", kUnitMaterial);
     p.set("uLinear", kUnitLinear);
+    p.set("uInScatter", kUnitInScatter);
     p.set("uHighlight", kUnitHighlight);
     for (int i = 0; i < kMaxLights; ++i) {
         const std::string k = "[" + std::to_string(i) + "]";
@@ -50,10 +51,10 @@ ShaderPrograms::ShaderPrograms(const GlFunctions& gl) {
         defines);
     lightVolume = std::make_unique<ShaderProgram>(
         gl, Stages{{GL_COMPUTE_SHADER, "lightvolume.comp"}}, defines);
-    highlight =
-        std::make_unique<ShaderProgram>(gl, Stages{{GL_COMPUTE_SHADER, "highlight.comp"}}, defines);
+    inScatter =
+        std::make_unique<ShaderProgram>(gl, Stages{{GL_COMPUTE_SHADER, "inscatter.comp"}}, defines);
     for (ShaderProgram* p : {mesh.get(), volume.get(), volumeHighlight.get(), encode.get(),
-                             lightVolume.get(), highlight.get()})
+                             lightVolume.get(), inScatter.get()})
         bindSamplerUnits(*p);
 }
 

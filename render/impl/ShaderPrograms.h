@@ -18,7 +18,7 @@ struct ShaderPrograms {
     std::unique_ptr<ShaderProgram> volume, volumeHighlight;
     std::unique_ptr<ShaderProgram> encode;       // fullscreen.vert + encode.frag
     std::unique_ptr<ShaderProgram> lightVolume;  // lightvolume.comp
-    std::unique_ptr<ShaderProgram> highlight;    // highlight.comp
+    std::unique_ptr<ShaderProgram> inScatter;    // inscatter.comp
 };
 
 }  // namespace vitreo::render::impl

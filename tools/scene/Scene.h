@@ -129,7 +129,7 @@ struct RenderSpec {
     std::string gl = "osmesa";
     double microscopeLux = 0;       // the microscope's coaxial illuminance; off in posterior work
     double whiteLuminance = 40000;  // cd/m^2 shown as white
-    int shadowMapSize = 4096;
+    int shadowMapSize = 2048;
 };
 
 struct Scene {
