@@ -3,6 +3,7 @@
 
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -67,18 +68,36 @@ Mesh makeCylinder(float radiusMm, float lengthMm, int segments = 32);
 /// A square in the z = 0 plane, centred on the origin, normal +z.
 Mesh makeQuad(float sizeMm);
 
+/// An 8-bit sRGB RGBA image made by the program, rows from the top.
+struct TextureImage {
+    int width = 0, height = 0;
+    std::vector<std::uint8_t> rgba;
+};
+
+/// How a material's texture lies on its mesh.
+enum class TextureMapping {
+    Uv,  ///< through the mesh's uvs
+    /// About a pole, for a globe around the object's origin (the fundus): the direction at
+    /// angle rho from `poleAxis` and azimuth phi from `poleRight` (towards poleRight x poleAxis,
+    /// "up") lies at (cos phi, sin phi) rho / poleMaxAngleRad of the image's half width from
+    /// its centre: an azimuthal equidistant map, distances along the sphere kept.
+    AboutPole,
+};
+
 struct SurfaceMaterial {
     Eigen::Vector3f baseColor{0.8f, 0.8f, 0.8f};  // linear RGB albedo
+    /// The normalised Blinn-Phong lobe: ks and its exponent n (shaders/mesh.frag).
     float specular = 0.2f;
     float shininess = 32.0f;
     bool castsShadow = true;
-    /// Paint the retina's fundus (optic disc, macula, vessels) procedurally instead of
-    /// baseColor. The object is taken as a globe around its origin whose posterior pole (the
-    /// fovea) lies along `fundusAxis` (object space); the disc sits 15 degrees nasal (+x).
-    bool proceduralFundus = false;
-    Eigen::Vector3f fundusAxis{0.0f, 0.0f, -1.0f};
-    /// Optional colour texture (PNG/JPEG, sRGB), read through the mesh's uvs.
+    /// Optional colour texture (sRGB) instead of baseColor: a file (PNG/JPEG) or an image
+    /// made in memory (shared, uploaded once per image).
     std::optional<std::string> texturePath;
+    std::shared_ptr<const TextureImage> textureImage;
+    TextureMapping mapping = TextureMapping::Uv;
+    Eigen::Vector3f poleAxis{0.0f, 0.0f, -1.0f};  // AboutPole, object space
+    Eigen::Vector3f poleRight{1.0f, 0.0f, 0.0f};
+    float poleMaxAngleRad = 2.5f;
 };
 
 struct MeshInstance {

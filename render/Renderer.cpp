@@ -139,9 +139,8 @@ void Renderer::setMeshes(std::vector<MeshInstance> instances) {
     s.meshes.clear();
     for (std::size_t i = 0; i < instances.size(); ++i) {
         const MeshInstance& inst = instances[i];
-        const auto& path = inst.material.texturePath;
         s.meshes.push_back(
-            {gpu[i], inst.worldFromObject, inst.material, path ? s.textures.at(*path) : GLuint(0)});
+            {gpu[i], inst.worldFromObject, inst.material, s.textures.of(inst.material)});
     }
     impl::checkGl(s.gl, "mesh upload");
 }

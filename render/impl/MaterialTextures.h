@@ -1,7 +1,9 @@
-// The colour textures of mesh materials on the GPU, one per file, loaded on first use.
+// The colour textures of mesh materials on the GPU, one per file or in-memory image, loaded on
+// first use.
 #pragma once
 
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -12,16 +14,19 @@ namespace vitreo::render::impl {
 
 class MaterialTextures {
 public:
-    /// Reads and uploads the texture files of `instances` not loaded yet (sRGB, bottom row
-    /// first as GL expects). Throws IoError for a file that cannot be read and InputError for
-    /// one that is not an image, naming the file.
+    /// Reads and uploads the texture files and images of `instances` not loaded yet (sRGB,
+    /// bottom row first as GL expects). Throws IoError for a file that cannot be read and
+    /// InputError for one that is not an image, naming the file, or for an image whose size
+    /// does not match its pixels.
     void load(const GlFunctions& gl, const std::vector<MeshInstance>& instances);
-    /// The texture of a loaded file.
-    GLuint at(const std::string& path) const { return mTextures.at(path); }
+    /// The texture of a loaded material (0: none).
+    GLuint of(const SurfaceMaterial& m) const;
     void release(const GlFunctions& gl);
 
 private:
     std::map<std::string, GLuint> mTextures;
+    // Images by identity; the shared pointers keep them alive while their textures are.
+    std::map<const TextureImage*, std::pair<std::shared_ptr<const TextureImage>, GLuint>> mImages;
 };
 
 }  // namespace vitreo::render::impl

@@ -26,10 +26,15 @@ void drawMeshes(const Frame& f) {
         p.set("uBaseColor", m.baseColor);
         p.set("uSpecular", m.specular);
         p.set("uShininess", std::max(m.shininess, 1.0f));
-        p.set("uFundus", m.proceduralFundus ? 1 : 0);
-        p.set("uFundusAxis", m.fundusAxis);
-        const bool tex = m.texturePath.has_value();
+        const bool tex = d.texture != 0;
         p.set("uHasTexture", tex ? 1 : 0);
+        p.set("uAboutPole", m.mapping == TextureMapping::AboutPole ? 1 : 0);
+        const Eigen::Vector3f axis = m.poleAxis.normalized();
+        const Eigen::Vector3f right = (m.poleRight - axis * axis.dot(m.poleRight)).normalized();
+        p.set("uPoleAxis", axis);
+        p.set("uPoleRight", right);
+        p.set("uPoleUp", Eigen::Vector3f(right.cross(axis)));
+        p.set("uPoleMaxAngle", m.poleMaxAngleRad);
         bindTexture(gl, kUnitMaterial, GL_TEXTURE_2D, tex ? d.texture : f.targets.dummy2d);
         gl.BindVertexArray(d.mesh->vao);
         gl.DrawElements(GL_TRIANGLES, d.mesh->indexCount, GL_UNSIGNED_INT, nullptr);

@@ -48,7 +48,20 @@ struct FullScene {
         transfer.shininess = 30.0f;
         MeshInstance globe;
         globe.mesh = &eyeball;
-        globe.material.proceduralFundus = true;
+        // A fundus-like texture about the posterior pole, for the texture lookups a fundus costs.
+        auto fundus = std::make_shared<TextureImage>();
+        fundus->width = fundus->height = 512;
+        fundus->rgba.resize(512 * 512 * 4);
+        for (int y = 0; y < 512; ++y)
+            for (int x = 0; x < 512; ++x) {
+                std::uint8_t* px = &fundus->rgba[std::size_t(y * 512 + x) * 4];
+                px[0] = std::uint8_t(160 + (x ^ y) % 64);
+                px[1] = 70;
+                px[2] = 40;
+                px[3] = 255;
+            }
+        globe.material.textureImage = fundus;
+        globe.material.mapping = TextureMapping::AboutPole;
         globe.material.castsShadow = false;
         globe.material.specular = 0.05f;
         meshes.push_back(globe);

@@ -14,7 +14,7 @@ vitreo_tools_suite(vitreo_tests_imaging vitreo_imaging imaging/DiffTest.cpp imag
                    imaging/ImageProbeTest.cpp
                    imaging/DiffHtmlTest.cpp imaging/ImageFileTest.cpp)
 vitreo_tools_suite(vitreo_tests_scene vitreo_scene scene/SceneTest.cpp scene/OutputPatternTest.cpp
-                   scene/VdbInputTest.cpp scene/HostileSceneTest.cpp)
+                   scene/VdbInputTest.cpp scene/HostileSceneTest.cpp scene/FundusTest.cpp)
 vitreo_tools_suite(vitreo_tests_studies vitreo_studies studies/ShadowStudyTest.cpp
                    studies/Deform2dTest.cpp)
 vitreo_tools_suite(vitreo_tests_commands vitreo_commands commands/RenderCommandTest.cpp

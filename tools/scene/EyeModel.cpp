@@ -5,6 +5,7 @@
 
 #include "core/Error.h"
 #include "tools/common/StderrCapture.h"
+#include "tools/scene/Fundus.h"
 #include "tools/scene/VitreousField.h"
 
 namespace vitreo {
@@ -16,6 +17,9 @@ constexpr float kPi = 3.14159265358979f;
 // covers z < kShellFront * radius, which leaves a view through the pupil.
 constexpr float kShellFront = 0.8f;
 constexpr float kMeshLengthMm = 30.0f;  // length of the instrument mesh files
+// The procedural fundus texture's side: 27 um a texel at the default eye, a quarter of the
+// main vessels' calibre.
+constexpr int kFundusTexels = 2048;
 
 // A sphere of `radius` around the origin, normals inward or outward, without the triangles
 // whose centroid `keep` rejects.
@@ -114,8 +118,20 @@ EyeMeshes buildEyeMeshes(const Scene& scene) {
     retina.specular = float(eye.retinaSpecular);
     retina.shininess = float(eye.retinaShininess);
     retina.castsShadow = false;
-    retina.proceduralFundus = eye.fundus == "procedural";
-    if (!retina.proceduralFundus) retina.texturePath = eye.fundus;
+    // The fundus about the posterior pole (-z), nasal towards +x, superior +y.
+    retina.mapping = render::TextureMapping::AboutPole;
+    retina.poleAxis = -Eigen::Vector3f::UnitZ();
+    retina.poleRight = Eigen::Vector3f::UnitX();
+    if (eye.fundus == "procedural") {
+        // The texture covers the whole shell: out to the angle of its front edge.
+        retina.poleMaxAngleRad = std::acos(-kShellFront);
+        const FundusSpec spec{eye.fundusSeed, eye.pigmentation, eye.choroidTexture};
+        retina.textureImage = std::make_shared<render::TextureImage>(paintFundus(
+            makeFundusAnatomy(spec), spec, retinaRadius, retina.poleMaxAngleRad, kFundusTexels));
+    } else {
+        retina.texturePath = eye.fundus;
+        retina.poleMaxAngleRad = float(eye.fundusImageFieldDeg * M_PI / 360.0);
+    }
     add(sphereShell(retinaRadius, true, keep(retinaRadius)), retina);
 
     render::SurfaceMaterial sclera;

@@ -83,7 +83,14 @@ EyeSpec readEye(JsonObject eye, const std::filesystem::path& dir) {
     if (eye.has("fundus_image")) {
         e.fundus = resolveFile(eye, "fundus_image", dir).string();
         checkImageFile(e.fundus, eye.where("fundus_image") + " (" + e.fundus + ")");
+        e.fundusImageFieldDeg =
+            eye.number("fundus_image_field_deg", e.fundusImageFieldDeg, 10, 286);
+    } else if (eye.has("fundus_image_field_deg")) {
+        eye.fail("fundus_image_field_deg", "a fundus_image for it to describe");
     }
+    e.fundusSeed = std::uint32_t(eye.integer("fundus_seed", 1, 0, 2147483647));
+    e.pigmentation = eye.number("pigmentation", e.pigmentation, 0, 1);
+    e.choroidTexture = eye.number("choroid_texture", e.choroidTexture, 0, 1);
     e.retinaSpecular = eye.number("retina_specular", e.retinaSpecular, 0, 1);
     e.retinaShininess = eye.number("retina_shininess", e.retinaShininess, 1, 10000);
     e.lens = eye.boolean("lens", e.lens);

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -72,6 +73,11 @@ struct EyeSpec {
     double scleraThicknessMm = 0.5;
     double pupilDiameterMm = 8;         // dilated for surgery
     std::string fundus = "procedural";  // or an image path (resolved)
+    // The procedural fundus (tools/scene/Fundus.h).
+    std::uint32_t fundusSeed = 1;
+    double pigmentation = 0.5, choroidTexture = 0.5;
+    // A fundus image: the full angle through the eye's centre across its width.
+    double fundusImageFieldDeg = 100;
     // The retina's specular lobe (normalised Blinn-Phong, render/Mesh.h): the sheen of the
     // inner limiting membrane.
     double retinaSpecular = 0.02, retinaShininess = 16;

@@ -147,9 +147,10 @@ TEST_P(GoldenCanFail, ReportsAFailure) {
         } else if (change == "instrument_1voxel") {
             auto& tip = s["instruments"][0]["keyframes"][0]["tip_mm"];
             tip[0] = tip[0].get<double>() + s["vitreous"]["spacing_mm"].get<double>();
-        } else {  // gel_denser: 20 % more extinction
+        } else {  // gel_denser: twice the extinction (the clear, forward-scattering gel is
+                  // faint across the beam, so a smaller change stays within the tolerance)
             auto& e = s["vitreous"]["optics"]["extinction_per_mm"];
-            e = e.get<double>() * 1.2;
+            e = e.get<double>() * 2.0;
         }
     });
     // Each test its own base folder: ctest runs them as parallel processes.
