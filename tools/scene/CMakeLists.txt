@@ -10,7 +10,7 @@ target_link_libraries(vitreo_scene_file PUBLIC vitreo_common vitreo_image_probe 
 
 # vitreo_scene: a scene file turned into a simulation (core) and a rendering (render).
 add_library(vitreo_scene STATIC
-  EyeModel.cpp Fundus.cpp InstrumentContact.cpp VitreousField.cpp Vitrectomy.cpp FrameCache.cpp
+  EyeModel.cpp Fundus.cpp InstrumentContact.cpp Iris.cpp VitreousField.cpp Vitrectomy.cpp FrameCache.cpp
   SceneRenderer.cpp
   VolumeFromGrid.cpp SceneInputs.cpp)
 vitreo_unity(vitreo_scene)

@@ -6,6 +6,7 @@
 #include "core/Error.h"
 #include "tools/common/StderrCapture.h"
 #include "tools/scene/Fundus.h"
+#include "tools/scene/Iris.h"
 #include "tools/scene/VitreousField.h"
 
 namespace vitreo {
@@ -63,6 +64,9 @@ render::Mesh annulus(float inner, float outer, float zMm, int segments = 96) {
         m.positions.push_back(inner * d + Eigen::Vector3f(0, 0, zMm));
         m.positions.push_back(outer * d + Eigen::Vector3f(0, 0, zMm));
         m.normals.insert(m.normals.end(), 2, Eigen::Vector3f::UnitZ());
+        // u around the ring, v from the pupil's edge (0) outwards (1).
+        m.uvs.emplace_back(float(s) / float(segments), 0.0f);
+        m.uvs.emplace_back(float(s) / float(segments), 1.0f);
     }
     for (int s = 0; s < segments; ++s) {
         const uint32_t a = uint32_t(2 * s), b = a + 1, c = a + 2, d = a + 3;
@@ -143,7 +147,9 @@ EyeMeshes buildEyeMeshes(const Scene& scene) {
     const float irisZ = globeRadius - 3.6f;  // lens front, 3.6 mm behind the corneal apex
     if (eye.iris) {
         render::SurfaceMaterial iris;
-        iris.baseColor = {0.25f, 0.15f, 0.08f};
+        iris.baseColor = Eigen::Vector3f::Ones();  // the texture gives the colour
+        iris.textureImage =
+            std::make_shared<render::TextureImage>(paintIris(eye.fundusSeed, 1024, 128));
         iris.specular = 0.05f;
         iris.castsShadow = false;
         add(annulus(float(eye.pupilDiameterMm / 2), 6.0f, irisZ), iris);

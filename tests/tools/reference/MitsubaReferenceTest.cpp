@@ -13,6 +13,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <numbers>
+#include <opencv2/imgcodecs.hpp>
 #include <vector>
 
 #include "render/GlContext.h"
@@ -248,6 +249,24 @@ Edges shadowEdges(const std::vector<float>& img, const Eigen::Vector2d& px) {
     return e;
 }
 
+// Both images side by side (Vitreo left, Mitsuba right) as an 8-bit sRGB PNG, for the eye.
+void writeSideBySide(const fs::path& file, const std::vector<float>& ours,
+                     const std::vector<float>& ref) {
+    std::vector<float> sorted = ref;
+    std::sort(sorted.begin(), sorted.end());
+    const float white = sorted[sorted.size() * 995 / 1000];
+    cv::Mat out(kHeight, 2 * kWidth, CV_8UC1);
+    for (int y = 0; y < kHeight; ++y)
+        for (int x = 0; x < 2 * kWidth; ++x) {
+            const float v =
+                std::clamp(at(x < kWidth ? ours : ref, x % kWidth, y) / white, 0.0f, 1.0f);
+            const float srgb =
+                v <= 0.0031308f ? 12.92f * v : 1.055f * std::pow(v, 1 / 2.4f) - 0.055f;
+            out.at<std::uint8_t>(y, x) = std::uint8_t(std::lround(255 * srgb));
+        }
+    cv::imwrite(file.string(), out);
+}
+
 }  // namespace
 
 TEST(MitsubaReference, DiscLampShadowAndGelMatchInLinearRadiance) {
@@ -270,6 +289,7 @@ TEST(MitsubaReference, DiscLampShadowAndGelMatchInLinearRadiance) {
     for (const Gel* g : {static_cast<const Gel*>(nullptr), &gel}) {
         const std::vector<float> ours = renderVitreo(globe, rod, g);
         const std::vector<float> ref = renderMitsuba(python, dir, g, g ? 512 : 256);
+        writeSideBySide(dir / (g ? "side_by_side_gel.png" : "side_by_side.png"), ours, ref);
         int n = 0;
         double bias = 0;  // the signed mean: what is left once the reference's noise averages out
         const double err = meanRelativeError(ours, ref, n, bias);
