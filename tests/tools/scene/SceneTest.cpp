@@ -86,6 +86,35 @@ TEST(Scene, OutOfRangeValues) {
     EXPECT_NE(outside.find("/instruments/0/keyframes/0/tip_mm"), std::string::npos) << outside;
 }
 
+TEST(Scene, LightingKeysSayWhatTheyExpect) {
+    auto pipe = [](const std::string& lamp) {
+        return std::string(kHead) + R"("instruments": [ { "type": "light_pipe", "lamp": )" + lamp +
+               R"(, "keyframes": [ { "tip_mm": [0, 0, 0], "direction": [0, 0, -1] } ] } ] })";
+    };
+    const std::string old =
+        errorOf(std::string(kHead) + R"("render": { "microscope_light": 0.2 } })");
+    EXPECT_NE(old.find("/render/microscope_light: expected microscope_lux"), std::string::npos)
+        << old;
+    const std::string both = errorOf(pipe(R"({ "flux_lm": 20, "intensity": 30 })"));
+    EXPECT_NE(both.find("/instruments/0/lamp/intensity: expected either flux_lm or intensity"),
+              std::string::npos)
+        << both;
+    const std::string falloff = errorOf(pipe(R"({ "falloff": 0.3 })"));
+    EXPECT_NE(falloff.find("/instruments/0/lamp/falloff: expected no falloff with the lobe"),
+              std::string::npos)
+        << falloff;
+    EXPECT_EQ(errorOf(pipe(R"({ "profile": "cone", "falloff": 0.3, "intensity": 30 })")),
+              "no error");
+    const std::string exponent = errorOf(pipe(R"({ "profile": "cone", "exponent": 4 })"));
+    EXPECT_NE(exponent.find("/instruments/0/lamp/exponent"), std::string::npos) << exponent;
+    const std::string g = errorOf(std::string(kHead) + R"("vitreous": { "optics": { "g": 1 } } })");
+    EXPECT_NE(g.find("/vitreous/optics/g: expected a number in"), std::string::npos) << g;
+    const std::string field =
+        errorOf(std::string(kHead) + R"("eye": { "fundus_image_field_deg": 90 } })");
+    EXPECT_NE(field.find("/eye/fundus_image_field_deg: expected a fundus_image"), std::string::npos)
+        << field;
+}
+
 TEST(Scene, MissingMeshFile) {
     const std::string e = errorOf(std::string(kHead) + R"("instruments": [
         { "type": "vitrector", "mesh": "meshes/nope.obj",
