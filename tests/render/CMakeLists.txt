@@ -1,5 +1,6 @@
 vitreo_add_test_suite(vitreo_tests_render
-  BadInputTest.cpp BeerLambertTest.cpp DeterminismTest.cpp MeshCacheTest.cpp RadiometryTest.cpp
+  BadInputTest.cpp BeerLambertTest.cpp DeterminismTest.cpp EmptySpaceTest.cpp MeshCacheTest.cpp
+  RadiometryTest.cpp
   SmokeTest.cpp SpotShadowTest.cpp)
 vitreo_unity(vitreo_tests_render)
 target_link_libraries(vitreo_tests_render PRIVATE vitreo_render)
