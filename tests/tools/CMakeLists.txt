@@ -31,7 +31,8 @@ vitreo_tools_suite(vitreo_tests_picture vitreo_studies studies/DefaultScenePictu
 # `reference`, since their first run needs the network.
 vitreo_tools_suite(vitreo_tests_reference vitreo_imaging imaging/FlipReferenceTest.cpp
                    reference/MitsubaReferenceTest.cpp LABELS reference)
-target_link_libraries(vitreo_tests_reference PRIVATE nlohmann_json::nlohmann_json vitreo_render)
+target_link_libraries(vitreo_tests_reference PRIVATE nlohmann_json::nlohmann_json vitreo_render
+                                                     OpenVDB::openvdb)
 vitreo_unity(vitreo_tests_commands)
 vitreo_unity(vitreo_tests_imaging)
 vitreo_unity(vitreo_tests_studies)

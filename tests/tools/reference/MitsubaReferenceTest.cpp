@@ -1,13 +1,16 @@
-// Vitreo's radiometry against Mitsuba 3, a physically based renderer, on a scene both express
-// exactly: a light pipe's disc lamp (Lambertian, facing down) over the inside of a diffuse
-// retina sphere, an instrument cylinder casting its shadow, without and with a homogeneous
-// forward-scattering gel filling the sphere. The same meshes (PLY files written here), the
-// same camera; Mitsuba (the `mitsuba` package, installed into a virtual environment under the
-// build tree on first use; tests/reference/mitsuba_reference.py) computes direct light and
-// single scattering by Monte Carlo. Compared in linear radiance, no factor taken out: the mean
-// relative error over the lit pixels, the shadow's 50 % edges and its penumbra's width.
+// Vitreo's radiometry against Mitsuba 3, a physically based renderer, on scenes both express
+// exactly. First, a heterogeneous density grid under a directional light, rendered by the
+// command a user types (`vitreo render-vdb --radiometry physical`). Then a light pipe's disc lamp
+// (Lambertian, facing down) over the inside of a diffuse retina sphere, an instrument cylinder
+// casting its shadow, without and with a homogeneous forward-scattering gel filling the sphere. The
+// same meshes (PLY files written here), the same camera; Mitsuba (the `mitsuba` package, installed
+// into a virtual environment under the build tree on first use;
+// tests/reference/mitsuba_reference.py) computes direct light and single scattering by Monte Carlo.
+// Compared in linear radiance, no factor taken out: the mean relative error over the lit pixels,
+// the shadow's 50 % edges and its penumbra's width.
 #include <gtest/gtest.h>
 
+#include <openvdb/openvdb.h>
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -306,4 +309,128 @@ TEST(MitsubaReference, DiscLampShadowAndGelMatchInLinearRadiance) {
         EXPECT_NEAR(eo.lower50, em.lower50, 1.0);
         EXPECT_NEAR(eo.penumbra / em.penumbra, 1.0, 0.10);
     }
+}
+
+TEST(MitsubaReference, HeterogeneousGridUnderASunThroughRenderVdb) {
+    std::string why;
+    const std::string python = mitsubaPython(why);
+    if (python.empty()) GTEST_SKIP() << "Mitsuba 3 could not be installed from PyPI: " << why;
+    const fs::path dir = test::testOutputDir("mitsuba-reference-grid");
+    fs::create_directories(dir);
+    // A smooth blob with ripples, zero at the grid's edge: 40^3 voxels of 0.5 mm about the
+    // origin, written as a .vdb for Vitreo and as raw floats (x fastest) for Mitsuba.
+    constexpr int n = 40;
+    constexpr double voxel = 0.5;
+    openvdb::initialize();
+    auto grid = openvdb::FloatGrid::create(0.0f);
+    grid->setName("density");
+    grid->setTransform(openvdb::math::Transform::createLinearTransform(voxel));
+    std::vector<float> raw(std::size_t(n) * n * n);
+    auto acc = grid->getAccessor();
+    for (int z = 0; z < n; ++z)
+        for (int y = 0; y < n; ++y)
+            for (int x = 0; x < n; ++x) {
+                const double px = (x - 19.5) / 19.5, py = (y - 19.5) / 19.5, pz = (z - 19.5) / 19.5;
+                const double r2 = px * px + py * py + pz * pz;
+                const double d =
+                    std::max(0.0, 1.0 - r2) * (0.7 + 0.3 * std::sin(6 * px) * std::cos(5 * py));
+                raw[(std::size_t(z) * n + std::size_t(y)) * n + std::size_t(x)] = float(d);
+                if (d > 0) acc.setValue({x, y, z}, float(d));
+            }
+    openvdb::io::File(dir.string() + "/blob.vdb").write({grid});
+    std::ofstream(dir / "blob.raw", std::ios::binary)
+        .write(reinterpret_cast<const char*>(raw.data()),
+               std::streamsize(raw.size() * sizeof(float)));
+    // Per mm: sigma_s 0.6, sigma_a 0.2 (render-vdb's -absorb and -scatter are per voxel).
+    const double sigmaS = 0.6, sigmaA = 0.2;
+    const Eigen::Vector3d toLight = Eigen::Vector3d(0.4, 0.7, 0.6).normalized();
+    const double hFov = 40.0,
+                 vFov = 2 * std::atan(std::tan(hFov * M_PI / 360) * kHeight / kWidth) * 180 / M_PI;
+    // The grid's voxel centres run from 0 to 19.5 mm; the camera looks at its middle.
+    const Eigen::Vector3d centre = Eigen::Vector3d::Constant(19.5 * voxel),
+                          eye = centre + Eigen::Vector3d(0, -8, 40);
+    char light[128], tr[96], at[96];
+    std::snprintf(light, sizeof light, "%.9g,%.9g,%.9g,1,1,1", toLight.x(), toLight.y(),
+                  toLight.z());
+    std::snprintf(tr, sizeof tr, "%.9g,%.9g,%.9g", eye.x(), eye.y(), eye.z());
+    std::snprintf(at, sizeof at, "%.9g,%.9g,%.9g", centre.x(), centre.y(), centre.z());
+    const test::RunResult r =
+        test::runVitreo({"render-vdb",
+                         (dir / "blob.vdb").string(),
+                         (dir / "vitreo.exr").string(),
+                         "-res",
+                         std::to_string(kWidth) + "x" + std::to_string(kHeight),
+                         "-translate",
+                         tr,
+                         "-lookat",
+                         at,
+                         "-fov",
+                         std::to_string(hFov),
+                         "-absorb",
+                         std::to_string(sigmaA * voxel) + "," + std::to_string(sigmaA * voxel) +
+                             "," + std::to_string(sigmaA * voxel),
+                         "-scatter",
+                         std::to_string(sigmaS * voxel) + "," + std::to_string(sigmaS * voxel) +
+                             "," + std::to_string(sigmaS * voxel),
+                         "-light",
+                         light,
+                         "-step",
+                         "0.25",
+                         "-shadowstep",
+                         "0.5",
+                         "-cutoff",
+                         "0",
+                         "-gain",
+                         "0",
+                         "--light-res",
+                         "40",
+                         "--radiometry",
+                         "physical"});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    setenv("OPENCV_IO_ENABLE_OPENEXR", "1", 1);
+    const cv::Mat exr = cv::imread((dir / "vitreo.exr").string(), cv::IMREAD_UNCHANGED);
+    ASSERT_FALSE(exr.empty());
+    std::vector<float> ours(std::size_t(kWidth) * kHeight);
+    for (int y = 0; y < kHeight; ++y)
+        for (int x = 0; x < kWidth; ++x) {
+            const float* px = exr.ptr<float>(y) + x * exr.channels();
+            ours[std::size_t(y) * kWidth + x] = px[1];  // green (BGR order in OpenCV)
+        }
+    nlohmann::json job{
+        {"camera",
+         {{"eye", {eye.x(), eye.y(), eye.z()}},
+          {"target", {centre.x(), centre.y(), centre.z()}},
+          {"up", {0, 1, 0}},
+          {"fov_deg", vFov},
+          {"width", kWidth},
+          {"height", kHeight}}},
+        {"grid",
+         {{"file", (dir / "blob.raw").string()},
+          {"dims", {n, n, n}},
+          // The box the voxels fill: from the first voxel's lower face to the last's upper.
+          {"lo", {-0.5 * voxel, -0.5 * voxel, -0.5 * voxel}},
+          {"hi", {(n - 0.5) * voxel, (n - 0.5) * voxel, (n - 0.5) * voxel}},
+          {"sigma_t", sigmaS + sigmaA},
+          {"albedo", sigmaS / (sigmaS + sigmaA)}}},
+        {"sun", {{"to_light", {toLight.x(), toLight.y(), toLight.z()}}, {"irradiance", 1.0}}},
+        {"spp", 512},
+        {"out", (dir / "mitsuba.raw").string()}};
+    std::ofstream(dir / "job.json") << job.dump(1);
+    const test::RunResult m = test::runShell(shellJoin(
+        {python, (fs::path(VITREO_SOURCE_DIR) / "tests/reference/mitsuba_reference.py").string(),
+         (dir / "job.json").string()}));
+    ASSERT_EQ(m.exitCode, 0) << m.err;
+    std::vector<float> rgb(std::size_t(kWidth) * kHeight * 3), ref(std::size_t(kWidth) * kHeight);
+    std::ifstream(dir / "mitsuba.raw", std::ios::binary)
+        .read(reinterpret_cast<char*>(rgb.data()), std::streamsize(rgb.size() * sizeof(float)));
+    for (std::size_t i = 0; i < ref.size(); ++i) ref[i] = rgb[3 * i + 1];
+    writeSideBySide(dir / "side_by_side.png", ours, ref);
+    int count = 0;
+    double bias = 0;
+    const double err = meanRelativeError(ours, ref, count, bias);
+    std::cout << "grid: mean relative error " << err << " (signed " << bias << ") over " << count
+              << " lit pixels\n";
+    EXPECT_GT(count, 2000);
+    EXPECT_LE(err, 0.05);
+    EXPECT_LE(std::abs(bias), 0.02);
 }
