@@ -20,6 +20,12 @@ struct TransferFunction {
     /// vdb_render's convention instead: the phase function 4 pi times larger (1 at g = 0), so
     /// that the same -light values give vdb_render's images.
     bool vdbRenderPhase = false;
+    /// Multiple scattering, approximated by the similarity relation (van de Hulst 1980;
+    /// the delta-Eddington idea of Joseph, Wiscombe and Weinman 1976): of the light scattered
+    /// forward-peaked, a share g goes on along its path as if unscattered, so camera and light
+    /// rays are attenuated by sigma_a + (1 - g) sigma_s instead of sigma_t, while the single
+    /// scattering towards the camera stays sigma_s p. Off: single scattering only.
+    bool similarityTransport = false;
     /// Gradient-based highlights where the lamp reflects off gel surfaces (Blinn-Phong on the
     /// density gradient); 0 turns them off.
     float specular = 0.0f;

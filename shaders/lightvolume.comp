@@ -29,7 +29,9 @@ void fill(int i) {
     }
     // mm of path per voxel of index-space path along dIdx
     float mmPerVoxel = length(mat3(uWorldFromIndex) * dIdx);
-    vec3 sigmaT = (uAbsorption + uScattering) * mmPerVoxel;  // per voxel per unit density
+    // Per voxel per unit density; with the similarity relation, the share of the scattering
+    // that stays in the beam does not attenuate it (volume_common.glsl).
+    vec3 sigmaT = (uAbsorption + uScattering * (1.0 - uForwardShare)) * mmPerVoxel;
     vec3 invD = 1.0 / dIdx;
     float tEnd = min(exitT(pIdx, invD, vec3(-0.5), uDims - 0.5), tLight);
     vec3 tau = vec3(0.0);

@@ -56,7 +56,8 @@ void main() {
     tNear = max(tNear, 0.0);
     tFar = min(tFar, tOpaque);
     float dt = uStep / voxelsPerMm;
-    vec3 sigmaT = uAbsorption + uScattering;
+    // Attenuation as the light rays' (lightvolume.comp); the in-scatter stays sigma_s S.
+    vec3 sigmaT = uAbsorption + uScattering * (1.0 - uForwardShare);
     vec3 albedo = uScattering / max(sigmaT, vec3(1e-20));
     // The microscope's light: coaxial, it travels along the rays, so reaches the camera
     // scattered straight back (cos theta = -1); otherwise an isotropic radiance.

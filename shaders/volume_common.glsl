@@ -12,7 +12,11 @@ uniform vec3 uAbsorption;  // per mm per unit density
 uniform vec3 uScattering;
 uniform float uCutoff;
 uniform float uAnisotropy;  // Henyey-Greenstein g
-uniform float uPhaseScale;  // 1, or 4 pi for vdb_render's unnormalised phase function
+uniform float uPhaseScale;
+// Multiple scattering by the similarity relation (render/TransferFunction.h): the share g of
+// the scattered light that goes on forward counts as unscattered, so rays are attenuated by
+// sigma_a + (1 - g) sigma_s; 0 for single scattering alone.
+uniform float uForwardShare;  // 1, or 4 pi for vdb_render's unnormalised phase function
 uniform sampler3D uLightVolume[MAX_LIGHTS];  // rgb: gel transmittance, a: mesh visibility
 
 vec3 texFromIndex(vec3 pIdx) {

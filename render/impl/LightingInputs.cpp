@@ -65,6 +65,7 @@ void setLightingUniforms(ShaderProgram& p, const Frame& f) {
     p.set("uScattering", tf.scattering);
     p.set("uCutoff", std::max(tf.densityCutoff, 1e-30f));
     p.set("uAnisotropy", tf.anisotropy);
+    p.set("uForwardShare", tf.similarityTransport ? std::max(tf.anisotropy, 0.0f) : 0.0f);
     p.set("uPhaseScale", tf.vdbRenderPhase ? 4.0f * std::numbers::pi_v<float> : 1.0f);
 }
 

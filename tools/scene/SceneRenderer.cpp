@@ -41,6 +41,8 @@ void SceneRenderer::updateGelOptics() {
     tf.absorption = Eigen::Vector3f::Constant(sigmaT) - tf.scattering;
     tf.specular = float(v.specular);
     tf.anisotropy = float(v.anisotropy);
+    // The gel's multiple scattering (scenes/README.md): about a fifth of its glow.
+    tf.similarityTransport = true;
     mRenderer->setTransferFunction(tf);
 }
 

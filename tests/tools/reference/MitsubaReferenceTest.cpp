@@ -82,6 +82,10 @@ Mesh shaft() {
 
 struct Gel {
     float sigmaT = 0, albedo = 0, g = 0;
+    // All orders of scattering: Vitreo's similarity approximation against Mitsuba's paths of
+    // up to 64 events, the retina black so that the gel's own light is compared (the globe's
+    // interreflection is a different light that Vitreo leaves out).
+    bool allOrders = false;
 };
 
 // Vitreo's image (linear radiance, green channel, rows from the top).
@@ -95,7 +99,7 @@ std::vector<float> renderVitreo(const Mesh& globe, const Mesh& rod, const Gel* g
     Renderer r(*ctx, rs);
     MeshInstance a, b;
     a.mesh = &globe;
-    a.material.baseColor = Eigen::Vector3f::Constant(kRetinaAlbedo);
+    a.material.baseColor = Eigen::Vector3f::Constant(gel && gel->allOrders ? 0.0f : kRetinaAlbedo);
     a.material.specular = 0.0f;
     a.material.castsShadow = false;
     b.mesh = &rod;
@@ -117,6 +121,7 @@ std::vector<float> renderVitreo(const Mesh& globe, const Mesh& rod, const Gel* g
         tf.absorption = Eigen::Vector3f::Constant(gel->sigmaT * (1 - gel->albedo));
         tf.anisotropy = gel->g;
         tf.densityCutoff = 1e-4f;
+        tf.similarityTransport = gel->allOrders;
         r.setTransferFunction(tf);
     }
     Lights lights;
@@ -159,7 +164,14 @@ std::vector<float> renderMitsuba(const std::string& python, const fs::path& dir,
                        {"spp", spp},
                        {"out", (dir / (gel ? "mitsuba_gel.raw" : "mitsuba.raw")).string()}};
     if (gel) job["gel"] = {{"sigma_t", gel->sigmaT}, {"albedo", gel->albedo}, {"g", gel->g}};
-    const fs::path jobFile = dir / (gel ? "job_gel.json" : "job.json");
+    if (gel && gel->allOrders) {
+        job["max_depth"] = 64;
+        job["meshes"][0]["albedo"] = {0, 0, 0};
+        job["out"] = (dir / "mitsuba_all_orders.raw").string();
+    }
+    const fs::path jobFile = dir / (!gel             ? "job.json"
+                                    : gel->allOrders ? "job_all_orders.json"
+                                                     : "job_gel.json");
     std::ofstream(jobFile) << job.dump(1);
     const test::RunResult r = test::runShell(shellJoin(
         {python, (fs::path(VITREO_SOURCE_DIR) / "tests/reference/mitsuba_reference.py").string(),
@@ -288,20 +300,31 @@ TEST(MitsubaReference, DiscLampShadowAndGelMatchInLinearRadiance) {
     const float b = kLamp.dot(d), c = kLamp.squaredNorm() - kGlobeMm * kGlobeMm;
     const Eigen::Vector2d shadowPx = pixelOf(kLamp + (-b + std::sqrt(b * b - c)) * d);
 
-    const Gel gel{0.04f, 0.8f, 0.8f};
-    for (const Gel* g : {static_cast<const Gel*>(nullptr), &gel}) {
+    const Gel gel{0.04f, 0.8f, 0.8f}, allOrders{0.04f, 0.8f, 0.8f, true};
+    for (const Gel* g : {static_cast<const Gel*>(nullptr), &gel, &allOrders}) {
         const std::vector<float> ours = renderVitreo(globe, rod, g);
         const std::vector<float> ref = renderMitsuba(python, dir, g, g ? 512 : 256);
-        writeSideBySide(dir / (g ? "side_by_side_gel.png" : "side_by_side.png"), ours, ref);
+        const std::string name = !g ? "without gel" : g->allOrders ? "all orders" : "with gel";
+        writeSideBySide(
+            dir / ("side_by_side_" + std::to_string(int(g ? 1 + g->allOrders : 0)) + ".png"), ours,
+            ref);
         int n = 0;
         double bias = 0;  // the signed mean: what is left once the reference's noise averages out
         const double err = meanRelativeError(ours, ref, n, bias);
+        std::cout << name << ": mean relative error " << err << " (signed " << bias << ") over "
+                  << n << " lit pixels";
+        if (g && g->allOrders) {
+            // The gel's glow alone is dim, so Mitsuba's noise dominates the mean of |error|
+            // even at 512 samples a pixel: its signed mean is the measure of the approximation.
+            std::cout << "\n";
+            EXPECT_GT(n, 1000);
+            EXPECT_LE(std::abs(bias), 0.05);
+            continue;
+        }
         const Edges eo = shadowEdges(ours, shadowPx), em = shadowEdges(ref, shadowPx);
-        std::cout << (g ? "with gel" : "without gel") << ": mean relative error " << err
-                  << " (signed " << bias << ") over " << n << " lit pixels; shadow edges "
-                  << eo.upper50 << "/" << eo.lower50 << " px (Mitsuba " << em.upper50 << "/"
-                  << em.lower50 << "), penumbra " << eo.penumbra << " px (Mitsuba " << em.penumbra
-                  << ")\n";
+        std::cout << "; shadow edges " << eo.upper50 << "/" << eo.lower50 << " px (Mitsuba "
+                  << em.upper50 << "/" << em.lower50 << "), penumbra " << eo.penumbra
+                  << " px (Mitsuba " << em.penumbra << ")\n";
         EXPECT_GT(n, 2000);
         EXPECT_LE(err, 0.05);
         EXPECT_LE(std::abs(bias), 0.02);
