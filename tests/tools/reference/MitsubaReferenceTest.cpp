@@ -284,10 +284,18 @@ void writeSideBySide(const fs::path& file, const std::vector<float>& ours,
 
 }  // namespace
 
-TEST(MitsubaReference, DiscLampShadowAndGelMatchInLinearRadiance) {
-    std::string why;
-    const std::string python = mitsubaPython(why);
-    if (python.empty()) GTEST_SKIP() << "Mitsuba 3 could not be installed from PyPI: " << why;
+// Both tests need Mitsuba's Python; without it (no network) they are skipped, saying why.
+class MitsubaReference : public ::testing::Test {
+protected:
+    void SetUp() override {
+        std::string why;
+        python = mitsubaPython(why);
+        if (python.empty()) GTEST_SKIP() << "Mitsuba 3 could not be installed from PyPI: " << why;
+    }
+    std::string python;
+};
+
+TEST_F(MitsubaReference, DiscLampShadowAndGelMatchInLinearRadiance) {
     const fs::path dir = test::testOutputDir("mitsuba-reference");
     fs::create_directories(dir);
     const Mesh globe = makeSphere(kGlobeMm, 256, 128), rod = shaft();
@@ -334,10 +342,7 @@ TEST(MitsubaReference, DiscLampShadowAndGelMatchInLinearRadiance) {
     }
 }
 
-TEST(MitsubaReference, HeterogeneousGridUnderASunThroughRenderVdb) {
-    std::string why;
-    const std::string python = mitsubaPython(why);
-    if (python.empty()) GTEST_SKIP() << "Mitsuba 3 could not be installed from PyPI: " << why;
+TEST_F(MitsubaReference, HeterogeneousGridUnderASunThroughRenderVdb) {
     const fs::path dir = test::testOutputDir("mitsuba-reference-grid");
     fs::create_directories(dir);
     // A smooth blob with ripples, zero at the grid's edge: 40^3 voxels of 0.5 mm about the
