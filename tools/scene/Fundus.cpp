@@ -7,6 +7,8 @@
 #include <cmath>
 #include <numbers>
 
+#include "tools/imaging/Srgb.h"
+
 namespace vitreo {
 
 namespace {
@@ -132,11 +134,6 @@ double tigroid(const Eigen::Vector2d& p, std::uint32_t seed) {
     return sum / 0.875;  // in [0, 1]
 }
 
-double linearToSrgb(double c) {
-    c = std::clamp(c, 0.0, 1.0);
-    return c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1 / 2.4) - 0.055;
-}
-
 }  // namespace
 
 FundusAnatomy makeFundusAnatomy(const FundusSpec& spec) {
@@ -248,7 +245,7 @@ render::TextureImage paintFundus(const FundusAnatomy& a, const FundusSpec& spec,
                     c += 0.5 * reflex[at] * (Eigen::Vector3d(0.75, 0.32, 0.22) - c);
                     for (int k = 0; k < 3; ++k)
                         img.rgba[at * 4 + std::size_t(k)] =
-                            std::uint8_t(std::lround(255.0 * linearToSrgb(c[k])));
+                            std::uint8_t(std::lround(255.0f * linearToSrgb(float(c[k]))));
                 }
         });
     return img;

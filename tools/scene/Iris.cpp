@@ -4,6 +4,8 @@
 #include <cmath>
 #include <numbers>
 
+#include "tools/imaging/Srgb.h"
+
 namespace vitreo {
 
 namespace {
@@ -28,11 +30,6 @@ double noise(double x, double y, int px, std::uint32_t seed) {
     const double a = cell(ix, iy), b = cell(ix + 1, iy), c = cell(ix, iy + 1),
                  d = cell(ix + 1, iy + 1);
     return a + (b - a) * tx + (c - a) * ty + (a - b - c + d) * tx * ty;
-}
-
-double toSrgb(double c) {
-    c = std::clamp(c, 0.0, 1.0);
-    return c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1 / 2.4) - 0.055;
 }
 
 }  // namespace
@@ -63,7 +60,8 @@ render::TextureImage paintIris(std::uint32_t seed, int width, int height) {
             const std::size_t at = (std::size_t(j) * std::size_t(width) + std::size_t(i)) * 4;
             for (int k = 0; k < 3; ++k) {
                 const double c = stroma[k] + ring * (light[k] - stroma[k]);
-                img.rgba[at + std::size_t(k)] = std::uint8_t(std::lround(255 * toSrgb(c * shade)));
+                img.rgba[at + std::size_t(k)] =
+                    std::uint8_t(std::lround(255.0f * linearToSrgb(float(c * shade))));
             }
         }
     }
