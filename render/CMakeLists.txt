@@ -3,6 +3,7 @@
 set(VITREO_RENDER_SOURCES
     Camera.cpp
     GlContext.cpp
+    Interreflection.cpp
     Light.cpp
     Mesh.cpp
     Renderer.cpp

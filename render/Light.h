@@ -56,10 +56,17 @@ struct AmbientLight {
     bool coaxial = false;
 };
 
+/// The irradiance a spot gives at `p` on a surface facing it, without shadows: the law above,
+/// as the shaders evaluate it (shaders/lights.glsl, lightIncident).
+Eigen::Vector3f spotIrradiance(const SpotLight& spot, const Eigen::Vector3f& p);
+
 struct Lights {
     std::vector<SpotLight> spots;                // at most kMaxSpotLights
     std::vector<DirectionalLight> directionals;  // at most kMaxDirectionalLights
     AmbientLight ambient;
+    /// Light the globe's wall interreflects: the same irradiance at every point inside and
+    /// from every direction alike (render/Interreflection.h computes it); 0 leaves it out.
+    Eigen::Vector3f interreflection{0.0f, 0.0f, 0.0f};
 
     static constexpr int kMaxSpotLights = 2;
     static constexpr int kMaxDirectionalLights = 1;

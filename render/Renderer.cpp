@@ -156,8 +156,17 @@ Image Renderer::renderFrame(const Camera& camera, const Lights& lights, bool lin
     State& s = *mState;
     const auto tFrame = Clock::now();
     s.stats = FrameStats{};
-    impl::Frame f{s.gl,        s.settings, s.transfer, camera,   lights.ambient,
-                  *s.programs, s.targets,  s.volume,   s.meshes, impl::gpuLights(lights)};
+    impl::Frame f{s.gl,
+                  s.settings,
+                  s.transfer,
+                  camera,
+                  lights.ambient,
+                  lights.interreflection,
+                  *s.programs,
+                  s.targets,
+                  s.volume,
+                  s.meshes,
+                  impl::gpuLights(lights)};
     f.aspect = float(s.settings.width) / float(s.settings.height);
     f.clipFromWorld = camera.clipFromWorld(f.aspect);
     f.worldFromClip = f.clipFromWorld.inverse();

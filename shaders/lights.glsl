@@ -27,6 +27,7 @@ uniform vec3 uShadowOrigin[MAX_LIGHTS];    // directional: a point on the depth-
 uniform float uShadowFar[MAX_LIGHTS];      // depth range stored as depth / far
 uniform float uShadowTanHalfFov[MAX_LIGHTS];  // spot: tan(half fov); directional: half width
 uniform float uShadowTexel[MAX_LIGHTS];    // 1 / shadow map size
+uniform float uShadowNearest[MAX_LIGHTS];  // spot: distance to the nearest caster's bounds (mm)
 uniform sampler2D uShadowDepth[MAX_LIGHTS];       // nearest, raw linear depth / far
 uniform sampler2DShadow uShadowCompare[MAX_LIGHTS];  // bilinear depth comparison
 
@@ -82,32 +83,40 @@ vec2 vogelDisc(int k, int n) {
 
 // Fraction of light i reaching p past the shadow-casting meshes. `soft`: PCSS with the
 // penumbra of a disc source of radius R: w = R (dReceiver - dBlocker) / dBlocker (similar
-// triangles), measured in shadow-map uv; otherwise a small PCF.
+// triangles), measured in shadow-map uv; otherwise a small PCF. n = 0 for points in the gel.
 float meshVisibility(int i, vec3 p, vec3 n, bool soft) {
     if (uLightShadowed[i] == 0) return 1.0;
     float dR = lightDepth(i, p);
-    // Normal offset of 1.5 texels against acne.
     float texelWorld = uLightType[i] == LIGHT_SPOT
                            ? 2.0 * dR * uShadowTanHalfFov[i] * uShadowTexel[i]
                            : 2.0 * uShadowTanHalfFov[i] * uShadowTexel[i];
-    vec3 q = p + n * (1.5 * texelWorld);
+    // Looked up at p itself: an offset across the light's rays (along the normal) would move
+    // the shadow's edge on the receiver by the offset times its distance from the lamp's foot
+    // over the lamp's height. Against acne instead, a depth bias that grows with the surface's
+    // slope to the light (a texel spans texelWorld tan(incidence) in depth).
+    vec3 toLight = uLightType[i] == LIGHT_SPOT ? normalize(uLightPos[i] - p) : uLightDir[i];
+    float cosIncidence = dot(n, n) > 0.0 ? clamp(abs(dot(n, toLight)), 0.1, 1.0) : 1.0;
+    float tanIncidence = sqrt(1.0 - cosIncidence * cosIncidence) / cosIncidence;
+    vec3 q = p;
     vec4 c = uShadowClipFromWorld[i] * vec4(q, 1.0);
     if (c.w <= 0.0) return 1.0;
     vec2 uv = c.xy / c.w * 0.5 + 0.5;
     if (any(lessThan(uv, vec2(0.0))) || any(greaterThan(uv, vec2(1.0)))) return 1.0;
-    float dQ = lightDepth(i, q);
-    float bias = 0.5 * texelWorld + 1e-3;
+    float dQ = dR;
+    float bias = texelWorld * (1.0 + 1.5 * tanIncidence) + 1e-3;
     float ref = (dQ - bias) / uShadowFar[i];
     // uv per mm of lateral offset at distance d: k / d (spot), k (directional).
     float k = 0.5 / uShadowTanHalfFov[i];
     float filterUv = 1.5 * uShadowTexel[i];
     if (soft && uLightType[i] == LIGHT_SPOT && uLightSourceRadius[i] > 0.0) {
         float R = uLightSourceRadius[i];
-        float searchUv = min(k * R / dQ, 0.1);
+        // Blockers as near the lamp as the nearest caster shadow p through the widest cone.
+        float dNear = clamp(uShadowNearest[i], 0.1 * dQ, 0.9 * dQ);
+        float searchUv = min(k * R * (dQ - dNear) / (dNear * dQ), 0.1);
         float sum = 0.0;
         int count = 0;
-        for (int s = 0; s < 12; ++s) {
-            float z = textureLod(uShadowDepth[i], uv + vogelDisc(s, 12) * searchUv, 0.0).r;
+        for (int s = 0; s < 16; ++s) {
+            float z = textureLod(uShadowDepth[i], uv + vogelDisc(s, 16) * searchUv, 0.0).r;
             if (z < ref) {
                 sum += z;
                 ++count;
@@ -116,10 +125,12 @@ float meshVisibility(int i, vec3 p, vec3 n, bool soft) {
         if (count == 0) return 1.0;
         float dB = max(sum / float(count) * uShadowFar[i], 1e-3);
         filterUv = clamp(k * R * (dQ - dB) / (dB * dQ), uShadowTexel[i], 0.1);
+        // 32 taps: the profile across an edge rises in steps of 1/32, so its 10-90 % width is
+        // found within a few per cent.
         float lit = 0.0;
-        for (int s = 0; s < 16; ++s)
-            lit += textureLod(uShadowCompare[i], vec3(uv + vogelDisc(s, 16) * filterUv, ref), 0.0);
-        return lit / 16.0;
+        for (int s = 0; s < 32; ++s)
+            lit += textureLod(uShadowCompare[i], vec3(uv + vogelDisc(s, 32) * filterUv, ref), 0.0);
+        return lit / 32.0;
     }
     if (!soft) return textureLod(uShadowCompare[i], vec3(uv, ref), 0.0);
     float lit = 0.0;

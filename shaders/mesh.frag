@@ -24,6 +24,7 @@ uniform float uPoleMaxAngle;
 uniform sampler2D uTexture;
 uniform vec3 uAmbient;
 uniform int uAmbientCoaxial;
+uniform vec3 uInterreflection;  // irradiance from every direction (render/Interreflection.h)
 
 layout(location = 0) out vec4 outColor;
 
@@ -72,6 +73,7 @@ void main() {
     // that radiance.
     vec3 color = uAmbientCoaxial != 0 ? albedo * INV_PI * uAmbient * max(dot(n, v), 0.0)
                                       : albedo * uAmbient;
+    color += albedo * INV_PI * uInterreflection;
     // Constant light indices: see lightvolume.comp.
     if (uLightCount > 0) color += lightContribution(0, n, v, albedo);
     if (uLightCount > 1) color += lightContribution(1, n, v, albedo);

@@ -21,6 +21,7 @@ struct Frame {
     const TransferFunction& transfer;
     const Camera& camera;
     const AmbientLight& ambient;
+    const Eigen::Vector3f& interreflection;  // Lights::interreflection
     ShaderPrograms& programs;
     const FrameTargets& targets;
     const GpuVolume& volume;

@@ -86,6 +86,9 @@ std::vector<GpuLight> gpuLights(const Lights& lights) {
     for (const DirectionalLight& l : lights.directionals) out.push_back(directionalLight(l));
     checkFinite(lights.ambient.colour.allFinite() && std::isfinite(lights.ambient.intensity),
                 "ambient light");
+    checkFinite(lights.interreflection.allFinite(), "interreflected light");
+    if (lights.interreflection.minCoeff() < 0.0f)
+        throw ValueError("lights: the interreflected irradiance must be >= 0");
     return out;
 }
 

@@ -21,6 +21,9 @@ struct GpuLight {
     Eigen::Matrix4f shadowClipFromWorld = Eigen::Matrix4f::Identity();
     Eigen::Vector3f shadowOrigin = Eigen::Vector3f::Zero();
     float shadowFar = 1, tanHalfFov = 1;
+    /// Spot: distance from the lamp to the nearest shadow caster's bounds (mm), which sets how
+    /// far the soft shadow's blocker search reaches.
+    float nearestCaster = 0;
 };
 
 /// The spots, then the directional lights. Throws ValueError for too many lights, a NaN or

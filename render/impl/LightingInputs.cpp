@@ -26,7 +26,6 @@ void bindLightingTextures(const Frame& f) {
                     v.present ? v.lightVolume[i] : t.dummy3d);
     }
     bindTexture(gl, kUnitInScatter, GL_TEXTURE_3D, v.present ? v.inScatter : t.dummy3d);
-    bindTexture(gl, kUnitHighlight, GL_TEXTURE_3D, v.present ? v.highlight : t.dummy3d);
 }
 
 void setLightingUniforms(ShaderProgram& p, const Frame& f) {
@@ -52,6 +51,7 @@ void setLightingUniforms(ShaderProgram& p, const Frame& f) {
         p.set("uShadowOrigin" + k, l.shadowOrigin);
         p.set("uShadowFar" + k, l.shadowFar);
         p.set("uShadowTanHalfFov" + k, l.tanHalfFov);
+        p.set("uShadowNearest" + k, l.nearestCaster);
         p.set("uShadowTexel" + k, 1.0f / float(rs.shadowMapSize));
     }
     p.set("uHasVolume", v.present ? 1 : 0);

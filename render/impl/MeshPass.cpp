@@ -18,6 +18,7 @@ void drawMeshes(const Frame& f) {
     p.set("uEye", f.camera.eye);
     p.set("uAmbient", Eigen::Vector3f(f.ambient.colour * f.ambient.intensity));
     p.set("uAmbientCoaxial", f.ambient.coaxial ? 1 : 0);
+    p.set("uInterreflection", f.interreflection);
     for (const MeshDraw& d : f.meshes) {
         const SurfaceMaterial& m = d.material;
         p.set("uWorldFromObject", Eigen::Matrix4f(d.worldFromObject.matrix()));

@@ -105,6 +105,19 @@ void drawShadowMap(const Frame& f, const GpuLight& l, GLuint fbo) {
     }
 }
 
+// Distance from `p` to the nearest bounds of a shadow-casting mesh (infinite without one).
+float nearestCasterMm(const Frame& f, const Eigen::Vector3f& p) {
+    float nearest = INFINITY;
+    for (const MeshDraw& m : f.meshes) {
+        if (!m.material.castsShadow || m.mesh->bounds.isEmpty()) continue;
+        Eigen::AlignedBox3f world;
+        for (int c = 0; c < 8; ++c)
+            world.extend(m.worldFromObject * m.mesh->bounds.corner(static_cast<Corner>(c)));
+        nearest = std::min(nearest, std::sqrt(world.squaredExteriorDistance(p)));
+    }
+    return nearest;
+}
+
 }  // namespace
 
 void renderShadowMaps(Frame& f) {
@@ -117,6 +130,7 @@ void renderShadowMaps(Frame& f) {
     for (std::size_t i = 0; i < f.lights.size(); ++i) {
         GpuLight& l = f.lights[i];
         fitShadowFrustum(l, bounds);
+        l.nearestCaster = nearestCasterMm(f, l.position);
         l.shadowed = l.wantsShadow && anyCaster;
         if (l.shadowed) drawShadowMap(f, l, f.targets.shadowFbo[i]);
     }

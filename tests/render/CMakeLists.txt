@@ -1,7 +1,7 @@
 vitreo_add_test_suite(vitreo_tests_render
   BadInputTest.cpp BeerLambertTest.cpp DeterminismTest.cpp EmptySpaceTest.cpp MeshCacheTest.cpp
   RadiometryTest.cpp
-  SmokeTest.cpp SpotShadowTest.cpp)
+  ShadowPenumbraTest.cpp SmokeTest.cpp SpotShadowTest.cpp)
 vitreo_unity(vitreo_tests_render)
 target_link_libraries(vitreo_tests_render PRIVATE vitreo_render)
 

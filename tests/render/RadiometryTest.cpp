@@ -1,10 +1,12 @@
 // The renderer's radiometry against closed forms, in linear radiance with no factor taken out:
 // a spot lamp's profile (cos^n and the cone), its 1/(d^2 + R^2) falloff and the Lambertian
-// 1/pi on a plane; and single scattering in a homogeneous slab lit from below by a directional
+// 1/pi on a plane; the integrating sphere's interreflection (on its own, and as the plane
+// receives it); and single scattering in a homogeneous slab lit from below by a directional
 // light through the normalised Henyey-Greenstein phase function.
 #include <cmath>
 #include <numbers>
 
+#include "render/Interreflection.h"
 #include "tests/render/RenderTestUtil.h"
 
 namespace vitreo::render {
@@ -154,6 +156,62 @@ TEST(Radiometry, SingleScatteringInASlabFollowsTheHenyeyGreensteinPhase) {
         // the view ray in quarter-voxel steps: within 2 %.
         EXPECT_NEAR(got / expected, 1.0, 0.02) << "g = " << g << ": " << got << " vs " << expected;
     }
+}
+
+// A lamp of exponent 0 at the centre of a sphere of radius R lights its lower half with
+// E0 = I / (R^2 + a^2) at normal incidence. With the albedo rho on the whole wall, <rho E0> =
+// rho E0 / 2 and E = <rho E0> / (1 - rho); with the upper half open, <rho> = rho / 2.
+TEST(Radiometry, IntegratingSphereInterreflection) {
+    constexpr float kR = 12.0f, kI = 50.0f, kA = 0.3f, kRho = 0.5f;
+    SpotLight lamp;
+    lamp.position = Eigen::Vector3f::Zero();
+    lamp.direction = {0, 0, -1};
+    lamp.exponent = 0.0f;
+    lamp.intensity = kI;
+    lamp.sourceRadiusMm = kA;
+    const double e0 = kI / (kR * kR + kA * kA);
+    for (const bool open : {false, true}) {
+        const SphericalEnclosure wall =
+            makeSphericalEnclosure({0, 0, 0}, kR, 4096, [&](const Eigen::Vector3f& d) {
+                return Eigen::Vector3f::Constant(open && d.z() > 0 ? 0.0f : kRho);
+            });
+        const double meanRho = open ? kRho / 2 : kRho;
+        const double expected = kRho * e0 / 2 / (1 - meanRho);
+        const Eigen::Vector3f got = interreflectedIrradiance(wall, {lamp}, {});
+        // The Fibonacci patches split the hemispheres within a patch: 1e-3.
+        EXPECT_NEAR(got.y() / expected, 1.0, 1e-3) << (open ? "half open" : "closed");
+        EXPECT_FLOAT_EQ(got.x(), got.z());
+    }
+    // A wide square 1 mm under the lamp shadows the wall below it: only the band -1 < z < 0,
+    // 1 / (2 R) of the sphere's area, keeps its direct light.
+    Mesh cap = makeQuad(200.0f);
+    MeshInstance blocker;
+    blocker.mesh = &cap;
+    blocker.worldFromObject = Eigen::Translation3f(0, 0, -1) * Eigen::Affine3f::Identity();
+    const SphericalEnclosure closed = makeSphericalEnclosure(
+        {0, 0, 0}, kR, 1024,
+        [&](const Eigen::Vector3f&) { return Eigen::Vector3f::Constant(kRho); });
+    const double band = kRho * e0 / (2 * kR) / (1 - kRho);
+    EXPECT_NEAR(interreflectedIrradiance(closed, {lamp}, {blocker}).y() / band, 1.0, 0.05);
+}
+
+// The plane receives the interreflected irradiance E from every direction alike: L = rho E / pi.
+TEST(Radiometry, InterreflectedLightOnALambertianPlane) {
+    LampOverPlane scene;
+    RenderSettings rs;
+    rs.width = kImageW;
+    rs.height = kImageH;
+    Renderer r(test::sharedContext(), rs);
+    MeshInstance plane;
+    plane.mesh = &scene.quad;
+    plane.material.baseColor = Eigen::Vector3f::Constant(float(LampOverPlane::kAlbedo));
+    plane.material.specular = 0.0f;
+    r.setMeshes({plane});
+    Lights lights;
+    lights.interreflection = Eigen::Vector3f::Constant(2.0f);
+    const Image img = r.renderLinear(LampOverPlane::camera(), lights);
+    EXPECT_NEAR(img.at<cv::Vec4f>(kImageH / 2, kImageW / 2)[1], LampOverPlane::kAlbedo * 2 / kPi,
+                1e-5);
 }
 
 }  // namespace

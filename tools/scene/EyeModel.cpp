@@ -1,10 +1,15 @@
 #include "tools/scene/EyeModel.h"
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
 #include "core/Error.h"
 #include "tools/common/StderrCapture.h"
+#include "tools/imaging/Srgb.h"
 #include "tools/scene/Fundus.h"
 #include "tools/scene/Iris.h"
 #include "tools/scene/VitreousField.h"
@@ -21,6 +26,10 @@ constexpr float kMeshLengthMm = 30.0f;  // length of the instrument mesh files
 // The procedural fundus texture's side: 27 um a texel at the default eye, a quarter of the
 // main vessels' calibre.
 constexpr int kFundusTexels = 2048;
+// Patches of the globe's wall for its interreflection (render/Interreflection.h): 0.45 mm
+// apart at the default eye, each the mean of the fundus texels around it.
+constexpr int kWallPatches = 2048;
+constexpr int kPatchTexelRadius = 4;
 
 // A sphere of `radius` around the origin, normals inward or outward, without the triangles
 // whose centroid `keep` rejects.
@@ -73,6 +82,60 @@ render::Mesh annulus(float inner, float outer, float zMm, int segments = 96) {
         m.indices.insert(m.indices.end(), {a, b, c, b, d, c});
     }
     return m;
+}
+
+// The retina's linear albedo towards `direction` (from the globe's centre): its texture, read
+// as the shader reads it (TextureMapping::AboutPole), averaged over the texels about that point.
+struct RetinaAlbedo {
+    const render::SurfaceMaterial& material;
+    cv::Mat rgb;  // 8-bit sRGB, rows from the top; empty: baseColor
+
+    Eigen::Vector3f operator()(const Eigen::Vector3f& direction) const {
+        if (rgb.empty()) return material.baseColor;
+        const Eigen::Vector3f axis = material.poleAxis.normalized();
+        const Eigen::Vector3f right = material.poleRight.normalized(), up = right.cross(axis);
+        const float rho = std::acos(std::clamp(direction.dot(axis), -1.0f, 1.0f));
+        const Eigen::Vector2f t(direction.dot(right), direction.dot(up));
+        const Eigen::Vector2f uv =
+            Eigen::Vector2f::Constant(0.5f) +
+            0.5f * (rho / material.poleMaxAngleRad) * (t.norm() > 1e-7f ? t.normalized() : t);
+        if (uv.x() < 0 || uv.x() > 1 || uv.y() < 0 || uv.y() > 1) return Eigen::Vector3f::Zero();
+        const int cx = int(uv.x() * float(rgb.cols)), cy = int((1.0f - uv.y()) * float(rgb.rows));
+        Eigen::Vector3f sum = Eigen::Vector3f::Zero();
+        int n = 0;
+        for (int y = cy - kPatchTexelRadius; y <= cy + kPatchTexelRadius; ++y)
+            for (int x = cx - kPatchTexelRadius; x <= cx + kPatchTexelRadius; ++x) {
+                const cv::Vec3b& c = rgb.at<cv::Vec3b>(std::clamp(y, 0, rgb.rows - 1),
+                                                       std::clamp(x, 0, rgb.cols - 1));
+                sum +=
+                    Eigen::Vector3f(srgb8ToLinear(c[0]), srgb8ToLinear(c[1]), srgb8ToLinear(c[2]));
+                ++n;
+            }
+        return sum / float(n);
+    }
+};
+
+// The fundus as 8-bit sRGB RGB rows from the top: the painted texture or the photograph (empty
+// where the file cannot be decoded: the renderer reports that when it loads the texture).
+cv::Mat fundusRgb(const render::SurfaceMaterial& retina) {
+    if (retina.textureImage) {
+        const render::TextureImage& t = *retina.textureImage;
+        cv::Mat rgb;
+        cv::cvtColor(cv::Mat(t.height, t.width, CV_8UC4, const_cast<std::uint8_t*>(t.rgba.data())),
+                     rgb, cv::COLOR_RGBA2RGB);
+        return rgb;
+    }
+    if (!retina.texturePath) return {};
+    cv::Mat bgr, rgb;
+    try {
+        bgr = withStderrCaptured([&] { return cv::imread(*retina.texturePath, cv::IMREAD_COLOR); },
+                                 "the image decoder");
+    } catch (const std::exception&) {
+        return {};
+    }
+    if (bgr.empty()) return {};
+    cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
+    return rgb;
 }
 
 }  // namespace
@@ -137,6 +200,14 @@ EyeMeshes buildEyeMeshes(const Scene& scene) {
         retina.poleMaxAngleRad = float(eye.fundusImageFieldDeg * M_PI / 360.0);
     }
     add(sphereShell(retinaRadius, true, keep(retinaRadius)), retina);
+    {
+        const RetinaAlbedo albedo{retina, fundusRgb(retina)};
+        const auto covered = keep(retinaRadius);
+        out.globe = render::makeSphericalEnclosure(
+            Eigen::Vector3f::Zero(), retinaRadius, kWallPatches, [&](const Eigen::Vector3f& d) {
+                return covered(retinaRadius * d) ? albedo(d) : Eigen::Vector3f::Zero();
+            });
+    }
 
     render::SurfaceMaterial sclera;
     sclera.baseColor = {0.85f, 0.83f, 0.78f};

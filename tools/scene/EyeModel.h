@@ -6,6 +6,7 @@
 #include <memory>
 #include <vector>
 
+#include "render/Interreflection.h"
 #include "render/Mesh.h"
 #include "tools/scene/Scene.h"
 
@@ -16,6 +17,8 @@ struct EyeMeshes {
     std::vector<std::unique_ptr<render::Mesh>> meshes;
     std::vector<render::MeshInstance> eye;         // static
     std::vector<const render::Mesh*> instruments;  // one per scene instrument
+    /// The retina's sphere with its albedo, open where the shell is (the front, the cutaway).
+    render::SphericalEnclosure globe;
 };
 
 /// Builds the eye's meshes and loads (through assimp) or generates each instrument's mesh.

@@ -269,6 +269,7 @@ RenderSpec readRender(JsonObject r) {
     rs.microscopeLux = r.number("microscope_lux", rs.microscopeLux, 0, 1e6);
     rs.whiteLuminance = r.number("white_luminance", rs.whiteLuminance, 1e-3, 1e9);
     rs.shadowMapSize = r.integer("shadow_map_size", rs.shadowMapSize, 64, 8192);
+    rs.interreflection = r.boolean("interreflection", rs.interreflection);
     r.finish();
     return rs;
 }

@@ -136,6 +136,7 @@ struct RenderSpec {
     double microscopeLux = 0;       // the microscope's coaxial illuminance; off in posterior work
     double whiteLuminance = 40000;  // cd/m^2 shown as white
     int shadowMapSize = 2048;
+    bool interreflection = true;  // the globe's wall as an integrating sphere (scenes/README.md)
 };
 
 struct Scene {

@@ -44,6 +44,9 @@ void SceneRenderer::updateGelOptics() {
     // The gel's multiple scattering (scenes/README.md): about a fifth of its glow.
     tf.similarityTransport = true;
     mRenderer->setTransferFunction(tf);
+    // The light exchanged between the globe's walls crosses the gel, at its full density, with
+    // the attenuation the similarity relation gives it.
+    mMeshes.globe.extinctionPerMm = tf.absorption + (1.0f - tf.anisotropy) * tf.scattering;
 }
 
 SceneRenderer::~SceneRenderer() = default;
@@ -131,12 +134,16 @@ render::Image SceneRenderer::renderFrame(const openvdb::FloatGrid* density,
         m.material.castsShadow = mInstrumentShadows && t.castsShadow && !t.lamp;
         instances.push_back(m);
     }
+    render::Lights frameLights = lights(poses);
+    if (mScene.render.interreflection)
+        frameLights.interreflection =
+            render::interreflectedIrradiance(mMeshes.globe, frameLights.spots, instances);
     mRenderer->setMeshes(std::move(instances));
     render::VolumeData volume;
     if (density) volume = volumeFromGrid(*density);
     mRenderer->setVolume(volume.empty() ? nullptr : &volume);
-    return linear ? mRenderer->renderLinear(camera(timeS), lights(poses))
-                  : mRenderer->render(camera(timeS), lights(poses));
+    return linear ? mRenderer->renderLinear(camera(timeS), frameLights)
+                  : mRenderer->render(camera(timeS), frameLights);
 }
 
 }  // namespace vitreo

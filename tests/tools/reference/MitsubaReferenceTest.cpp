@@ -5,7 +5,9 @@
 // casting its shadow, without and with a homogeneous forward-scattering gel filling the sphere. The
 // same meshes (PLY files written here), the same camera; Mitsuba (the `mitsuba` package, installed
 // into a virtual environment under the build tree on first use;
-// tests/reference/mitsuba_reference.py) computes direct light and single scattering by Monte Carlo.
+// tests/reference/mitsuba_reference.py) computes direct light and single scattering by Monte Carlo,
+// and, with paths of up to 64 events, the gel's multiple scattering and the light the globe's wall
+// interreflects (render/Interreflection.h).
 // Compared in linear radiance, no factor taken out: the mean relative error over the lit pixels,
 // the shadow's 50 % edges and its penumbra's width.
 #include <gtest/gtest.h>
@@ -20,6 +22,7 @@
 #include <vector>
 
 #include "render/GlContext.h"
+#include "render/Interreflection.h"
 #include "render/Renderer.h"
 #include "tests/tools/RunVitreo.h"
 #include "tools/common/ShellQuote.h"
@@ -80,6 +83,8 @@ Mesh shaft() {
     return m;
 }
 
+// What fills the globe and which light is compared. No gel: with `bounces`, the retina's
+// interreflection too.
 struct Gel {
     float sigmaT = 0, albedo = 0, g = 0;
     // All orders of scattering: Vitreo's similarity approximation against Mitsuba's paths of
@@ -87,6 +92,13 @@ struct Gel {
     // interreflection is a different light that Vitreo leaves out).
     bool allOrders = false;
 };
+
+// Paths of any length without gel: direct light plus the globe's interreflection.
+const Gel kBounces{0.0f, 0.0f, 0.0f, true};
+
+bool hasGel(const Gel* gel) {
+    return gel && gel->sigmaT > 0;
+}
 
 // Vitreo's image (linear radiance, green channel, rows from the top).
 std::vector<float> renderVitreo(const Mesh& globe, const Mesh& rod, const Gel* gel) {
@@ -99,7 +111,8 @@ std::vector<float> renderVitreo(const Mesh& globe, const Mesh& rod, const Gel* g
     Renderer r(*ctx, rs);
     MeshInstance a, b;
     a.mesh = &globe;
-    a.material.baseColor = Eigen::Vector3f::Constant(gel && gel->allOrders ? 0.0f : kRetinaAlbedo);
+    a.material.baseColor =
+        Eigen::Vector3f::Constant(hasGel(gel) && gel->allOrders ? 0.0f : kRetinaAlbedo);
     a.material.specular = 0.0f;
     a.material.castsShadow = false;
     b.mesh = &rod;
@@ -107,7 +120,7 @@ std::vector<float> renderVitreo(const Mesh& globe, const Mesh& rod, const Gel* g
     b.material.specular = 0.0f;
     r.setMeshes({a, b});
     VolumeData volume;
-    if (gel) {
+    if (hasGel(gel)) {
         // The gel's box around the globe: rays and light paths stay inside the sphere, where
         // the box and Mitsuba's sphere hold the same gel.
         const int n = 88;
@@ -134,6 +147,12 @@ std::vector<float> renderVitreo(const Mesh& globe, const Mesh& rod, const Gel* g
     lamp.sourceRadiusMm = kLampRadiusMm;
     lamp.colour = Eigen::Vector3f::Ones();
     lights.spots.push_back(lamp);
+    if (gel && !hasGel(gel)) {
+        const SphericalEnclosure globeWall = makeSphericalEnclosure(
+            Eigen::Vector3f::Zero(), kGlobeMm, 4096,
+            [](Eigen::Vector3f) { return Eigen::Vector3f::Constant(kRetinaAlbedo); });
+        lights.interreflection = interreflectedIrradiance(globeWall, lights.spots, {a, b});
+    }
     const Image img = r.renderLinear(Camera::lookAt(kEye, kTarget, kUp, kFovDeg), lights);
     std::vector<float> g(std::size_t(kWidth) * kHeight);
     for (int y = 0; y < kHeight; ++y)
@@ -163,13 +182,16 @@ std::vector<float> renderMitsuba(const std::string& python, const fs::path& dir,
                          {"radiance", kLampRadiance}}},
                        {"spp", spp},
                        {"out", (dir / (gel ? "mitsuba_gel.raw" : "mitsuba.raw")).string()}};
-    if (gel) job["gel"] = {{"sigma_t", gel->sigmaT}, {"albedo", gel->albedo}, {"g", gel->g}};
-    if (gel && gel->allOrders) {
-        job["max_depth"] = 64;
+    if (hasGel(gel))
+        job["gel"] = {{"sigma_t", gel->sigmaT}, {"albedo", gel->albedo}, {"g", gel->g}};
+    if (gel && gel->allOrders) job["max_depth"] = 64;
+    if (hasGel(gel) && gel->allOrders) {
         job["meshes"][0]["albedo"] = {0, 0, 0};
         job["out"] = (dir / "mitsuba_all_orders.raw").string();
     }
+    if (gel && !hasGel(gel)) job["out"] = (dir / "mitsuba_bounces.raw").string();
     const fs::path jobFile = dir / (!gel             ? "job.json"
+                                    : !hasGel(gel)   ? "job_bounces.json"
                                     : gel->allOrders ? "job_all_orders.json"
                                                      : "job_gel.json");
     std::ofstream(jobFile) << job.dump(1);
@@ -309,19 +331,21 @@ TEST_F(MitsubaReference, DiscLampShadowAndGelMatchInLinearRadiance) {
     const Eigen::Vector2d shadowPx = pixelOf(kLamp + (-b + std::sqrt(b * b - c)) * d);
 
     const Gel gel{0.04f, 0.8f, 0.8f}, allOrders{0.04f, 0.8f, 0.8f, true};
-    for (const Gel* g : {static_cast<const Gel*>(nullptr), &gel, &allOrders}) {
+    int k = 0;
+    for (const Gel* g : {static_cast<const Gel*>(nullptr), &gel, &allOrders, &kBounces}) {
         const std::vector<float> ours = renderVitreo(globe, rod, g);
         const std::vector<float> ref = renderMitsuba(python, dir, g, g ? 512 : 256);
-        const std::string name = !g ? "without gel" : g->allOrders ? "all orders" : "with gel";
-        writeSideBySide(
-            dir / ("side_by_side_" + std::to_string(int(g ? 1 + g->allOrders : 0)) + ".png"), ours,
-            ref);
+        const std::string name = !g             ? "without gel"
+                                 : !hasGel(g)   ? "interreflection"
+                                 : g->allOrders ? "all orders"
+                                                : "with gel";
+        writeSideBySide(dir / ("side_by_side_" + std::to_string(k++) + ".png"), ours, ref);
         int n = 0;
         double bias = 0;  // the signed mean: what is left once the reference's noise averages out
         const double err = meanRelativeError(ours, ref, n, bias);
         std::cout << name << ": mean relative error " << err << " (signed " << bias << ") over "
                   << n << " lit pixels";
-        if (g && g->allOrders) {
+        if (hasGel(g) && g->allOrders) {
             // The gel's glow alone is dim, so Mitsuba's noise dominates the mean of |error|
             // even at 512 samples a pixel: its signed mean is the measure of the approximation.
             std::cout << "\n";
