@@ -5,7 +5,7 @@
 // scattering (Beer-Lambert per step: dT = exp(-sigma_t h), in-scatter albedo * S * T (1 - dT),
 // the form vdb_render integrates, S = sum_i E_i T_i V_i p(cos theta_i) precomputed per light
 // voxel by inscatter.comp, its distance weight divided out per sample), gradient highlights
-// (per sample), stopping at the opaque depth, early ray termination and empty-space
+// (also per light voxel), stopping at the opaque depth, early ray termination and empty-space
 // skipping over the occupancy grid.
 uniform mat4 uWorldFromClip;
 uniform vec3 uEye;
@@ -17,11 +17,7 @@ uniform float uStep;  // voxels
 uniform float uMinT;
 uniform vec3 uAmbient;
 uniform sampler3D uInScatter;  // from inscatter.comp, times inScatterWeight
-#if GEL_HIGHLIGHTS
-uniform float uSpecular;
-uniform float uShininess;
-uniform float uGradientFull;  // density change per voxel of a full surface
-#endif
+uniform sampler3D uHighlight;  // from inscatter.comp (GEL_HIGHLIGHTS)
 uniform int uAmbientCoaxial;
 uniform vec3 uInterreflection;  // irradiance from every direction (render/Interreflection.h)
 
@@ -33,39 +29,6 @@ vec3 worldAt(vec2 pixel, float depth) {
     vec4 w = uWorldFromClip * clip;
     return w.xyz / w.w;
 }
-
-#if GEL_HIGHLIGHTS
-// Light i reflected towards the eye off a gel surface of normal n at p: the lobe normalised as
-// the meshes' (mesh.frag), the lamp's gel transmittance and shadow from its light volume.
-vec3 highlightFrom(int i, vec3 pIdx, vec3 pWorld, vec3 dir, vec3 n) {
-    vec3 l;
-    vec3 e = lightIncident(i, pWorld, l);
-    if (max(e.r, max(e.g, e.b)) <= 0.0) return vec3(0.0);
-    vec4 lv = textureLod(uLightVolume[i], texFromIndex(pIdx), 0.0);
-    return e * lv.rgb * lv.a *
-           ((uShininess + 8.0) * (0.125 * INV_PI) *
-            pow(max(dot(n, normalize(l - dir)), 0.0), uShininess) * max(dot(n, l), 0.0));
-}
-
-// The lamps' light off the gel's surfaces (normalised Blinn-Phong on the density gradient, the
-// cue that shows the nearly clear vitreous), per sample: the gradient by central differences
-// over one grid voxel, so that it has the grid's resolution and no light voxel's edges.
-vec3 gelHighlight(vec3 pIdx, vec3 pWorld, vec3 dir) {
-    vec3 g = 0.5 * vec3(densityAt(pIdx + vec3(1, 0, 0)) - densityAt(pIdx - vec3(1, 0, 0)),
-                        densityAt(pIdx + vec3(0, 1, 0)) - densityAt(pIdx - vec3(0, 1, 0)),
-                        densityAt(pIdx + vec3(0, 0, 1)) - densityAt(pIdx - vec3(0, 0, 1)));
-    float surface = clamp(length(g) / uGradientFull, 0.0, 1.0);
-    vec3 n = transpose(mat3(uIndexFromWorld)) * g;  // gradients map with the inverse transpose
-    if (surface <= 0.0 || dot(n, n) <= 0.0) return vec3(0.0);
-    n = normalize(n);
-    if (dot(n, -dir) < 0.0) n = -n;
-    vec3 sum = vec3(0.0);
-    if (uLightCount > 0) sum += highlightFrom(0, pIdx, pWorld, dir, n);
-    if (uLightCount > 1) sum += highlightFrom(1, pIdx, pWorld, dir, n);
-    if (uLightCount > 2) sum += highlightFrom(2, pIdx, pWorld, dir, n);
-    return uSpecular * surface * sum;
-}
-#endif
 
 void main() {
     ivec2 pix = ivec2(gl_FragCoord.xy);
@@ -140,7 +103,7 @@ void main() {
 #if GEL_HIGHLIGHTS
         // llvmpipe runs both sides of every branch under a mask, so optional work is compiled
         // in or out rather than skipped at run time.
-        highlight = gelHighlight(pIdx, uEye + dir * (t - 0.5 * h), dir) * min(h * voxelsPerMm, 1.0);
+        highlight = textureLod(uHighlight, texFromIndex(pIdx), 0.0).rgb * min(h * voxelsPerMm, 1.0);
 #endif
         L += T * (albedo * inScatter * (vec3(1.0) - dT) + highlight);
         T *= dT;

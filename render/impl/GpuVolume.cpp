@@ -77,7 +77,9 @@ void GpuVolume::upload(const GlFunctions& gl, const VolumeData& volume, int occu
     if (ld != lightVolumeDims || !lightVolume[0]) {
         gl.DeleteTextures(kMaxLights, lightVolume);
         gl.DeleteTextures(1, &inScatter);
+        gl.DeleteTextures(1, &highlight);
         inScatter = makeTexture3D(gl, GL_RGBA32F, ld, GL_RGBA, GL_FLOAT, nullptr, GL_LINEAR);
+        highlight = makeTexture3D(gl, GL_RGBA32F, ld, GL_RGBA, GL_FLOAT, nullptr, GL_LINEAR);
         for (int i = 0; i < kMaxLights; ++i)
             lightVolume[i] =
                 makeTexture3D(gl, GL_RGBA32F, ld, GL_RGBA, GL_FLOAT, nullptr, GL_LINEAR);
@@ -91,8 +93,8 @@ void GpuVolume::upload(const GlFunctions& gl, const VolumeData& volume, int occu
 }
 
 void GpuVolume::release(const GlFunctions& gl) {
-    GLuint tex[] = {density, occupancy, inScatter};
-    gl.DeleteTextures(3, tex);
+    GLuint tex[] = {density, occupancy, inScatter, highlight};
+    gl.DeleteTextures(4, tex);
     gl.DeleteTextures(kMaxLights, lightVolume);
     *this = GpuVolume{};
 }

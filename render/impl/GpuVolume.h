@@ -1,5 +1,5 @@
 // The gel on the GPU: its density texture, the occupancy grid for empty-space skipping, and
-// the per-frame light volumes (one per light slot) with the in-scatter volume.
+// the per-frame light volumes (one per light slot) with the in-scatter and highlight volumes.
 #pragma once
 
 #include <Eigen/Geometry>
@@ -18,6 +18,7 @@ struct GpuVolume {
     GLuint density = 0, occupancy = 0;
     GLuint lightVolume[kMaxLights] = {};
     GLuint inScatter = 0;  // the lamps' light scattered towards the eye, per light voxel
+    GLuint highlight = 0;  // the lamps' light reflected off gel surfaces towards the eye
     Eigen::Vector3i dims = Eigen::Vector3i::Zero(), occupancyDims = Eigen::Vector3i::Ones();
     Eigen::Vector3i lightVolumeDims = Eigen::Vector3i::Zero();
     Eigen::Affine3f worldFromIndex = Eigen::Affine3f::Identity();

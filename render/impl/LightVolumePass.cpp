@@ -31,7 +31,11 @@ void computeLightVolumes(const Frame& f) {
     ShaderProgram& q = *f.programs.inScatter;
     setLightingUniforms(q, f);
     q.set("uEye", f.camera.eye);
+    q.set("uSpecular", tf.specular);
+    q.set("uShininess", std::max(tf.shininess, 1.0f));
+    q.set("uGradientFull", tf.gradientForFullSurface);
     gl.BindImageTexture(0, f.volume.inScatter, 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_RGBA32F);
+    gl.BindImageTexture(1, f.volume.highlight, 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_RGBA32F);
     dispatch();
     gl.MemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
     gl.Finish();

@@ -8,7 +8,7 @@
 
 namespace vitreo::render::impl {
 
-/// Fills the light and in-scatter volumes; nothing without a gel or lights.
+/// Fills the light, in-scatter and highlight volumes; nothing without a gel or lights.
 void computeLightVolumes(const Frame& frame);
 
 }  // namespace vitreo::render::impl

@@ -26,6 +26,7 @@ void bindLightingTextures(const Frame& f) {
                     v.present ? v.lightVolume[i] : t.dummy3d);
     }
     bindTexture(gl, kUnitInScatter, GL_TEXTURE_3D, v.present ? v.inScatter : t.dummy3d);
+    bindTexture(gl, kUnitHighlight, GL_TEXTURE_3D, v.present ? v.highlight : t.dummy3d);
 }
 
 void setLightingUniforms(ShaderProgram& p, const Frame& f) {

@@ -7,8 +7,8 @@
 namespace vitreo::render::impl {
 
 /// Binds the gel's density and occupancy, every light slot's shadow map (with the raw and the
-/// comparison sampler) and light volume, and the in-scatter volume; a placeholder wherever
-/// the frame has none.
+/// comparison sampler) and light volume, and the in-scatter and highlight volumes; a
+/// placeholder wherever the frame has none.
 void bindLightingTextures(const Frame& frame);
 
 /// Makes `program` current and sets the lights' and the gel's uniforms.

@@ -22,6 +22,7 @@ void bindSamplerUnits(ShaderProgram& p) {
     p.set("uTexture", kUnitMaterial);
     p.set("uLinear", kUnitLinear);
     p.set("uInScatter", kUnitInScatter);
+    p.set("uHighlight", kUnitHighlight);
     for (int i = 0; i < kMaxLights; ++i) {
         const std::string k = "[" + std::to_string(i) + "]";
         p.set("uShadowDepth" + k, kUnitShadowDepth + i);

@@ -10,8 +10,8 @@ constexpr int kMaxLights = Lights::kMaxSpotLights + Lights::kMaxDirectionalLight
 
 // Texture units, fixed per role (each sampler uniform has its own unit). The gel march's
 // samplers come first: llvmpipe generates much slower code for high sampler units.
-constexpr int kUnitDensity = 0, kUnitOccupancy = 1, kUnitInScatter = 2, kUnitOpaqueColor = 3,
-              kUnitOpaqueDepth = 4, kUnitLightVolume = 5,
+constexpr int kUnitDensity = 0, kUnitOccupancy = 1, kUnitInScatter = 2, kUnitHighlight = 3,
+              kUnitOpaqueColor = 4, kUnitOpaqueDepth = 5, kUnitLightVolume = 6,
               kUnitShadowDepth = kUnitLightVolume + kMaxLights,
               kUnitShadowCompare = kUnitShadowDepth + kMaxLights,
               kUnitMaterial = kUnitShadowCompare + kMaxLights, kUnitLinear = kUnitMaterial + 1;

@@ -36,11 +36,6 @@ void marchVolume(const Frame& f) {
     p.set("uAmbient", Eigen::Vector3f(f.ambient.colour * f.ambient.intensity));
     p.set("uAmbientCoaxial", f.ambient.coaxial ? 1 : 0);
     p.set("uInterreflection", f.interreflection);
-    if (highlights) {
-        p.set("uSpecular", f.transfer.specular);
-        p.set("uShininess", std::max(f.transfer.shininess, 1.0f));
-        p.set("uGradientFull", f.transfer.gradientForFullSurface);
-    }
     gl.BindVertexArray(f.targets.emptyVao);
     gl.DrawArrays(GL_TRIANGLES, 0, 3);
     gl.Finish();
