@@ -3,18 +3,23 @@
 
 #include <chrono>
 #include <cstdio>
+#include <exception>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <optional>
+#include <thread>
 
 #include "core/Error.h"
 #include "tools/commands/Commands.h"
 #include "tools/commands/FrameRange.h"
 #include "tools/common/AtomicFile.h"
+#include "tools/common/BoundedQueue.h"
 #include "tools/common/Cli.h"
 #include "tools/common/MemoryBudget.h"
 #include "tools/common/Progress.h"
 #include "tools/common/Timing.h"
 #include "tools/imaging/ImageFile.h"
+#include "tools/imaging/VideoFile.h"
 #include "tools/scene/FrameCache.h"
 #include "tools/scene/SceneRenderer.h"
 #include "tools/scene/Vitrectomy.h"
@@ -22,6 +27,24 @@
 namespace vitreo {
 
 namespace fs = std::filesystem;
+
+namespace {
+
+// A simulated frame on its way to the renderer.
+struct SimulatedFrame {
+    int index = 0;
+    FrameState state;
+    openvdb::FloatGrid::Ptr density;
+};
+
+// A rendered frame on its way to the files.
+struct RenderedFrame {
+    std::size_t slot = 0;  // its entry in the summary
+    std::string file;
+    render::Image image;
+};
+
+}  // namespace
 
 int runRender(const Args& args) {
     ArgParser p("vitreo render",
@@ -41,6 +64,10 @@ int runRender(const Args& args) {
             {"--max-memory"}, "SIZE",
             "memory the command may plan to use (4G, 512M, ...); inputs estimated to need more are "
             "refused before allocating (default: 3/4 of physical memory)")
+        .option({"--video"}, "FILE",
+                "also encode the sequence as it renders: FILE.mp4 or .mkv (H.264) or .webm (VP9), "
+                "at the scene's frame rate")
+        .flag({"--no-png"}, "write no image files (with --video)")
         .flag({"--quiet"}, "print nothing but errors");
     if (!p.parse(args)) return 0;
     if (p.has("--max-memory")) setMemoryBudget(parseMemorySize(p.get("--max-memory")));
@@ -61,6 +88,13 @@ int runRender(const Args& args) {
         render::parseGlBackend(p.has("--gl") ? p.get("--gl") : scene.render.gl);
     const fs::path outDir = p.get("-o");
     const bool quiet = p.has("--quiet");
+    std::optional<fs::path> videoPath;
+    if (p.has("--video")) {
+        videoPath = fs::path(p.get("--video"));
+        videoCodecFor(*videoPath);  // an unknown extension is refused before any work
+    }
+    const bool writePngs = !p.has("--no-png");
+    if (!writePngs && !videoPath) throw UsageError("--no-png needs --video FILE");
 
     // Everything that can fail on bad input (meshes, the lattice's memory, the GL context)
     // comes before the output folder is touched.
@@ -68,43 +102,103 @@ int runRender(const Args& args) {
     std::unique_ptr<Vitrectomy> sim;
     if (!cache) sim = std::make_unique<Vitrectomy>(scene);
     if (cache) checkCacheFrames(*cache, first, last);
+    if (videoPath && videoPath->has_parent_path() && videoPath->parent_path() != outDir &&
+        !fs::is_directory(videoPath->parent_path()))
+        throw IoError(videoPath->string() + ": folder does not exist");
     prepareOutputFolder(outDir);
     removeStaleTemporaries(outDir);
+    if (videoPath && videoPath->has_parent_path() && videoPath->parent_path() != outDir)
+        removeStaleTemporaries(videoPath->parent_path());
     installInterruptHandler();
     if (!quiet)
         std::cerr << "vitreo render: " << scene.file.string() << " frames " << first << ":" << last
                   << " at " << width << "x" << height << " -> " << outDir.string() << "/\n";
     Progress progress("render", last - first + 1, quiet);
-    nlohmann::json frames = nlohmann::json::array();
-    for (int f = first; f <= last && !interrupted(); ++f) {
-        FrameState state;
-        openvdb::FloatGrid::Ptr density;
-        if (cache) {
-            // sim_ms is the simulation's time as recorded in the cache.
-            density = readCacheFrame(*cache, f, scene.instruments.size(), state);
-        } else {
-            state = sim->advanceTo(f);
-            density = sim->density();
+    std::unique_ptr<VideoFile> video;
+    if (videoPath) video = std::make_unique<VideoFile>(*videoPath, cv::Size(width, height), scene.fps);
+
+    // Three stages overlap: frame N+1 simulates while frame N renders (here, on the GL
+    // context's thread) and frame N-1 is encoded. Each stage takes the frames in order and
+    // none shares state with another, so the files are the same as one after another.
+    const auto tStart = SteadyClock::now();
+    BoundedQueue<SimulatedFrame> simulated(1);
+    BoundedQueue<RenderedFrame> rendered(2);
+    std::exception_ptr simError, renderError, writeError;
+    std::vector<double> writeMs(std::size_t(last - first + 1), 0.0);
+    std::thread simulator([&] {
+        try {
+            for (int f = first; f <= last && !interrupted(); ++f) {
+                SimulatedFrame s{f, {}, nullptr};
+                if (cache) {
+                    // sim_ms is the simulation's time as recorded in the cache.
+                    s.density = readCacheFrame(*cache, f, scene.instruments.size(), s.state);
+                } else {
+                    s.state = sim->advanceTo(f);
+                    s.density = sim->density();
+                }
+                if (!simulated.push(std::move(s))) break;
+            }
+        } catch (...) {
+            simError = std::current_exception();
         }
-        const auto t0 = SteadyClock::now();
-        const std::string file = scene.outputPattern.fileName(f);
-        render::Image image = renderer.renderFrame(density.get(), state.poses, state.timeS,
-                                                   scene.outputPattern.linear());
-        writeImage(outDir / file, image);
-        const double renderMs = msSince(t0);
-        nlohmann::json entry = frameSummaryJson(state);
-        entry["file"] = file;
-        entry["render_ms"] = renderMs;
-        frames.push_back(std::move(entry));
-        char detail[96];
-        std::snprintf(detail, sizeof detail, "sim %.0f ms, render %.0f ms", state.simMs, renderMs);
-        progress.step(f - first + 1, detail);
+        simulated.close();
+    });
+    std::thread writer([&] {
+        try {
+            while (std::optional<RenderedFrame> r = rendered.pop()) {
+                const auto t0 = SteadyClock::now();
+                if (writePngs) writeImage(outDir / r->file, r->image);
+                if (video) video->write(r->image);
+                writeMs[r->slot] = msSince(t0);
+            }
+        } catch (...) {
+            writeError = std::current_exception();
+            rendered.close();
+            simulated.close();
+        }
+    });
+    nlohmann::json frames = nlohmann::json::array();
+    try {
+        while (std::optional<SimulatedFrame> s = simulated.pop()) {
+            if (interrupted()) break;
+            const auto t0 = SteadyClock::now();
+            const std::string file = scene.outputPattern.fileName(s->index);
+            render::Image image = renderer.renderFrame(s->density.get(), s->state.poses,
+                                                       s->state.timeS, scene.outputPattern.linear());
+            const double renderMs = msSince(t0);
+            nlohmann::json entry = frameSummaryJson(s->state);
+            if (writePngs) entry["file"] = file;
+            entry["render_ms"] = renderMs;
+            frames.push_back(std::move(entry));
+            if (!rendered.push({frames.size() - 1, file, std::move(image)})) break;
+            char detail[96];
+            std::snprintf(detail, sizeof detail, "sim %.0f ms, render %.0f ms", s->state.simMs,
+                          renderMs);
+            progress.step(s->index - first + 1, detail);
+        }
+    } catch (...) {
+        renderError = std::current_exception();
     }
+    simulated.close();
+    rendered.close();  // the writer still drains what was rendered
+    simulator.join();
+    writer.join();
+    for (const std::exception_ptr& e : {simError, renderError, writeError})
+        if (e) std::rethrow_exception(e);
+    const double wallS = msSince(tStart) / 1e3;
     progress.finish();
     if (interrupted()) {
         std::cerr << "vitreo render: interrupted; the frames written are complete, re-run to "
                      "finish\n";
-        return 130;
+        return 130;  // an unfinished video is removed: it would not hold the sequence
+    }
+    if (video) video->finish();
+    double simTotal = 0, renderTotal = 0, writeTotal = 0;
+    for (std::size_t i = 0; i < frames.size(); ++i) {
+        frames[i]["write_ms"] = writeMs[i];
+        simTotal += frames[i]["sim_ms"].get<double>();
+        renderTotal += frames[i]["render_ms"].get<double>();
+        writeTotal += writeMs[i];
     }
     nlohmann::json summary{{"scene", scene.file.string()},
                            {"title", scene.title},
@@ -113,7 +207,14 @@ int runRender(const Args& args) {
                            {"gl", render::toString(backend)},
                            {"source", cache ? "cache" : "simulation"},
                            {"frames", frames},
+                           {"totals",
+                            {{"frames", frames.size()},
+                             {"wall_s", wallS},
+                             {"sim_ms", simTotal},
+                             {"render_ms", renderTotal},
+                             {"write_ms", writeTotal}}},
                            {"peak_rss_mb", peakRssMb()}};
+    if (videoPath) summary["video"] = videoPath->string();
     writeTextAtomically(p.has("--summary") ? fs::path(p.get("--summary")) : outDir / "summary.json",
                         summary.dump(2) + "\n");
     if (!quiet)

@@ -1,6 +1,6 @@
 // `vitreo render` / `vitreo simulate` end to end, as a user runs them: one-line errors with a
 // non-zero exit code and nothing written for bad input; the same bytes across runs, thread
-// counts and cache-versus-direct rendering.
+// counts and cache-versus-direct rendering; the video beside the frames.
 #include <gtest/gtest.h>
 
 #include "RunVitreo.h"
@@ -11,6 +11,8 @@
 #include <filesystem>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -283,4 +285,65 @@ TEST(RenderCommand, TruncatedFundusImageIsOneLineAndWritesNothing) {
     EXPECT_NE(r.all().find("truncated PNG"), std::string::npos) << r.all();
     EXPECT_EQ(r.all().find("libpng"), std::string::npos) << r.all();
     EXPECT_FALSE(fs::exists(dir / "out"));
+}
+
+// The video encoded as the sequence renders, decoded again here: one frame per PNG, each close
+// to its PNG. H.264 at constant rate factor 18 keeps the mean absolute error under 2 of 255 on
+// these images; 4 leaves room for the codec's blocks at 64x48 (a macroblock is 16 px).
+TEST(RenderCommand, VideoHoldsEveryFrameCloseToItsPng) {
+    const fs::path out = tempDir("video");
+    const fs::path video = out / "sequence.mp4";
+    const RunResult r = runCommandLine("render " + kTiny + " --size 160x120 --quiet -o " +
+                                       out.string() + " --video " + video.string());
+    ASSERT_EQ(r.exitCode, 0) << r.all();
+    cv::VideoCapture capture(video.string(), cv::CAP_FFMPEG);
+    ASSERT_TRUE(capture.isOpened());
+    EXPECT_NEAR(capture.get(cv::CAP_PROP_FPS), 24.0, 1e-3);
+    int n = 0;
+    cv::Mat frame;
+    while (capture.read(frame)) {
+        char name[32];
+        std::snprintf(name, sizeof name, "frame_%04d.png", n);
+        const cv::Mat png = cv::imread((out / name).string(), cv::IMREAD_COLOR);
+        ASSERT_FALSE(png.empty()) << name;
+        ASSERT_EQ(frame.size(), png.size());
+        cv::Mat diff;
+        cv::absdiff(frame, png, diff);
+        const cv::Scalar mean = cv::mean(diff);
+        EXPECT_LT((mean[0] + mean[1] + mean[2]) / 3, 4.0) << name;
+        ++n;
+    }
+    EXPECT_EQ(n, 3);
+    const nlohmann::json summary = nlohmann::json::parse(readFile(out / "summary.json"));
+    EXPECT_EQ(summary["video"], video.string());
+    EXPECT_EQ(summary["totals"]["frames"], 3);
+    for (const auto& e : fs::directory_iterator(out))
+        EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos);
+
+    // --no-png: the video and the summary, no image files.
+    const fs::path only = tempDir("video-only");
+    const RunResult v = runCommandLine("render " + kTiny + " --quiet --no-png -o " + only.string() +
+                                       " --video " + (only / "s.webm").string());
+    ASSERT_EQ(v.exitCode, 0) << v.all();
+    EXPECT_TRUE(fs::exists(only / "s.webm"));
+    EXPECT_FALSE(fs::exists(only / "frame_0000.png"));
+    cv::VideoCapture webm((only / "s.webm").string(), cv::CAP_FFMPEG);
+    int m = 0;
+    while (webm.read(frame)) ++m;
+    EXPECT_EQ(m, 3);
+}
+
+TEST(RenderCommand, VideoOptionsAreCheckedBeforeAnythingIsWritten) {
+    const fs::path out = tempDir("video-bad");
+    fs::remove_all(out);
+    const RunResult ext = runCommandLine("render " + kTiny + " --quiet -o " + out.string() +
+                                         " --video " + (out / "s.avi").string());
+    EXPECT_EQ(ext.exitCode, 1);
+    EXPECT_EQ(lineCount(ext.err), 1u) << ext.err;
+    EXPECT_NE(ext.err.find("s.avi"), std::string::npos) << ext.err;
+    EXPECT_NE(ext.err.find(".mp4"), std::string::npos) << ext.err;
+    const RunResult alone = runCommandLine("render " + kTiny + " --quiet --no-png -o " + out.string());
+    EXPECT_EQ(alone.exitCode, 2);
+    EXPECT_NE(alone.err.find("--video"), std::string::npos) << alone.err;
+    EXPECT_FALSE(fs::exists(out));
 }
