@@ -126,9 +126,12 @@ float meshVisibility(int i, vec3 p, vec3 n, bool soft) {
         float dB = max(sum / float(count) * uShadowFar[i], 1e-3);
         filterUv = clamp(k * R * (dQ - dB) / (dB * dQ), uShadowTexel[i], 0.1);
         // 32 taps: the profile across an edge rises in steps of 1/32, so its 10-90 % width is
-        // found within a few per cent.
+        // found within a few per cent. llvmpipe runs an if's body for every pixel of a group
+        // whatever the condition, but leaves a loop once no pixel's count goes on: the trip
+        // count is 0 where no blocker was found, so lit groups skip the filter.
         float lit = 0.0;
-        for (int s = 0; s < 32; ++s)
+        int taps = count > 0 ? 32 : 0;
+        for (int s = 0; s < taps; ++s)
             lit += textureLod(uShadowCompare[i], vec3(uv + vogelDisc(s, 32) * filterUv, ref), 0.0);
         return lit / 32.0;
     }

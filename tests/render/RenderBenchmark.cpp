@@ -46,17 +46,24 @@ void runFrames(benchmark::State& state, int grid, int width, int height, bool co
     Renderer r(context(), rs);
     scene.load(r);
     r.render(scene.camera, scene.lights);  // warm-up: shader variants, texture residency
-    double samples = 0, marchMs = 0, lightMs = 0;
+    double samples = 0, marchMs = 0, lightMs = 0, shadowMs = 0, meshMs = 0, readbackMs = 0;
     for (auto _ : state) {
         Image img = r.render(scene.camera, scene.lights);
         benchmark::DoNotOptimize(img.data);
-        samples += r.lastFrameStats().volumeSamples;
-        marchMs += r.lastFrameStats().volumeMs;
-        lightMs += r.lastFrameStats().lightVolumeMs;
+        const FrameStats& s = r.lastFrameStats();
+        samples += s.volumeSamples;
+        marchMs += s.volumeMs;
+        lightMs += s.lightVolumeMs;
+        shadowMs += s.shadowMapMs;
+        meshMs += s.meshMs;
+        readbackMs += s.readbackMs;
     }
     const double n = double(state.iterations());
+    state.counters["shadow_ms"] = shadowMs / n;
     state.counters["light_ms"] = lightMs / n;
+    state.counters["mesh_ms"] = meshMs / n;
     state.counters["march_ms"] = marchMs / n;
+    state.counters["readback_ms"] = readbackMs / n;
     state.counters["peak_rss_MB"] = peakRssMb();
     if (countSamples) state.counters["samples_per_s"] = samples / (marchMs / 1e3);
 }

@@ -115,7 +115,8 @@ int runRender(const Args& args) {
                   << " at " << width << "x" << height << " -> " << outDir.string() << "/\n";
     Progress progress("render", last - first + 1, quiet);
     std::unique_ptr<VideoFile> video;
-    if (videoPath) video = std::make_unique<VideoFile>(*videoPath, cv::Size(width, height), scene.fps);
+    if (videoPath)
+        video = std::make_unique<VideoFile>(*videoPath, cv::Size(width, height), scene.fps);
 
     // Three stages overlap: frame N+1 simulates while frame N renders (here, on the GL
     // context's thread) and frame N-1 is encoded. Each stage takes the frames in order and
@@ -163,8 +164,8 @@ int runRender(const Args& args) {
             if (interrupted()) break;
             const auto t0 = SteadyClock::now();
             const std::string file = scene.outputPattern.fileName(s->index);
-            render::Image image = renderer.renderFrame(s->density.get(), s->state.poses,
-                                                       s->state.timeS, scene.outputPattern.linear());
+            render::Image image = renderer.renderFrame(
+                s->density.get(), s->state.poses, s->state.timeS, scene.outputPattern.linear());
             const double renderMs = msSince(t0);
             nlohmann::json entry = frameSummaryJson(s->state);
             if (writePngs) entry["file"] = file;

@@ -10,9 +10,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
-#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -342,7 +342,8 @@ TEST(RenderCommand, VideoOptionsAreCheckedBeforeAnythingIsWritten) {
     EXPECT_EQ(lineCount(ext.err), 1u) << ext.err;
     EXPECT_NE(ext.err.find("s.avi"), std::string::npos) << ext.err;
     EXPECT_NE(ext.err.find(".mp4"), std::string::npos) << ext.err;
-    const RunResult alone = runCommandLine("render " + kTiny + " --quiet --no-png -o " + out.string());
+    const RunResult alone =
+        runCommandLine("render " + kTiny + " --quiet --no-png -o " + out.string());
     EXPECT_EQ(alone.exitCode, 2);
     EXPECT_NE(alone.err.find("--video"), std::string::npos) << alone.err;
     EXPECT_FALSE(fs::exists(out));
