@@ -40,6 +40,33 @@ void validate(const RenderSettings& rs) {
         throw ValueError("light volume resolution must be >= 4 and occupancy block >= 1");
 }
 
+// What the shadow maps are drawn from, as numbers (equal keys, equal maps): each light's
+// place, aim and reach, and the shadow casters with their placements; the scene's bounds, which
+// set the frusta, from every mesh and the gel's box.
+std::vector<double> shadowMapKey(const std::vector<impl::GpuLight>& lights,
+                                 const std::vector<impl::MeshDraw>& meshes,
+                                 const impl::GpuVolume& volume) {
+    std::vector<double> k;
+    auto put = [&](const auto& m) {
+        for (Eigen::Index i = 0; i < m.size(); ++i) k.push_back(double(m.data()[i]));
+    };
+    for (const impl::GpuLight& l : lights) {
+        k.insert(k.end(), {double(l.type), double(l.wantsShadow), double(l.tanHalfFov)});
+        put(l.position);
+        put(l.direction);
+    }
+    for (const impl::MeshDraw& m : meshes) {
+        k.insert(k.end(), {double(m.mesh->generation), double(m.material.castsShadow)});
+        put(m.worldFromObject.matrix());
+    }
+    k.push_back(double(volume.present));
+    if (volume.present) {
+        put(volume.dims);
+        put(volume.worldFromIndex.matrix());
+    }
+    return k;
+}
+
 void validate(const std::vector<MeshInstance>& instances) {
     for (const MeshInstance& inst : instances) {
         if (!inst.mesh) throw ValueError("mesh instance without a mesh");
@@ -69,6 +96,10 @@ struct Renderer::State {
     impl::GpuMeshCache meshCache;
     impl::MaterialTextures textures;
     std::vector<impl::MeshDraw> meshes;
+    // What the last frame's shadow maps and light volumes were made from (empty: nothing
+    // valid), and the gel's upload count that the light volumes' key includes.
+    std::vector<double> shadowKey, lightKey;
+    std::uint64_t volumeVersion = 0;
 
     State(GlContext& c, RenderSettings s) : context(c), gl(c.gl()), settings(std::move(s)) {}
 };
@@ -122,6 +153,7 @@ void Renderer::setTransferFunction(const TransferFunction& transfer) {
 void Renderer::setVolume(const VolumeData* volume) {
     State& s = *mState;
     s.context.makeCurrent();
+    ++s.volumeVersion;
     if (!volume || volume->empty()) {
         s.volume.present = false;
         return;
@@ -174,13 +206,33 @@ Image Renderer::renderFrame(const Camera& camera, const Lights& lights, bool lin
     if (s.volume.present) f.indexFromWorld = s.volume.worldFromIndex.inverse().matrix();
 
     s.context.makeCurrent();
+    // Work not done twice: the shadow maps when neither the lights nor the casters moved, the
+    // light volumes when the gel and its optics did not change either (a second camera on the
+    // same scene: the stereo microscope's other eye). The in-scatter towards the eye is redone.
+    std::vector<double> shadowKey = shadowMapKey(f.lights, s.meshes, s.volume);
+    const bool drawShadows = s.shadowKey.empty() || shadowKey != s.shadowKey;
+    std::vector<double> lightKey = shadowKey;
+    lightKey.push_back(double(s.volumeVersion));
+    for (const Eigen::Vector3f& v : {s.transfer.absorption, s.transfer.scattering})
+        lightKey.insert(lightKey.end(), {double(v.x()), double(v.y()), double(v.z())});
+    lightKey.insert(lightKey.end(),
+                    {double(s.transfer.anisotropy), double(s.transfer.similarityTransport),
+                     double(s.transfer.densityCutoff), double(s.transfer.shadowGain)});
+    const bool march = s.lightKey.empty() || lightKey != s.lightKey;
+    // Invalid until the passes have run.
+    s.shadowKey.clear();
+    s.lightKey.clear();
     auto t0 = Clock::now();
-    impl::renderShadowMaps(f);
+    impl::renderShadowMaps(f, drawShadows);
     s.stats.shadowMapMs = msSince(t0);
+    s.stats.shadowMapsReused = !drawShadows;
+    s.shadowKey = std::move(shadowKey);
     impl::bindLightingTextures(f);
     t0 = Clock::now();
-    impl::computeLightVolumes(f);
+    impl::computeLightVolumes(f, march);
     s.stats.lightVolumeMs = msSince(t0);
+    s.stats.lightVolumesReused = !march;
+    s.lightKey = std::move(lightKey);
     t0 = Clock::now();
     impl::renderMeshes(f);
     s.stats.meshMs = msSince(t0);

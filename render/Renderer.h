@@ -47,6 +47,9 @@ struct FrameStats {
     double shadowMapMs = 0, lightVolumeMs = 0, meshMs = 0, volumeMs = 0, readbackMs = 0;
     double totalMs = 0;
     double volumeSamples = 0;  // only with RenderSettings::countSamples
+    /// The last frame's shadow maps / light volumes held (the lights, the casters and the gel
+    /// were as before), so they were not made again.
+    bool shadowMapsReused = false, lightVolumesReused = false;
 };
 
 class Renderer {

@@ -28,6 +28,7 @@ GpuMesh upload(const GlFunctions& gl, const Mesh& m) {
                   m.indices.data(), GL_STATIC_DRAW);
     g.indexCount = static_cast<GLsizei>(m.indices.size());
     for (const Eigen::Vector3f& p : m.positions) g.bounds.extend(p);
+    g.generation = m.generation();
     gl.BindVertexArray(0);
     return g;
 }

@@ -7,7 +7,7 @@
 
 namespace vitreo::render::impl {
 
-void computeLightVolumes(const Frame& f) {
+void computeLightVolumes(const Frame& f, bool march) {
     if (!f.volume.present || f.lights.empty()) return;
     const GlFunctions& gl = f.gl;
     const RenderSettings& rs = f.settings;
@@ -22,7 +22,7 @@ void computeLightVolumes(const Frame& f) {
     p.set("uShadowStep", rs.shadowStepVoxels);
     p.set("uGain", tf.shadowGain);
     p.set("uMinT", rs.minTransmittance);
-    for (std::size_t i = 0; i < f.lights.size(); ++i) {
+    for (std::size_t i = 0; march && i < f.lights.size(); ++i) {
         p.set("uLight", int(i));
         gl.BindImageTexture(0, f.volume.lightVolume[i], 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_RGBA32F);
         dispatch();

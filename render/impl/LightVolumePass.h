@@ -9,6 +9,8 @@
 namespace vitreo::render::impl {
 
 /// Fills the light, in-scatter and highlight volumes; nothing without a gel or lights.
-void computeLightVolumes(const Frame& frame);
+/// Fills the light volumes (when `march`; false: the last frame's still hold) and the
+/// in-scatter volume.
+void computeLightVolumes(const Frame& frame, bool march);
 
 }  // namespace vitreo::render::impl

@@ -120,7 +120,7 @@ float nearestCasterMm(const Frame& f, const Eigen::Vector3f& p) {
 
 }  // namespace
 
-void renderShadowMaps(Frame& f) {
+void renderShadowMaps(Frame& f, bool draw) {
     bool anyCaster = false;
     const Eigen::AlignedBox3f bounds = sceneBounds(f, anyCaster);
     const GlFunctions& gl = f.gl;
@@ -132,7 +132,7 @@ void renderShadowMaps(Frame& f) {
         fitShadowFrustum(l, bounds);
         l.nearestCaster = nearestCasterMm(f, l.position);
         l.shadowed = l.wantsShadow && anyCaster;
-        if (l.shadowed) drawShadowMap(f, l, f.targets.shadowFbo[i]);
+        if (l.shadowed && draw) drawShadowMap(f, l, f.targets.shadowFbo[i]);
     }
     gl.Finish();
 }

@@ -1,4 +1,5 @@
-// Identical bytes across runs and across llvmpipe thread counts; OSMesa vs EGL within 1/255.
+// Identical bytes across runs and across llvmpipe thread counts; OSMesa vs EGL within 1/255;
+// shadow maps and light volumes kept from the last frame only while what they depend on holds.
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -45,6 +46,44 @@ TEST(Determinism, IdenticalBytesAcrossRuns) {
     test::writePng(outputDir() + "/full_scene_96x72.png", a);  // for a look
     ASSERT_EQ(a.total() * a.elemSize(), b.total() * b.elemSize());
     EXPECT_EQ(0, std::memcmp(a.data, b.data, a.total() * a.elemSize()));
+}
+
+// A second camera on the same scene keeps the shadow maps and light volumes, and its image is
+// the bytes a fresh renderer makes; moving the lamp redoes both, a new upload of the gel the
+// light volumes alone.
+TEST(Determinism, KeptLightingEqualsLightingMadeAgain) {
+    test::FullScene scene(48);
+    Camera other = scene.camera;
+    other.eye += Eigen::Vector3f(1.5f, 0.0f, 0.0f);  // the stereo microscope's other eye
+    auto bytesEqual = [](const Image& a, const Image& b) {
+        return a.total() == b.total() &&
+               std::memcmp(a.data, b.data, a.total() * a.elemSize()) == 0;
+    };
+    Renderer fresh(test::sharedContext(), smallSettings());
+    scene.load(fresh);
+    const Image expected = fresh.render(other, scene.lights);
+    EXPECT_FALSE(fresh.lastFrameStats().shadowMapsReused);
+    EXPECT_FALSE(fresh.lastFrameStats().lightVolumesReused);
+
+    Renderer r(test::sharedContext(), smallSettings());
+    scene.load(r);
+    r.render(scene.camera, scene.lights);
+    const Image kept = r.render(other, scene.lights);
+    EXPECT_TRUE(r.lastFrameStats().shadowMapsReused);
+    EXPECT_TRUE(r.lastFrameStats().lightVolumesReused);
+    EXPECT_TRUE(bytesEqual(kept, expected));
+
+    Lights moved = scene.lights;
+    moved.spots.at(0).position += Eigen::Vector3f(0.5f, 0.0f, 0.0f);
+    r.render(other, moved);
+    EXPECT_FALSE(r.lastFrameStats().shadowMapsReused);
+    EXPECT_FALSE(r.lastFrameStats().lightVolumesReused);
+    r.render(other, moved);
+    EXPECT_TRUE(r.lastFrameStats().lightVolumesReused);
+    r.setVolume(&scene.gel);
+    r.render(other, moved);
+    EXPECT_TRUE(r.lastFrameStats().shadowMapsReused);
+    EXPECT_FALSE(r.lastFrameStats().lightVolumesReused);
 }
 
 // Run by IdenticalBytesAcrossThreadCounts in a child process (LP_NUM_THREADS must be set

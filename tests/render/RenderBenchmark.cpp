@@ -47,8 +47,14 @@ void runFrames(benchmark::State& state, int grid, int width, int height, bool co
     scene.load(r);
     r.render(scene.camera, scene.lights);  // warm-up: shader variants, texture residency
     double samples = 0, marchMs = 0, lightMs = 0, shadowMs = 0, meshMs = 0, readbackMs = 0;
+    // The lamp moves by a micrometre from frame to frame, so that every frame makes its shadow
+    // maps and light volumes anew, as when the instruments move (the renderer keeps them for
+    // a frame whose lights, casters and gel are the last one's).
+    Lights lights = scene.lights;
+    int frame = 0;
     for (auto _ : state) {
-        Image img = r.render(scene.camera, scene.lights);
+        if (!lights.spots.empty()) lights.spots[0].position.x() += (frame++ % 2 ? -1e-3f : 1e-3f);
+        Image img = r.render(scene.camera, lights);
         benchmark::DoNotOptimize(img.data);
         const FrameStats& s = r.lastFrameStats();
         samples += s.volumeSamples;
