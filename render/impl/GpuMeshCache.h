@@ -16,7 +16,7 @@ namespace vitreo::render::impl {
 struct GpuMesh {
     GLuint vao = 0, buffers[4] = {0, 0, 0, 0};  // positions, normals, uvs, indices
     GLsizei indexCount = 0;
-    Eigen::AlignedBox3f bounds;  // object space
+    Eigen::AlignedBox3f bounds;    // object space
     std::uint64_t generation = 0;  // the Mesh's (Mesh::generation)
 };
 

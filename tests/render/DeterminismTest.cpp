@@ -56,8 +56,7 @@ TEST(Determinism, KeptLightingEqualsLightingMadeAgain) {
     Camera other = scene.camera;
     other.eye += Eigen::Vector3f(1.5f, 0.0f, 0.0f);  // the stereo microscope's other eye
     auto bytesEqual = [](const Image& a, const Image& b) {
-        return a.total() == b.total() &&
-               std::memcmp(a.data, b.data, a.total() * a.elemSize()) == 0;
+        return a.total() == b.total() && std::memcmp(a.data, b.data, a.total() * a.elemSize()) == 0;
     };
     Renderer fresh(test::sharedContext(), smallSettings());
     scene.load(fresh);
