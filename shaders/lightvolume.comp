@@ -9,7 +9,6 @@ layout(rgba32f, binding = 0) uniform writeonly image3D uOut;
 uniform int uLight;
 uniform float uShadowStep;  // voxels
 uniform float uGain;        // vdb_render's -gain: attenuation / (1 + gain * t)
-uniform float uMinT;
 
 void fill(int i) {
     ivec3 cell = ivec3(gl_GlobalInvocationID);
@@ -34,20 +33,17 @@ void fill(int i) {
     vec3 sigmaT = (uAbsorption + uScattering * (1.0 - uForwardShare)) * mmPerVoxel;
     vec3 invD = 1.0 / dIdx;
     float tEnd = min(exitT(pIdx, invD, vec3(-0.5), uDims - 0.5), tLight);
+    // Steps on multiples of the shadow step, counted up front: llvmpipe runs a branch's both
+    // sides for a group of invocations but leaves a loop once none of them goes on, so a
+    // fixed trip count with no test inside is the cheapest march (a density under the cutoff
+    // adds nothing by its mask).
     vec3 tau = vec3(0.0);
-    float t = 0.0;
-    while (t < tEnd) {
-        vec3 q = pIdx + dIdx * (t + 0.5 * uShadowStep);
-        if (!blockOccupied(q)) {
-            t = max(skipEmptyBlock(pIdx, invD, q), t + 1e-3);
-            t = uShadowStep * ceil(t / uShadowStep);
-            continue;
-        }
+    int steps = int(ceil(max(tEnd, 0.0) / uShadowStep));
+    for (int s = 0; s < steps; ++s) {
+        float t = float(s) * uShadowStep;
         float h = min(uShadowStep, tEnd - t);
         float d = densityAt(pIdx + dIdx * (t + 0.5 * h));
-        if (d >= uCutoff) tau += sigmaT * (d * h / (1.0 + uGain * t));
-        if (min(tau.r, min(tau.g, tau.b)) > -log(uMinT)) break;
-        t += h;
+        tau += sigmaT * ((d >= uCutoff ? d : 0.0) * h / (1.0 + uGain * t));
     }
     float vis = meshVisibility(i, pWorld, vec3(0.0), false);
     imageStore(uOut, cell, vec4(exp(-tau), vis));

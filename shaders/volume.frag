@@ -91,10 +91,10 @@ void main() {
         t = tNext;
         float rho = densityAt(pIdx);
         samples += 1.0;
-        if (rho < uCutoff) {
-            continue;
-        }
-        vec3 dT = exp(-sigmaT * (rho * h));
+        // Under the cutoff a sample adds nothing: a mask, not a branch (llvmpipe would run
+        // the rest for the group of pixels anyway).
+        float on = rho >= uCutoff ? 1.0 : 0.0;
+        vec3 dT = exp(-sigmaT * (rho * h * on));
         vec3 inScatter = ambient;
         if (uLightCount > 0)
             inScatter += textureLod(uInScatter, texFromIndex(pIdx), 0.0).rgb /
@@ -103,7 +103,7 @@ void main() {
 #if GEL_HIGHLIGHTS
         // llvmpipe runs both sides of every branch under a mask, so optional work is compiled
         // in or out rather than skipped at run time.
-        highlight = textureLod(uHighlight, texFromIndex(pIdx), 0.0).rgb * min(h * voxelsPerMm, 1.0);
+        highlight = textureLod(uHighlight, texFromIndex(pIdx), 0.0).rgb * (min(h * voxelsPerMm, 1.0) * on);
 #endif
         L += T * (albedo * inScatter * (vec3(1.0) - dT) + highlight);
         T *= dT;

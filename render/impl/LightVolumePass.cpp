@@ -21,7 +21,6 @@ void computeLightVolumes(const Frame& f, bool march) {
     setLightingUniforms(p, f);
     p.set("uShadowStep", rs.shadowStepVoxels);
     p.set("uGain", tf.shadowGain);
-    p.set("uMinT", rs.minTransmittance);
     for (std::size_t i = 0; march && i < f.lights.size(); ++i) {
         p.set("uLight", int(i));
         gl.BindImageTexture(0, f.volume.lightVolume[i], 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_RGBA32F);
