@@ -69,6 +69,15 @@ void main() {
     // function scatters unchanged.
     ambient += uPhaseScale * INV_PI * uInterreflection;
 
+    // inScatterWeight along the ray: a quadratic in the distance s from the eye,
+    // |eye + s dir - lamp|^2 + R^2 = w0 + s (w1 + s) (1 without a spot in the first slot).
+    bool weighted = uLightCount > 0 && uLightType[0] == LIGHT_SPOT;
+    vec3 lampToEye = uEye - uLightPos[0];
+    float w0 = weighted ? dot(lampToEye, lampToEye) + uLightSourceRadius[0] * uLightSourceRadius[0]
+                        : 1.0;
+    float w1 = weighted ? 2.0 * dot(dir, lampToEye) : 0.0;
+    float w2 = weighted ? 1.0 : 0.0;
+
     vec3 T = vec3(1.0);
     vec3 L = vec3(0.0);
     float samples = 0.0;
@@ -81,7 +90,6 @@ void main() {
         float tNext = min(k * dt, tFar);
         k += 1.0;
         float h = tNext - t;
-        if (h <= 0.0) continue;
         vec3 pIdx = o + d * (t + 0.5 * h);
         if (!blockOccupied(pIdx)) {
             t = max(skipEmptyBlock(o, invD, pIdx), tNext);
@@ -97,8 +105,11 @@ void main() {
         vec3 dT = exp(-sigmaT * (rho * h * on));
         vec3 inScatter = ambient;
         if (uLightCount > 0)
+        {
+            float s = t - 0.5 * h;
             inScatter += textureLod(uInScatter, texFromIndex(pIdx), 0.0).rgb /
-                         inScatterWeight(uEye + dir * (t - 0.5 * h));
+                         (w0 + s * (w1 + s * w2));
+        }
         vec3 highlight = vec3(0.0);
 #if GEL_HIGHLIGHTS
         // llvmpipe runs both sides of every branch under a mask, so optional work is compiled
