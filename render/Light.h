@@ -56,6 +56,9 @@ struct AmbientLight {
     bool coaxial = false;
 };
 
+/// I(theta) / I0 for the spot's profile at cos(theta) from its axis (1 on the axis).
+float spotProfile(const SpotLight& spot, float cosAngle);
+
 /// The irradiance a spot gives at `p` on a surface facing it, without shadows: the law above,
 /// as the shaders evaluate it (shaders/lights.glsl, lightIncident).
 Eigen::Vector3f spotIrradiance(const SpotLight& spot, const Eigen::Vector3f& p);

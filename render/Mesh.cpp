@@ -5,6 +5,7 @@
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
+#include <algorithm>
 #include <assimp/Importer.hpp>
 #include <atomic>
 #include <cmath>
@@ -143,6 +144,22 @@ Mesh makeCylinder(float radiusMm, float lengthMm, int segments) {
             m.indices.insert(m.indices.end(), {centre, centre + 1 + s, centre + 2 + s});
     }
     return m;
+}
+
+PoleFrame poleFrame(const SurfaceMaterial& m) {
+    const Eigen::Vector3f axis = m.poleAxis.normalized();
+    const Eigen::Vector3f right = (m.poleRight - axis * axis.dot(m.poleRight)).normalized();
+    return {axis, right, right.cross(axis)};
+}
+
+Eigen::Vector2f aboutPoleUv(const SurfaceMaterial& m, const Eigen::Vector3f& p) {
+    const PoleFrame f = poleFrame(m);
+    const Eigen::Vector3f n = p.normalized();
+    const float rho = std::acos(std::clamp(n.dot(f.axis), -1.0f, 1.0f));
+    const Eigen::Vector2f t(n.dot(f.right), n.dot(f.up));
+    const float len = t.norm();
+    const Eigen::Vector2f dir = len > 1e-7f ? Eigen::Vector2f(t / len) : Eigen::Vector2f::Zero();
+    return Eigen::Vector2f::Constant(0.5f) + 0.5f * (rho / m.poleMaxAngleRad) * dir;
 }
 
 Mesh makeQuad(float sizeMm) {

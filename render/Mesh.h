@@ -100,6 +100,17 @@ struct SurfaceMaterial {
     float poleMaxAngleRad = 2.5f;
 };
 
+/// The orthonormal frame of an AboutPole mapping: the pole, the image's right (poleRight made
+/// orthogonal to the pole) and its up (right x pole).
+struct PoleFrame {
+    Eigen::Vector3f axis, right, up;
+};
+PoleFrame poleFrame(const SurfaceMaterial& material);
+
+/// The texture coordinates (u right, v up, in [0, 1] inside the image) that the AboutPole
+/// mapping gives the object-space point `p`, as shaders/mesh.frag computes them.
+Eigen::Vector2f aboutPoleUv(const SurfaceMaterial& material, const Eigen::Vector3f& p);
+
 struct MeshInstance {
     const Mesh* mesh = nullptr;  // read by Renderer::setMeshes only (it draws a GPU copy)
     Eigen::Affine3f worldFromObject = Eigen::Affine3f::Identity();

@@ -35,7 +35,8 @@ vec3 gelTransmittance(int i, vec3 p) {
 }
 
 // Texture coordinates about the pole (render::TextureMapping::AboutPole): azimuthal
-// equidistant, the angle from the pole mapped linearly to the radius.
+// equidistant, the angle from the pole mapped linearly to the radius (render::aboutPoleUv on
+// the CPU).
 vec2 uvAboutPole(vec3 objectPos) {
     vec3 n = normalize(objectPos);
     float rho = acos(clamp(dot(n, uPoleAxis), -1.0, 1.0));

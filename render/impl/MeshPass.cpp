@@ -30,11 +30,10 @@ void drawMeshes(const Frame& f) {
         const bool tex = d.texture != 0;
         p.set("uHasTexture", tex ? 1 : 0);
         p.set("uAboutPole", m.mapping == TextureMapping::AboutPole ? 1 : 0);
-        const Eigen::Vector3f axis = m.poleAxis.normalized();
-        const Eigen::Vector3f right = (m.poleRight - axis * axis.dot(m.poleRight)).normalized();
-        p.set("uPoleAxis", axis);
-        p.set("uPoleRight", right);
-        p.set("uPoleUp", Eigen::Vector3f(right.cross(axis)));
+        const PoleFrame pole = poleFrame(m);
+        p.set("uPoleAxis", pole.axis);
+        p.set("uPoleRight", pole.right);
+        p.set("uPoleUp", pole.up);
         p.set("uPoleMaxAngle", m.poleMaxAngleRad);
         bindTexture(gl, kUnitMaterial, GL_TEXTURE_2D, tex ? d.texture : f.targets.dummy2d);
         gl.BindVertexArray(d.mesh->vao);

@@ -27,22 +27,27 @@ Eigen::Matrix4f lookAtMatrix(const Eigen::Vector3f& eye, const Eigen::Vector3f& 
     return lightFromWorld;
 }
 
+// The world box around `box` placed by `worldFrom`.
+Eigen::AlignedBox3f worldBox(const Eigen::AlignedBox3f& box, const Eigen::Affine3f& worldFrom) {
+    Eigen::AlignedBox3f world;
+    for (int c = 0; c < 8; ++c) world.extend(worldFrom * box.corner(static_cast<Corner>(c)));
+    return world;
+}
+
 // World bounds of the meshes and the gel (the origin alone when there is neither).
 Eigen::AlignedBox3f sceneBounds(const Frame& f, bool& anyCaster) {
     Eigen::AlignedBox3f bounds;
     anyCaster = false;
     for (const MeshDraw& m : f.meshes) {
         if (m.mesh->bounds.isEmpty()) continue;
-        for (int c = 0; c < 8; ++c)
-            bounds.extend(m.worldFromObject * m.mesh->bounds.corner(static_cast<Corner>(c)));
+        bounds.extend(worldBox(m.mesh->bounds, m.worldFromObject));
         anyCaster = anyCaster || m.material.castsShadow;
     }
     if (f.volume.present) {
         const Eigen::AlignedBox3f box(
             Eigen::Vector3f::Constant(-0.5f),
             f.volume.dims.cast<float>() - Eigen::Vector3f::Constant(0.5f));
-        for (int c = 0; c < 8; ++c)
-            bounds.extend(f.volume.worldFromIndex * box.corner(static_cast<Corner>(c)));
+        bounds.extend(worldBox(box, f.volume.worldFromIndex));
     }
     if (bounds.isEmpty()) bounds.extend(Eigen::Vector3f::Zero());
     return bounds;
@@ -110,9 +115,7 @@ float nearestCasterMm(const Frame& f, const Eigen::Vector3f& p) {
     float nearest = INFINITY;
     for (const MeshDraw& m : f.meshes) {
         if (!m.material.castsShadow || m.mesh->bounds.isEmpty()) continue;
-        Eigen::AlignedBox3f world;
-        for (int c = 0; c < 8; ++c)
-            world.extend(m.worldFromObject * m.mesh->bounds.corner(static_cast<Corner>(c)));
+        const Eigen::AlignedBox3f world = worldBox(m.mesh->bounds, m.worldFromObject);
         nearest = std::min(nearest, std::sqrt(world.squaredExteriorDistance(p)));
     }
     return nearest;

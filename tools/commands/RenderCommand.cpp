@@ -102,13 +102,15 @@ int runRender(const Args& args) {
     std::unique_ptr<Vitrectomy> sim;
     if (!cache) sim = std::make_unique<Vitrectomy>(scene);
     if (cache) checkCacheFrames(*cache, first, last);
-    if (videoPath && videoPath->has_parent_path() && videoPath->parent_path() != outDir &&
-        !fs::is_directory(videoPath->parent_path()))
+    // The video's own folder, when it is not the output folder: it must exist already.
+    std::optional<fs::path> videoDir;
+    if (videoPath && videoPath->has_parent_path() && videoPath->parent_path() != outDir)
+        videoDir = videoPath->parent_path();
+    if (videoDir && !fs::is_directory(*videoDir))
         throw IoError(videoPath->string() + ": folder does not exist");
     prepareOutputFolder(outDir);
     removeStaleTemporaries(outDir);
-    if (videoPath && videoPath->has_parent_path() && videoPath->parent_path() != outDir)
-        removeStaleTemporaries(videoPath->parent_path());
+    if (videoDir) removeStaleTemporaries(*videoDir);
     installInterruptHandler();
     if (!quiet)
         std::cerr << "vitreo render: " << scene.file.string() << " frames " << first << ":" << last

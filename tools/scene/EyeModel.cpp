@@ -92,13 +92,7 @@ struct RetinaAlbedo {
 
     Eigen::Vector3f operator()(const Eigen::Vector3f& direction) const {
         if (rgb.empty()) return material.baseColor;
-        const Eigen::Vector3f axis = material.poleAxis.normalized();
-        const Eigen::Vector3f right = material.poleRight.normalized(), up = right.cross(axis);
-        const float rho = std::acos(std::clamp(direction.dot(axis), -1.0f, 1.0f));
-        const Eigen::Vector2f t(direction.dot(right), direction.dot(up));
-        const Eigen::Vector2f uv =
-            Eigen::Vector2f::Constant(0.5f) +
-            0.5f * (rho / material.poleMaxAngleRad) * (t.norm() > 1e-7f ? t.normalized() : t);
+        const Eigen::Vector2f uv = render::aboutPoleUv(material, direction);
         if (uv.x() < 0 || uv.x() > 1 || uv.y() < 0 || uv.y() > 1) return Eigen::Vector3f::Zero();
         const int cx = int(uv.x() * float(rgb.cols)), cy = int((1.0f - uv.y()) * float(rgb.rows));
         Eigen::Vector3f sum = Eigen::Vector3f::Zero();

@@ -72,13 +72,13 @@ double axisIntensityCd(const LampSpec& lamp, const render::SpotLight& spot) {
     if (spot.profile == render::SpotProfile::CosineLobe) {
         omega = 2 * M_PI / (spot.exponent + 1);
     } else {
-        const double outer = spot.coneAngleDeg * M_PI / 360, inner = outer * (1 - spot.falloff);
+        const double outer = spot.coneAngleDeg * M_PI / 360;
         constexpr int kSteps = 4096;
         omega = 0;
         for (int k = 0; k < kSteps; ++k) {
             const double theta = (k + 0.5) * outer / kSteps;
-            const double f = theta <= inner ? 1.0 : (outer - theta) / std::max(outer - inner, 1e-9);
-            omega += 2 * M_PI * f * std::sin(theta) * outer / kSteps;
+            omega += 2 * M_PI * render::spotProfile(spot, float(std::cos(theta))) *
+                     std::sin(theta) * outer / kSteps;
         }
     }
     return lamp.fluxLm / omega;

@@ -24,8 +24,6 @@ public:
                               double timeS, bool linear = false);
     const render::FrameStats& lastFrameStats() const { return mRenderer->lastFrameStats(); }
 
-    /// The lights of the scene at the given instrument poses.
-    render::Lights lights(const std::vector<PoseKey>& poses) const;
     render::Camera camera(double timeS) const;
     /// Switches for measurements (shadow studies render with and without): instruments cast
     /// shadows / are drawn at all.
@@ -39,6 +37,10 @@ public:
     void updateGelOptics();
 
 private:
+    /// The lamps and the microscope's light at the given instrument poses (renderFrame adds
+    /// the globe's interreflection, which needs the frame's meshes).
+    render::Lights lights(const std::vector<PoseKey>& poses) const;
+
     const Scene& mScene;
     int mWidth, mHeight;
     std::unique_ptr<render::GlContext> mContext;

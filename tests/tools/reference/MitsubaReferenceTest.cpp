@@ -83,13 +83,12 @@ Mesh shaft() {
     return m;
 }
 
-// What fills the globe and which light is compared. No gel: with `bounces`, the retina's
-// interreflection too.
+// What fills the globe (sigma_t 0: nothing) and which light is compared.
 struct Gel {
     float sigmaT = 0, albedo = 0, g = 0;
-    // All orders of scattering: Vitreo's similarity approximation against Mitsuba's paths of
-    // up to 64 events, the retina black so that the gel's own light is compared (the globe's
-    // interreflection is a different light that Vitreo leaves out).
+    // Paths of up to 64 events in Mitsuba. With gel: Vitreo's similarity approximation of its
+    // multiple scattering, the retina black so that the gel's own light is compared. Without:
+    // Vitreo's interreflection of the retina (render/Interreflection.h).
     bool allOrders = false;
 };
 
