@@ -48,7 +48,12 @@ find_package(OpenVDB REQUIRED)
 find_package(TBB REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(assimp REQUIRED)
+# OpenCV's codecs and video I/O are for the tests (independent decoders) and the video module:
+# the program's own images go through libpng, libjpeg and OpenEXR (tools/imaging/codecs/).
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
+find_package(PNG REQUIRED)
+find_package(JPEG REQUIRED)
+find_package(OpenEXR 3 CONFIG REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)

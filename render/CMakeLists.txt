@@ -38,6 +38,6 @@ add_custom_command(
 add_library(vitreo_render STATIC ${VITREO_RENDER_SOURCES} ${VITREO_EMBEDDED_SHADERS})
 vitreo_unity(vitreo_render)
 target_include_directories(vitreo_render PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(vitreo_render PUBLIC vitreo_error Eigen3::Eigen ${OpenCV_LIBS}
+target_link_libraries(vitreo_render PUBLIC vitreo_error Eigen3::Eigen opencv_core opencv_imgproc
                                     PRIVATE PkgConfig::OSMesa OpenGL::EGL OpenGL::OpenGL
                                             assimp::assimp vitreo_warnings)

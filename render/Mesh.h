@@ -68,7 +68,7 @@ Mesh makeCylinder(float radiusMm, float lengthMm, int segments = 32);
 /// A square in the z = 0 plane, centred on the origin, normal +z.
 Mesh makeQuad(float sizeMm);
 
-/// An 8-bit sRGB RGBA image made by the program, rows from the top.
+/// An 8-bit sRGB RGBA image, rows from the top.
 struct TextureImage {
     int width = 0, height = 0;
     std::vector<std::uint8_t> rgba;
@@ -90,9 +90,8 @@ struct SurfaceMaterial {
     float specular = 0.2f;
     float shininess = 32.0f;
     bool castsShadow = true;
-    /// Optional colour texture (sRGB) instead of baseColor: a file (PNG/JPEG) or an image
-    /// made in memory (shared, uploaded once per image).
-    std::optional<std::string> texturePath;
+    /// Optional colour texture (sRGB) instead of baseColor (shared, uploaded once per image;
+    /// the program decodes image files into it).
     std::shared_ptr<const TextureImage> textureImage;
     TextureMapping mapping = TextureMapping::Uv;
     Eigen::Vector3f poleAxis{0.0f, 0.0f, -1.0f};  // AboutPole, object space

@@ -12,7 +12,8 @@ target_link_libraries(vitreo_test_main PUBLIC GTest::gtest PRIVATE vitreo_warnin
 function(vitreo_add_test_suite name)
   cmake_parse_arguments(ARG "" "" "LABELS" ${ARGN})
   add_executable(${name} ${ARG_UNPARSED_ARGUMENTS})
-  target_link_libraries(${name} PRIVATE vitreo_test_main vitreo_warnings)
+  # OpenCV's own codecs and video reader: the tests' decoders, independent of the program's.
+  target_link_libraries(${name} PRIVATE vitreo_test_main vitreo_warnings opencv_imgcodecs opencv_videoio)
   target_compile_definitions(${name} PRIVATE
     VITREO_SOURCE_DIR="${PROJECT_SOURCE_DIR}" VITREO_BINARY_DIR="${CMAKE_BINARY_DIR}")
   set(labels "")

@@ -1,8 +1,6 @@
-// Reading material textures through OpenCV and uploading them as sRGB textures.
+// Uploading material textures as sRGB textures.
 #include "render/impl/MaterialTextures.h"
 
-#include <fstream>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "render/Error.h"
@@ -11,22 +9,6 @@
 namespace vitreo::render::impl {
 
 namespace {
-
-// RGBA, bottom row first (GL's first row is the bottom, uv v = 0).
-cv::Mat readTexture(const std::string& path) {
-    if (!std::ifstream(path, std::ios::binary)) throw IoError(path + ": cannot read the texture");
-    cv::Mat rgba;
-    try {
-        const cv::Mat img = cv::imread(path, cv::IMREAD_COLOR);
-        if (img.empty())
-            throw InputError(path + ": cannot read the texture (not an image OpenCV decodes)");
-        cv::cvtColor(img, rgba, cv::COLOR_BGR2RGBA);
-        cv::flip(rgba, rgba, 0);
-    } catch (const cv::Exception& e) {
-        throw InputError(path + ": cannot read the texture (" + e.what() + ")");
-    }
-    return rgba;
-}
 
 GLuint upload(const GlFunctions& gl, const cv::Mat& rgba) {
     GLuint t = makeTexture2D(gl, GL_SRGB8_ALPHA8, rgba.cols, rgba.rows, GL_RGBA, GL_UNSIGNED_BYTE,
@@ -52,22 +34,16 @@ void MaterialTextures::load(const GlFunctions& gl, const std::vector<MeshInstanc
                      rgba, 0);
             mImages.emplace(image.get(), std::make_pair(image, upload(gl, rgba)));
         }
-        const auto& path = inst.material.texturePath;
-        if (!path || mTextures.count(*path)) continue;
-        mTextures.emplace(*path, upload(gl, readTexture(*path)));
     }
 }
 
 GLuint MaterialTextures::of(const SurfaceMaterial& m) const {
     if (m.textureImage) return mImages.at(m.textureImage.get()).second;
-    if (m.texturePath) return mTextures.at(*m.texturePath);
     return 0;
 }
 
 void MaterialTextures::release(const GlFunctions& gl) {
-    for (auto& [path, t] : mTextures) gl.DeleteTextures(1, &t);
     for (auto& [key, image] : mImages) gl.DeleteTextures(1, &image.second);
-    mTextures.clear();
     mImages.clear();
 }
 

@@ -1,5 +1,4 @@
-// The colour textures of mesh materials on the GPU, one per file or in-memory image, loaded on
-// first use.
+// The colour textures of mesh materials on the GPU, one per image, uploaded on first use.
 #pragma once
 
 #include <map>
@@ -14,17 +13,14 @@ namespace vitreo::render::impl {
 
 class MaterialTextures {
 public:
-    /// Reads and uploads the texture files and images of `instances` not loaded yet (sRGB,
-    /// bottom row first as GL expects). Throws IoError for a file that cannot be read and
-    /// InputError for one that is not an image, naming the file, or for an image whose size
-    /// does not match its pixels.
+    /// Uploads the texture images of `instances` not loaded yet (sRGB, bottom row first as GL
+    /// expects). Throws InputError for an image whose size does not match its pixels.
     void load(const GlFunctions& gl, const std::vector<MeshInstance>& instances);
     /// The texture of a loaded material (0: none).
     GLuint of(const SurfaceMaterial& m) const;
     void release(const GlFunctions& gl);
 
 private:
-    std::map<std::string, GLuint> mTextures;
     // Images by identity; the shared pointers keep them alive while their textures are.
     std::map<const TextureImage*, std::pair<std::shared_ptr<const TextureImage>, GLuint>> mImages;
 };

@@ -79,33 +79,34 @@ TEST(BadInput, TextFileAsMeshSaysWhy) {
     }
 }
 
-std::vector<MeshInstance> quadWithTexture(const Mesh& quad, std::optional<std::string> path) {
+std::vector<MeshInstance> quadWithTexture(const Mesh& quad,
+                                          std::shared_ptr<const TextureImage> image) {
     std::vector<MeshInstance> out(1);
     out[0].mesh = &quad;
     out[0].material.baseColor = {0.1f, 0.9f, 0.1f};
-    out[0].material.texturePath = std::move(path);
+    out[0].material.textureImage = std::move(image);
     return out;
 }
 
-TEST(BadInput, MissingOrCorruptTextureNamesTheFileAndKeepsTheMeshes) {
+// The renderer takes textures as pixels (files are decoded by the program): one whose size
+// does not match its pixels is refused, and the meshes already set stay.
+TEST(BadInput, TextureOfTheWrongSizeIsRefusedAndKeepsTheMeshes) {
     RenderSettings rs;
     rs.width = 32;
     rs.height = 24;
     Renderer r(test::sharedContext(), rs);
     const Mesh quad = makeQuad(10.0f);
-    r.setMeshes(quadWithTexture(quad, std::nullopt));
+    r.setMeshes(quadWithTexture(quad, nullptr));
     Lights lights;
     lights.ambient.intensity = 1.0f;
     const Camera cam = Camera::lookAt({0, 0, 12}, {0, 0, 0}, {0, 1, 0}, 40.0f);
     const Image before = r.render(cam, lights);
-    const std::string missing = test::outputPath("no-such-texture.png"),
-                      corrupt = test::outputPath("corrupt.png");
-    writeFile(corrupt, "not a PNG");
-    EXPECT_THROW(r.setMeshes(quadWithTexture(quad, missing)), IoError);
-    EXPECT_NE(errorOf([&] { r.setMeshes(quadWithTexture(quad, missing)); }).find(missing),
-              std::string::npos);
-    EXPECT_THROW(r.setMeshes(quadWithTexture(quad, corrupt)), InputError);
-    EXPECT_NE(errorOf([&] { r.setMeshes(quadWithTexture(quad, corrupt)); }).find(corrupt),
+    auto shortOfPixels = std::make_shared<TextureImage>();
+    shortOfPixels->width = 4;
+    shortOfPixels->height = 4;
+    shortOfPixels->rgba.assign(4 * 4 * 4 - 1, 255);
+    EXPECT_THROW(r.setMeshes(quadWithTexture(quad, shortOfPixels)), InputError);
+    EXPECT_NE(errorOf([&] { r.setMeshes(quadWithTexture(quad, shortOfPixels)); }).find("size"),
               std::string::npos);
     EXPECT_EQ(cv::norm(before, r.render(cam, lights), cv::NORM_INF), 0.0);
 }

@@ -8,7 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
-#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -19,6 +19,7 @@
 #include "tools/commands/Commands.h"
 #include "tools/common/AtomicFile.h"
 #include "tools/common/Cli.h"
+#include "tools/common/FileExtension.h"
 #include "tools/common/Progress.h"
 #include "tools/common/ReadFile.h"
 #include "tools/imaging/ImageFile.h"
@@ -32,25 +33,20 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// ---- Image files. The frames are gray (one channel) or colour (BGR) in the format of the
-// path's extension, so they are encoded here rather than as the renderer's RGBA images.
+// ---- Image files. The frames are gray (one channel) or colour (BGR), so they are encoded
+// here rather than as the renderer's RGBA images.
 
 void writeImageFile(const fs::path& path, const cv::Mat& image) {
-    std::string ext = path.extension().string();
-    if (ext.empty()) ext = ".png";
-    std::vector<uchar> bytes;
-    bool ok = false;
-    try {
-        ok = cv::imencode(ext, image, bytes);
-    } catch (const cv::Exception&) {
-        ok = false;
-    }
-    if (!ok) throw IoError(path.string() + ": cannot encode an image as '" + ext + "'");
-    writeBytesAtomically(path, bytes);
+    const std::string ext = lowerExtension(path);
+    if (ext != ".png")
+        throw UsageError(path.string() + ": unsupported image format '" + ext + "' (use .png)");
+    cv::Mat rgb = image;
+    if (image.channels() == 3) cv::cvtColor(image, rgb, cv::COLOR_BGR2RGB);
+    writeBytesAtomically(path, encodePngBytes(rgb));
 }
 
 cv::Mat readGray(const fs::path& file) {
-    return decodeImageBytes(readFileBytes(file), file.string(), cv::IMREAD_GRAYSCALE);
+    return decodeImage8(readFileBytes(file), file.string(), 1);
 }
 
 // ---- Command-line values.

@@ -1,5 +1,5 @@
-// Third-party libraries print their own warnings and errors on stderr (libpng and libjpeg
-// through OpenCV, assimp, OpenVDB); vitreo's contract is one line per error. While a
+// Third-party libraries print their own warnings and errors on stderr (FFmpeg through
+// OpenCV, assimp, OpenVDB); vitreo's contract is one line per error. While a
 // StderrCapture lives, file descriptor 2 writes to an anonymous in-memory file, so that what a
 // library says can become part of vitreo's message instead of lines beside it. One capture
 // holds the descriptor at a time; one started meanwhile (on another thread) captures nothing.

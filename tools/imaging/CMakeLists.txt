@@ -1,5 +1,6 @@
 # vitreo_imaging: image files, comparison metrics (SSIM, FLIP), the diff report, plots.
-# OpenCV and nlohmann-json; no OpenVDB, no GL.
+# OpenCV (matrices and image processing), libpng, libjpeg, OpenEXR and nlohmann-json; no
+# OpenVDB, no GL.
 
 # assets/ -> a generated .cpp with the report's page, style sheet and script as string literals.
 set(VITREO_REPORT_ASSETS report.html report.css report.js)
@@ -21,9 +22,18 @@ add_library(vitreo_image_probe STATIC ImageProbe.cpp)
 target_link_libraries(vitreo_image_probe PUBLIC vitreo_common PRIVATE vitreo_warnings)
 
 add_library(vitreo_imaging STATIC
-  Srgb.cpp ImageFile.cpp VideoFile.cpp NormalisedImage.cpp impl/Filtering.cpp Ssim.cpp Flip.cpp
+  Srgb.cpp codecs/PngCodec.cpp codecs/JpegCodec.cpp codecs/ExrCodec.cpp ImageFile.cpp VideoFile.cpp NormalisedImage.cpp impl/Filtering.cpp Ssim.cpp Flip.cpp
   ErrorMetrics.cpp Verdict.cpp ImageDiff.cpp impl/ReportAssets.cpp DiffReport.cpp Plot.cpp
   ${VITREO_EMBEDDED_REPORT_ASSETS})
 vitreo_unity(vitreo_imaging)
-target_link_libraries(vitreo_imaging PUBLIC vitreo_common vitreo_image_probe ${OpenCV_LIBS}
-                                     PRIVATE nlohmann_json::nlohmann_json TBB::tbb vitreo_warnings)
+target_link_libraries(vitreo_imaging PUBLIC vitreo_common vitreo_image_probe opencv_core opencv_imgproc
+                                     PRIVATE nlohmann_json::nlohmann_json TBB::tbb vitreo_warnings ${CMAKE_DL_LIBS}
+                                             PNG::PNG JPEG::JPEG OpenEXR::OpenEXR)
+
+# libvitreo_video.so: OpenCV's video I/O (FFmpeg and its libraries), loaded by VideoFile.cpp
+# only when a video is written (impl/VideoEncoder.h says why).
+add_library(vitreo_video MODULE impl/VideoEncoderModule.cpp)
+target_link_libraries(vitreo_video PRIVATE opencv_videoio opencv_core vitreo_warnings)
+set_target_properties(vitreo_video PROPERTIES PREFIX "lib" CXX_VISIBILITY_PRESET hidden)
+target_include_directories(vitreo_video PRIVATE ${PROJECT_SOURCE_DIR})
+add_dependencies(vitreo_imaging vitreo_video)

@@ -3,49 +3,23 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "core/Error.h"
 #include "tools/common/AtomicFile.h"
 #include "tools/common/FileExtension.h"
 #include "tools/common/ReadFile.h"
-#include "tools/common/StderrCapture.h"
 #include "tools/imaging/ImageProbe.h"
 #include "tools/imaging/Srgb.h"
+#include "tools/imaging/codecs/ExrCodec.h"
+#include "tools/imaging/codecs/JpegCodec.h"
+#include "tools/imaging/codecs/PngCodec.h"
 
 namespace fs = std::filesystem;
 
 namespace vitreo {
 
 namespace {
-
-// OpenCV's codecs take B, G, R(, A); this module's callers R, G, B(, A). The swap is its own
-// inverse.
-cv::Mat swapRedBlue(const cv::Mat& m) {
-    cv::Mat out;
-    if (m.channels() == 3)
-        cv::cvtColor(m, out, cv::COLOR_BGR2RGB);
-    else if (m.channels() == 4)
-        cv::cvtColor(m, out, cv::COLOR_BGRA2RGBA);
-    else
-        out = m;
-    return out;
-}
-
-// `bgr` encoded in the format of `extension` (".png", ".exr"); `name` for the errors.
-std::vector<unsigned char> encode(const cv::Mat& bgr, const std::string& extension,
-                                  const std::string& name) {
-    std::vector<unsigned char> bytes;
-    bool ok = false;
-    try {
-        ok = cv::imencode(extension, bgr, bytes);
-    } catch (const cv::Exception& e) {
-        throw IoError(name + ": cannot encode the image (" + e.err + ")");
-    }
-    if (!ok || bytes.empty()) throw IoError(name + ": cannot encode the image");
-    return bytes;
-}
 
 cv::Mat encodeSrgb(const cv::Mat& linear, int depth, const std::string& name) {
     if (linear.type() != CV_32FC4)
@@ -106,10 +80,15 @@ void writeImage(const fs::path& path, const cv::Mat& rgba, bool sixteenBit) {
     const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
     std::error_code ec;
     if (!fs::is_directory(dir, ec)) throw IoError(name + ": folder does not exist");
-    writeBytesAtomically(path, encode(swapRedBlue(samples), ext, name));
+    try {
+        writeBytesAtomically(path, ext == ".exr" ? codecs::encodeExr(samples, {"R", "G", "B", "A"})
+                                                 : codecs::encodePng(samples));
+    } catch (const ValueError& e) {
+        throw ValueError(name + ": " + e.what());
+    }
 }
 
-cv::Mat decodeImageBytes(std::span<const unsigned char> bytes, const std::string& name, int flags) {
+cv::Mat decodeImageBytes(std::span<const unsigned char> bytes, const std::string& name) {
     if (bytes.empty()) throw IoError("cannot read image '" + name + "': the file is empty");
     try {
         checkImageSize(bytes, name);
@@ -117,21 +96,33 @@ cv::Mat decodeImageBytes(std::span<const unsigned char> bytes, const std::string
         throw IoError(std::string("cannot read image: ") + e.what());
     }
     checkPngIntegrity(bytes, "cannot read image '" + name + "'");
-    const cv::Mat raw(1, static_cast<int>(bytes.size()), CV_8U,
-                      const_cast<unsigned char*>(bytes.data()));
-    cv::Mat m;
-    // libpng and libjpeg print their complaints on stderr; they become part of the one line.
-    StderrCapture capture;
-    try {
-        m = cv::imdecode(raw, flags);
-    } catch (const cv::Exception&) {
-        m.release();
+    const auto startsWith = [&](std::initializer_list<unsigned char> magic) {
+        return bytes.size() >= magic.size() && std::equal(magic.begin(), magic.end(), bytes.begin());
+    };
+    const std::string what = "cannot read image '" + name + "'";
+    if (startsWith({0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'}))
+        return codecs::decodePng(bytes, what);
+    if (startsWith({0xff, 0xd8, 0xff})) return codecs::decodeJpeg(bytes, what);
+    if (startsWith({0x76, 0x2f, 0x31, 0x01})) return codecs::decodeExr(bytes, what);
+    throw IoError(what + ": not a decodable image (expected PNG, JPEG or OpenEXR)");
+}
+
+cv::Mat decodeImage8(std::span<const unsigned char> bytes, const std::string& name, int channels) {
+    if (channels != 1 && channels != 3) throw ValueError("decodeImage8: 1 or 3 channels");
+    cv::Mat m = decodeImageBytes(bytes, name);
+    if (m.depth() == CV_32F) m = linearToSrgb8(m);
+    if (m.depth() == CV_16U) m.convertTo(m, CV_8U, 1.0 / 257.0);
+    cv::Mat out;
+    switch (m.channels() * 10 + channels) {
+        case 11: case 33: out = m; break;
+        case 13: cv::cvtColor(m, out, cv::COLOR_GRAY2RGB); break;
+        case 21: cv::extractChannel(m, out, 0); break;
+        case 23: cv::extractChannel(m, out, 0); cv::cvtColor(out, out, cv::COLOR_GRAY2RGB); break;
+        case 31: cv::cvtColor(m, out, cv::COLOR_RGB2GRAY); break;
+        case 41: cv::cvtColor(m, out, cv::COLOR_RGBA2GRAY); break;
+        case 43: cv::cvtColor(m, out, cv::COLOR_RGBA2RGB); break;
     }
-    const std::string said = capture.finish();
-    if (m.empty() || m.dims != 2 || m.channels() < 1 || m.channels() > 4)
-        throw IoError("cannot read image '" + name + "': not a decodable image" +
-                      (said.empty() ? std::string() : " (the decoder said: " + said + ")"));
-    return swapRedBlue(m);
+    return out;
 }
 
 cv::Mat readImageRgba(const fs::path& path) {
@@ -143,19 +134,20 @@ cv::Mat readImageRgba(const fs::path& path) {
         cv::cvtColor(m, rgba, cv::COLOR_RGB2RGBA);
     else if (m.channels() == 1)
         cv::cvtColor(m, rgba, cv::COLOR_GRAY2RGBA);
-    else
-        throw IoError(path.string() + ": cannot read a gray + alpha image as RGBA");
+    else {  // gray + alpha
+        const cv::Mat from[] = {m};
+        rgba.create(m.size(), CV_MAKETYPE(m.depth(), 4));
+        const int pairs[] = {0, 0, 0, 1, 0, 2, 1, 3};
+        cv::mixChannels(from, 1, &rgba, 1, pairs, 4);
+    }
     return rgba;
 }
 
 std::vector<unsigned char> encodePngBytes(const cv::Mat& image) {
     const int channels = image.channels();
-    if (image.empty() || image.dims != 2 || (channels != 1 && channels != 3 && channels != 4) ||
-        (image.depth() != CV_8U && image.depth() != CV_16U))
-        throw ValueError(
-            "encodePngBytes: expected a gray, RGB or RGBA image of 8- or 16-bit "
-            "samples");
-    return encode(swapRedBlue(image), ".png", "PNG image");
+    if (channels == 2)
+        throw ValueError("encodePngBytes: expected a gray, RGB or RGBA image");
+    return codecs::encodePng(image);
 }
 
 }  // namespace vitreo

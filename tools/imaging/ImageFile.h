@@ -1,6 +1,6 @@
-// Image files: the tools' one place that encodes and decodes images (through OpenCV) and writes
-// them (atomically, through tools/common/AtomicFile.h). Colour is R, G, B(, A) everywhere here;
-// OpenCV's B, G, R order stays inside ImageFile.cpp.
+// Image files: the tools' one place that encodes and decodes images (PNG, JPEG and OpenEXR,
+// through their reference libraries in codecs/) and writes them (atomically, through
+// tools/common/AtomicFile.h). Colour is R, G, B(, A) everywhere here.
 #pragma once
 
 #include <filesystem>
@@ -18,21 +18,24 @@ namespace vitreo {
 /// be written; both name the file.
 void writeImage(const std::filesystem::path& path, const cv::Mat& rgba, bool sixteenBit = false);
 
-/// Reads an image file as RGBA: CV_8UC4 or CV_16UC4 for PNG (gray and RGB gain an opaque
-/// alpha), CV_32FC4 for EXR. Throws IoError naming the file when it cannot be read or decoded.
+/// Reads an image file as RGBA: CV_8UC4 or CV_16UC4 for PNG and JPEG (gray and RGB gain an
+/// opaque alpha), CV_32FC4 for EXR. Throws IoError naming the file when it cannot be read or decoded.
 cv::Mat readImageRgba(const std::filesystem::path& path);
 
 /// Linear float RGBA (CV_32FC4) -> 8-bit sRGB RGBA (alpha stays linear). Throws ValueError for
 /// another type.
 cv::Mat linearToSrgb8(const cv::Mat& linearRgba);
 
-/// Decodes an encoded image held in memory as stored: the file's sample type (8-, 16-bit or
-/// float) and 1 to 4 channels (gray, gray + alpha, RGB, RGBA), or as `flags` (OpenCV's
-/// cv::IMREAD_* flags) ask. `name` names the source in errors. Throws IoError when the bytes
-/// are empty, larger than the image limits, or not a decodable image (with the decoder's own
-/// message, which is kept off the terminal).
-cv::Mat decodeImageBytes(std::span<const unsigned char> bytes, const std::string& name,
-                         int flags = -1 /* cv::IMREAD_UNCHANGED */);
+/// Decodes a PNG, JPEG or OpenEXR image held in memory as stored: PNG's 8- or 16-bit samples
+/// and 1 to 4 channels (gray, gray + alpha, RGB, RGBA), JPEG's 8-bit gray or RGB, OpenEXR's
+/// float RGBA. `name` names the source in errors. Throws IoError when the bytes are empty,
+/// larger than the image limits, or not a decodable image (with the decoder's own message).
+cv::Mat decodeImageBytes(std::span<const unsigned char> bytes, const std::string& name);
+
+/// decodeImageBytes reduced to 8-bit samples and `channels` (1: gray with Rec. 601 weights,
+/// as a gray-scale read of most libraries; 3: R, G, B): 16 bits by rounding, an OpenEXR's
+/// linear float by sRGB encoding, alpha dropped. Throws as decodeImageBytes.
+cv::Mat decodeImage8(std::span<const unsigned char> bytes, const std::string& name, int channels);
 
 /// Encodes a gray, RGB or RGBA image of 8- or 16-bit samples as PNG. Throws ValueError for
 /// another shape or type, IoError when the encoder fails.

@@ -1,17 +1,18 @@
 #include "tools/imaging/VideoFile.h"
 
+#include <dlfcn.h>
 #include <unistd.h>
 
 #include <cstdlib>
 #include <mutex>
 #include <opencv2/core/utils/logger.hpp>
 #include <opencv2/imgproc.hpp>
-#include <opencv2/videoio.hpp>
 
 #include "core/Error.h"
 #include "tools/common/FileExtension.h"
 #include "tools/common/StderrCapture.h"
 #include "tools/imaging/ImageFile.h"
+#include "tools/imaging/impl/VideoEncoder.h"
 
 namespace vitreo {
 
@@ -30,7 +31,7 @@ VideoCodec videoCodecFor(const fs::path& path) {
 struct VideoFile::State {
     fs::path target, tmp;
     cv::Size size;
-    cv::VideoWriter writer;
+    std::unique_ptr<impl::VideoEncoder> writer;
     bool finished = false;
 };
 
@@ -38,6 +39,34 @@ namespace {
 
 // OPENCV_FFMPEG_WRITER_OPTIONS is read when a writer opens: one writer opens at a time.
 std::mutex gOpenMutex;
+
+// The encoder module, loaded once (and kept: FFmpeg's libraries stay for the process). It is
+// looked for in the build's and an installation's layout, bin/../lib/, then beside the
+// program, then where the dynamic linker looks.
+impl::OpenVideoEncoder videoEncoderEntry(const fs::path& forFile) {
+    static impl::OpenVideoEncoder entry = nullptr;
+    static std::string failure;
+    static std::once_flag once;
+    std::call_once(once, [] {
+        std::error_code ec;
+        const fs::path exeDir = fs::read_symlink("/proc/self/exe", ec).parent_path();
+        void* module = nullptr;
+        for (const fs::path& candidate :
+             {exeDir / ".." / "lib" / impl::kVideoModuleName, exeDir / impl::kVideoModuleName,
+              fs::path(impl::kVideoModuleName)}) {
+            if ((module = dlopen(candidate.c_str(), RTLD_NOW | RTLD_LOCAL))) break;
+            if (failure.empty()) failure = dlerror();
+        }
+        if (!module) return;
+        entry = reinterpret_cast<impl::OpenVideoEncoder>(
+            dlsym(module, impl::kOpenVideoEncoderSymbol));
+        if (!entry) failure = dlerror();
+    });
+    if (!entry)
+        throw IoError(forFile.string() + ": cannot load the video encoder module " +
+                      impl::kVideoModuleName + " (" + failure + ")");
+    return entry;
+}
 
 }  // namespace
 
@@ -50,6 +79,7 @@ VideoFile::VideoFile(const fs::path& path, cv::Size size, double fps)
     s.tmp = path.parent_path() / ("." + path.stem().string() + ".tmp" + std::to_string(getpid()) +
                                   path.extension().string());
     s.size = size;
+    const impl::OpenVideoEncoder openEncoder = videoEncoderEntry(path);
     std::lock_guard lock(gOpenMutex);
     const char* userOptions = std::getenv("OPENCV_FFMPEG_WRITER_OPTIONS");
     const std::string saved = userOptions ? userOptions : "";
@@ -57,17 +87,15 @@ VideoFile::VideoFile(const fs::path& path, cv::Size size, double fps)
     // OpenCV warns on stderr about the tag it then maps itself; FFmpeg's own complaints become
     // part of the error.
     const auto level = cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_ERROR);
-    bool opened = false;
     std::string said;
     try {
-        opened = withStderrCaptured(
+        s.writer.reset(withStderrCaptured(
             [&] {
                 const std::string& f = codec.fourcc;
-                return s.writer.open(s.tmp.string(), cv::CAP_FFMPEG,
-                                     cv::VideoWriter::fourcc(f[0], f[1], f[2], f[3]), fps, size,
-                                     {cv::VIDEOWRITER_PROP_IS_COLOR, 1});
+                const int fourcc = f[0] | (f[1] << 8) | (f[2] << 16) | (f[3] << 24);
+                return openEncoder(s.tmp.c_str(), fourcc, fps, size.width, size.height);
             },
-            "the video encoder");
+            "the video encoder"));
     } catch (const Error& e) {
         said = e.what();
     } catch (const cv::Exception& e) {
@@ -78,7 +106,7 @@ VideoFile::VideoFile(const fs::path& path, cv::Size size, double fps)
         setenv("OPENCV_FFMPEG_WRITER_OPTIONS", saved.c_str(), 1);
     else
         unsetenv("OPENCV_FFMPEG_WRITER_OPTIONS");
-    if (!opened || !s.writer.isOpened()) {
+    if (!s.writer) {
         std::error_code ec;
         fs::remove(s.tmp, ec);
         throw IoError(path.string() + ": cannot open the " + codec.fourcc + " video encoder" +
@@ -88,7 +116,7 @@ VideoFile::VideoFile(const fs::path& path, cv::Size size, double fps)
 
 VideoFile::~VideoFile() {
     if (mState->finished) return;
-    mState->writer.release();
+    if (mState->writer) mState->writer->release();
     std::error_code ec;
     fs::remove(mState->tmp, ec);
 }
@@ -100,12 +128,12 @@ void VideoFile::write(const cv::Mat& rgba) {
     const cv::Mat srgb = rgba.type() == CV_32FC4 ? linearToSrgb8(rgba) : rgba;
     cv::Mat bgr;
     cv::cvtColor(srgb, bgr, cv::COLOR_RGBA2BGR);
-    s.writer.write(bgr);
+    s.writer->write(bgr);
 }
 
 void VideoFile::finish() {
     State& s = *mState;
-    s.writer.release();
+    s.writer->release();
     std::error_code ec;
     if (fs::file_size(s.tmp, ec) == 0 || ec) {
         fs::remove(s.tmp, ec);

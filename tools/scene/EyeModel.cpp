@@ -4,11 +4,12 @@
 #include <cmath>
 #include <functional>
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "core/Error.h"
+#include "tools/common/ReadFile.h"
 #include "tools/common/StderrCapture.h"
+#include "tools/imaging/ImageFile.h"
 #include "tools/imaging/Srgb.h"
 #include "tools/scene/Fundus.h"
 #include "tools/scene/Iris.h"
@@ -109,27 +110,30 @@ struct RetinaAlbedo {
     }
 };
 
-// The fundus as 8-bit sRGB RGB rows from the top: the painted texture or the photograph (empty
-// where the file cannot be decoded: the renderer reports that when it loads the texture).
-cv::Mat fundusRgb(const render::SurfaceMaterial& retina) {
-    if (retina.textureImage) {
-        const render::TextureImage& t = *retina.textureImage;
-        cv::Mat rgb;
-        cv::cvtColor(cv::Mat(t.height, t.width, CV_8UC4, const_cast<std::uint8_t*>(t.rgba.data())),
-                     rgb, cv::COLOR_RGBA2RGB);
-        return rgb;
-    }
-    if (!retina.texturePath) return {};
-    cv::Mat bgr, rgb;
-    try {
-        bgr = withStderrCaptured([&] { return cv::imread(*retina.texturePath, cv::IMREAD_COLOR); },
-                                 "the image decoder");
-    } catch (const std::exception&) {
-        return {};
-    }
-    if (bgr.empty()) return {};
-    cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
+// The fundus as 8-bit sRGB RGB rows from the top.
+cv::Mat fundusRgb(const render::TextureImage& t) {
+    cv::Mat rgb;
+    cv::cvtColor(cv::Mat(t.height, t.width, CV_8UC4, const_cast<std::uint8_t*>(t.rgba.data())), rgb,
+                 cv::COLOR_RGBA2RGB);
     return rgb;
+}
+
+// A fundus photograph, decoded here so that the renderer takes pixels, not files.
+std::shared_ptr<render::TextureImage> readFundusPhotograph(const Scene& scene) {
+    const std::string& path = scene.eye.fundus;
+    cv::Mat rgb;
+    try {
+        rgb = decodeImage8(readFileBytes(path), path, 3);
+    } catch (const Error& e) {
+        throw InputError(scene.file.string() + ": /eye/fundus_image: " + e.what());
+    }
+    auto image = std::make_shared<render::TextureImage>();
+    image->width = rgb.cols;
+    image->height = rgb.rows;
+    image->rgba.resize(std::size_t(rgb.cols) * std::size_t(rgb.rows) * 4);
+    cv::Mat rgba(rgb.rows, rgb.cols, CV_8UC4, image->rgba.data());
+    cv::cvtColor(rgb, rgba, cv::COLOR_RGB2RGBA);
+    return image;
 }
 
 }  // namespace
@@ -190,12 +194,12 @@ EyeMeshes buildEyeMeshes(const Scene& scene) {
         retina.textureImage = std::make_shared<render::TextureImage>(paintFundus(
             makeFundusAnatomy(spec), spec, retinaRadius, retina.poleMaxAngleRad, kFundusTexels));
     } else {
-        retina.texturePath = eye.fundus;
+        retina.textureImage = readFundusPhotograph(scene);
         retina.poleMaxAngleRad = float(eye.fundusImageFieldDeg * M_PI / 360.0);
     }
     add(sphereShell(retinaRadius, true, keep(retinaRadius)), retina);
     {
-        const RetinaAlbedo albedo{retina, fundusRgb(retina)};
+        const RetinaAlbedo albedo{retina, fundusRgb(*retina.textureImage)};
         const auto covered = keep(retinaRadius);
         out.globe = render::makeSphericalEnclosure(
             Eigen::Vector3f::Zero(), retinaRadius, kWallPatches, [&](const Eigen::Vector3f& d) {

@@ -4,7 +4,6 @@
 #include <cmath>
 
 #include "core/Error.h"
-#include "tools/common/StderrCapture.h"
 #include "tools/scene/VolumeFromGrid.h"
 
 namespace vitreo {
@@ -20,14 +19,7 @@ SceneRenderer::SceneRenderer(const Scene& scene, render::GlBackend backend, int 
     mRenderer = std::make_unique<render::Renderer>(*mContext, settings);
     mMeshes = buildEyeMeshes(scene);
     updateGelOptics();
-    // Uploads the eye, and so decodes its textures (the fundus image), now: a file that fails
-    // fails before the caller creates any output.
-    try {
-        withStderrCaptured([&] { mRenderer->setMeshes(mMeshes.eye); }, "the image decoder");
-    } catch (const InputError& e) {
-        if (scene.eye.fundus == "procedural") throw;
-        throw InputError(scene.file.string() + ": /eye/fundus_image: " + e.what());
-    }
+    mRenderer->setMeshes(mMeshes.eye);  // the fundus photograph was decoded with the meshes
 }
 
 void SceneRenderer::updateGelOptics() {

@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "core/Error.h"
@@ -88,7 +87,7 @@ VitreousGrids buildVitreous(const Scene& scene) {
         // The paper's 2D demonstration: one element per pixel, gray = density (white soft).
         cv::Mat gray;
         try {
-            gray = decodeImageBytes(readFileBytes(v.file), v.file.string(), cv::IMREAD_GRAYSCALE);
+            gray = decodeImage8(readFileBytes(v.file), v.file.string(), 1);
         } catch (const IoError& e) {
             throw InputError(scene.file.string() + ": /vitreous/file: " + e.what());
         }

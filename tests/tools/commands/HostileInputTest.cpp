@@ -154,7 +154,7 @@ TEST(HostileInput, EveryKindIsOneLineWithItsPlaceAndNothingWritten) {
         {"corrupt-fundus",
          head,
          head + R"( "eye": { "fundus_image": "bad.png" },)",
-         "said: libpng error",
+         "not a decodable PNG (IDAT: incorrect header check)",
          {{"bad.png", pngWithIdat(8, 8, "garbage!")}}},
         {"empty-fundus",
          head,
