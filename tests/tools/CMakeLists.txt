@@ -12,7 +12,7 @@ vitreo_tools_suite(vitreo_tests_common vitreo_common common/CliTest.cpp common/M
                    common/StderrCaptureTest.cpp)
 vitreo_tools_suite(vitreo_tests_imaging vitreo_imaging imaging/DiffTest.cpp imaging/DiffIdiffTest.cpp
                    imaging/ImageProbeTest.cpp
-                   imaging/DiffHtmlTest.cpp imaging/ImageFileTest.cpp)
+                   imaging/DiffHtmlTest.cpp imaging/ImageFileTest.cpp imaging/CodecsTest.cpp)
 vitreo_tools_suite(vitreo_tests_scene vitreo_scene scene/SceneTest.cpp scene/OutputPatternTest.cpp
                    scene/VdbInputTest.cpp scene/HostileSceneTest.cpp scene/FundusTest.cpp)
 vitreo_tools_suite(vitreo_tests_studies vitreo_studies studies/ShadowStudyTest.cpp

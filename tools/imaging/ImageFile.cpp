@@ -97,7 +97,8 @@ cv::Mat decodeImageBytes(std::span<const unsigned char> bytes, const std::string
     }
     checkPngIntegrity(bytes, "cannot read image '" + name + "'");
     const auto startsWith = [&](std::initializer_list<unsigned char> magic) {
-        return bytes.size() >= magic.size() && std::equal(magic.begin(), magic.end(), bytes.begin());
+        return bytes.size() >= magic.size() &&
+               std::equal(magic.begin(), magic.end(), bytes.begin());
     };
     const std::string what = "cannot read image '" + name + "'";
     if (startsWith({0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'}))
@@ -114,13 +115,29 @@ cv::Mat decodeImage8(std::span<const unsigned char> bytes, const std::string& na
     if (m.depth() == CV_16U) m.convertTo(m, CV_8U, 1.0 / 257.0);
     cv::Mat out;
     switch (m.channels() * 10 + channels) {
-        case 11: case 33: out = m; break;
-        case 13: cv::cvtColor(m, out, cv::COLOR_GRAY2RGB); break;
-        case 21: cv::extractChannel(m, out, 0); break;
-        case 23: cv::extractChannel(m, out, 0); cv::cvtColor(out, out, cv::COLOR_GRAY2RGB); break;
-        case 31: cv::cvtColor(m, out, cv::COLOR_RGB2GRAY); break;
-        case 41: cv::cvtColor(m, out, cv::COLOR_RGBA2GRAY); break;
-        case 43: cv::cvtColor(m, out, cv::COLOR_RGBA2RGB); break;
+        case 11:
+        case 33:
+            out = m;
+            break;
+        case 13:
+            cv::cvtColor(m, out, cv::COLOR_GRAY2RGB);
+            break;
+        case 21:
+            cv::extractChannel(m, out, 0);
+            break;
+        case 23:
+            cv::extractChannel(m, out, 0);
+            cv::cvtColor(out, out, cv::COLOR_GRAY2RGB);
+            break;
+        case 31:
+            cv::cvtColor(m, out, cv::COLOR_RGB2GRAY);
+            break;
+        case 41:
+            cv::cvtColor(m, out, cv::COLOR_RGBA2GRAY);
+            break;
+        case 43:
+            cv::cvtColor(m, out, cv::COLOR_RGBA2RGB);
+            break;
     }
     return out;
 }
@@ -145,8 +162,7 @@ cv::Mat readImageRgba(const fs::path& path) {
 
 std::vector<unsigned char> encodePngBytes(const cv::Mat& image) {
     const int channels = image.channels();
-    if (channels == 2)
-        throw ValueError("encodePngBytes: expected a gray, RGB or RGBA image");
+    if (channels == 2) throw ValueError("encodePngBytes: expected a gray, RGB or RGBA image");
     return codecs::encodePng(image);
 }
 

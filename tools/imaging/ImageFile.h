@@ -19,7 +19,8 @@ namespace vitreo {
 void writeImage(const std::filesystem::path& path, const cv::Mat& rgba, bool sixteenBit = false);
 
 /// Reads an image file as RGBA: CV_8UC4 or CV_16UC4 for PNG and JPEG (gray and RGB gain an
-/// opaque alpha), CV_32FC4 for EXR. Throws IoError naming the file when it cannot be read or decoded.
+/// opaque alpha), CV_32FC4 for EXR. Throws IoError naming the file when it cannot be read or
+/// decoded.
 cv::Mat readImageRgba(const std::filesystem::path& path);
 
 /// Linear float RGBA (CV_32FC4) -> 8-bit sRGB RGBA (alpha stays linear). Throws ValueError for

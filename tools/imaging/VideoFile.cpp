@@ -58,8 +58,8 @@ impl::OpenVideoEncoder videoEncoderEntry(const fs::path& forFile) {
             if (failure.empty()) failure = dlerror();
         }
         if (!module) return;
-        entry = reinterpret_cast<impl::OpenVideoEncoder>(
-            dlsym(module, impl::kOpenVideoEncoderSymbol));
+        entry =
+            reinterpret_cast<impl::OpenVideoEncoder>(dlsym(module, impl::kOpenVideoEncoderSymbol));
         if (!entry) failure = dlerror();
     });
     if (!entry)

@@ -36,7 +36,8 @@ private:
 
 class MemoryIn final : public Imf::IStream {
 public:
-    explicit MemoryIn(std::span<const unsigned char> bytes) : Imf::IStream("memory"), mBytes(bytes) {}
+    explicit MemoryIn(std::span<const unsigned char> bytes)
+        : Imf::IStream("memory"), mBytes(bytes) {}
     bool read(char c[], int n) override {
         if (n < 0 || mPos + std::uint64_t(n) > mBytes.size())
             throw std::runtime_error("the file ends early");
@@ -54,7 +55,8 @@ private:
 
 }  // namespace
 
-std::vector<unsigned char> encodeExr(const cv::Mat& image, const std::vector<std::string>& channels) {
+std::vector<unsigned char> encodeExr(const cv::Mat& image,
+                                     const std::vector<std::string>& channels) {
     if (image.empty() || image.dims != 2 || image.depth() != CV_32F ||
         image.channels() != int(channels.size()))
         throw ValueError("EXR: expected a float image with one sample per named channel");
@@ -65,10 +67,10 @@ std::vector<unsigned char> encodeExr(const cv::Mat& image, const std::vector<std
         const std::size_t pixelStride = sizeof(float) * channels.size();
         for (std::size_t c = 0; c < channels.size(); ++c) {
             header.channels().insert(channels[c], Imf::Channel(Imf::FLOAT));
-            frame.insert(channels[c],
-                         Imf::Slice(Imf::FLOAT, const_cast<char*>(reinterpret_cast<const char*>(
-                                                    image.ptr<float>(0) + c)),
-                                    pixelStride, image.step[0]));
+            frame.insert(channels[c], Imf::Slice(Imf::FLOAT,
+                                                 const_cast<char*>(reinterpret_cast<const char*>(
+                                                     image.ptr<float>(0) + c)),
+                                                 pixelStride, image.step[0]));
         }
         MemoryOut out;
         {
@@ -96,8 +98,8 @@ cv::Mat decodeExr(std::span<const unsigned char> bytes, const std::string& name)
                           std::to_string(kMaxImageSide) + " per side expected");
         cv::Mat rgba(int(height), int(width), CV_32FC4);
         const Imf::ChannelList& list = file.header().channels();
-        const bool gray = !list.findChannel("R") && !list.findChannel("G") &&
-                          !list.findChannel("B");
+        const bool gray =
+            !list.findChannel("R") && !list.findChannel("G") && !list.findChannel("B");
         const char* grayName = list.findChannel("Y") ? "Y" : "Z";
         Imf::FrameBuffer frame;
         const char* names[4] = {"R", "G", "B", "A"};

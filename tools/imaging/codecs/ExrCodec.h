@@ -11,7 +11,8 @@ namespace vitreo::codecs {
 /// Encodes a float image (CV_32FC(n)) whose n channels take the names `channels` ("R", "G",
 /// "B", "A" for colour; "Z" for depth, as the format's conventions have it). Throws ValueError
 /// for another type or a count that does not match, IoError if the library fails.
-std::vector<unsigned char> encodeExr(const cv::Mat& image, const std::vector<std::string>& channels);
+std::vector<unsigned char> encodeExr(const cv::Mat& image,
+                                     const std::vector<std::string>& channels);
 
 /// Decodes R, G, B and A as linear float RGBA (CV_32FC4): colour missing from the file reads
 /// 0, alpha 1; a file with only a "Y" or "Z" channel reads as gray. Throws IoError "`name`:

@@ -70,8 +70,8 @@ cv::Mat decodeJpeg(std::span<const unsigned char> bytes, const std::string& name
     errors.manager.emit_message = onMessage;
     JpegShape shape;
     cv::Mat image;
-    bool ok = readHeader(&info, &errors, bytes.data(), static_cast<unsigned long>(bytes.size()),
-                         &shape);
+    bool ok =
+        readHeader(&info, &errors, bytes.data(), static_cast<unsigned long>(bytes.size()), &shape);
     if (ok) {
         image.create(shape.height, shape.width, CV_MAKETYPE(CV_8U, shape.channels));
         ok = readRows(&info, &errors, image.data, image.step[0]);
