@@ -151,15 +151,13 @@ void renderConfigs(const StudySetup& setup, StudyRendering& rendering,
         const ShadowPredictor predictor(setup, work, mesh, projector);
         row.predicted = predictor.predict();
         row.mmPerPx = row.predicted.mmPerPx;
-        row.measured = measureShadow(images, projector, setup.retinaRadiusMm, row.predicted.apexPx);
-        row.penumbraPxPredicted = row.penumbraPxFormula = std::nan("");
-        if (row.measured.ok) {
-            row.penumbraPxPredicted =
-                predictor.penumbraPx(row.measured.sectionCentre, row.measured.sectionOutward,
-                                     row.measured.sectionHalfLengthPx);
-            row.penumbraPxFormula =
-                predictor.penumbraFormulaPx(0.5 * (row.measured.edge10 + row.measured.edge90));
-        }
+        row.measured = measureShadow(images, CueGeometry{projector, setup.retinaRadiusMm,
+                                                         row.predicted.apexPx,
+                                                         posesAt(work, 0.0)[setup.vitrector].tipMm});
+        row.penumbraPxPredicted = row.predicted.penumbraPx;
+        row.penumbraPxFormula = std::isfinite(row.predicted.penumbraPx)
+                                    ? predictor.penumbraFormulaPx(row.predicted.penumbraEdgePx)
+                                    : std::nan("");
         writeImage(o.outDir / "renders" / configName(c.index, "png"), images.full);
         writeTextAtomically(o.outDir / "rows" / configName(c.index, "json"),
                             toJson(row).dump(1) + "\n");

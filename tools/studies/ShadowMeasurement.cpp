@@ -44,7 +44,8 @@ double sample(const cv::Mat& img, const Eigen::Vector2d& p) {
     return (1 - fy) * ((1 - fx) * a + fx * b) + fy * ((1 - fx) * c + fx * d);
 }
 
-// The instruments' silhouette: where drawing them changes the image.
+}  // namespace
+
 cv::Mat silhouetteMask(const StudyImages& images, int threshold) {
     cv::Mat sil(images.full.rows, images.full.cols, CV_8U, cv::Scalar(0));
     for (int r = 0; r < sil.rows; ++r)
@@ -58,6 +59,8 @@ cv::Mat silhouetteMask(const StudyImages& images, int threshold) {
     return sil;
 }
 
+namespace {
+
 // The shadow: where the lamp is less than `below` visible, outside every instrument's silhouette.
 cv::Mat shadowMask(const cv::Mat& visibility, const cv::Mat& sil, double below) {
     cv::Mat shadow(visibility.rows, visibility.cols, CV_8U, cv::Scalar(0));
@@ -70,15 +73,30 @@ cv::Mat shadowMask(const cv::Mat& visibility, const cv::Mat& sil, double below) 
     return shadow;
 }
 
-// The tip is the end of the silhouette away from the image border (the shaft enters there).
-Eigen::Vector2d tipOfSilhouette(const Blob& sil, int w, int h) {
+// The end of a region along -dir: the mean of its pixels within 1 px of the extreme one, so
+// that a flat end face gives its middle rather than whichever corner sticks out most.
+Eigen::Vector2d endOf(const std::vector<Eigen::Vector2d>& pixels, const Eigen::Vector2d& dir) {
+    const Eigen::Vector2d e = extreme(pixels, dir);
+    Eigen::Vector2d sum(0, 0);
+    int n = 0;
+    for (const Eigen::Vector2d& p : pixels)
+        if ((e - p).dot(dir) > -1.0) sum += p, ++n;
+    return sum / std::max(n, 1);
+}
+
+// The tip is the end of the silhouette away from the image border (the shaft enters there),
+// along the silhouette's axis near that end.
+Eigen::Vector2d tipOfSilhouette(const Blob& sil, int w, int h, double nearRadiusPx) {
     auto borderDistance = [&](const Eigen::Vector2d& p) {
         return std::min({p.x(), w - p.x(), p.y(), h - p.y()});
     };
-    Eigen::Vector2d tipEnd = extreme(sil.pixels, sil.axis);
-    const Eigen::Vector2d otherEnd = extreme(sil.pixels, -sil.axis);
-    if (borderDistance(otherEnd) > borderDistance(tipEnd)) tipEnd = otherEnd;
-    return tipEnd;
+    // extreme(pixels, dir) is the end that dir points away from: make it the tip's.
+    Eigen::Vector2d dir = sil.axis;
+    if (borderDistance(extreme(sil.pixels, -dir)) > borderDistance(extreme(sil.pixels, dir)))
+        dir = -dir;
+    Eigen::Vector2d local = localAxis(sil.pixels, extreme(sil.pixels, dir), nearRadiusPx, dir);
+    if (local.dot(dir) < 0) local = -local;
+    return endOf(sil.pixels, local);
 }
 
 // The shadow's tip, and its axis pointing into the shadow: the end of its axis nearer the
@@ -96,7 +114,7 @@ void tipOfShadow(const Blob& sh, const Eigen::Vector2d& tipEnd, double mmPerPx,
         if ((p - tip).norm() <= 2.5 / mmPerPx) centroid += p, ++nNear;
     centroid /= std::max(nNear, 1);
     if ((centroid - tip).dot(axis) < 0) axis = -axis;  // into the shadow
-    tip = extreme(sh.pixels, axis);
+    tip = endOf(sh.pixels, axis);
 }
 
 // Penumbra: the profile of the lamp's visibility across the shadow a little behind its tip, its
@@ -143,63 +161,71 @@ cv::Mat lampVisibility(const StudyImages& images, double minLampShare) {
     return v;
 }
 
-ShadowMeasurement measureShadow(const StudyImages& images, const PixelProjector& projector,
-                                double retinaRadiusMm, const Eigen::Vector2d& nearPx,
-                                const MeasureSettings& settings) {
+ShadowMeasurement readCue(const cv::Mat& silhouette, const cv::Mat& visibility,
+                          const CueGeometry& where, const MeasureSettings& settings) {
     ShadowMeasurement m;
-    const int w = images.full.cols, h = images.full.rows;
-    const cv::Mat sil = silhouetteMask(images, settings.silhouetteThreshold);
-    // The vitrector's component: the one nearest the pixel we were given.
+    const int w = silhouette.cols, h = silhouette.rows;
+    const cv::Mat& sil = silhouette;
+    // The instrument's component: the one nearest the pixel we were given.
     cv::Mat labels;
-    const int silLabel = nearestComponent(sil, nearPx, labels);
+    const int silLabel = nearestComponent(sil, where.nearPx, labels);
     if (silLabel == 0) {
         m.failure = "no instrument silhouette";
         return m;
     }
-    const double mmPerPx = projector.mmPerPx(nearPx, retinaRadiusMm);
-    const double tipRadius = settings.tipRegionMm / mmPerPx;
+    const double R = where.retinaRadiusMm;
+    const double mmPerPx = where.projector.mmPerPx(where.nearPx, R);
     const Blob silBlob = blobOf(labels, silLabel);
     m.silhouettePixels = int(silBlob.pixels.size());
-    const cv::Mat silMask = labels == silLabel;
-    const Eigen::Vector2d tipEnd = tipOfSilhouette(silBlob, w, h);
+    const Eigen::Vector2d tipEnd = tipOfSilhouette(silBlob, w, h, settings.tipRegionMm / mmPerPx);
 
-    const cv::Mat v = lampVisibility(images, settings.minLampShare);
     cv::Mat shadowLabels;
     const int shLabel =
-        nearestComponent(shadowMask(v, sil, settings.shadowVisibility), tipEnd, shadowLabels);
+        nearestComponent(shadowMask(visibility, sil, settings.shadowVisibility), tipEnd,
+                         shadowLabels);
     if (shLabel == 0) {
         m.failure = "no shadow";
         return m;
     }
     const Blob shBlob = blobOf(shadowLabels, shLabel);
     m.shadowPixels = int(shBlob.pixels.size());
-    const cv::Mat shMask = shadowLabels == shLabel;
     Eigen::Vector2d shTip, shAxis;
     tipOfShadow(shBlob, tipEnd, mmPerPx, shTip, shAxis);
 
-    // The gap: the closest pair between silhouette and shadow near their tips. Pixel centres of
+    // The gap: from the shadow's tip to the nearest pixel of the silhouette. Pixel centres of
     // touching regions are 1 px apart, so the gap between their outlines is the distance - 1.
-    const auto silEdge = boundaryNear(silMask, tipEnd, tipRadius);
-    const auto shEdge = boundaryNear(shMask, shTip, tipRadius);
     double best = std::numeric_limits<double>::infinity();
-    for (const auto& p : silEdge)
-        for (const auto& q : shEdge)
-            if ((q - p).norm() < best) best = (q - p).norm(), m.tipPx = p, m.shadowTipPx = q;
-    if (!std::isfinite(best)) {
-        m.failure = "no silhouette or shadow near the tips";
-        return m;
-    }
+    for (const Eigen::Vector2d& p : silBlob.pixels)
+        if ((p - shTip).norm() < best) best = (p - shTip).norm(), m.tipPx = p;
+    m.shadowTipPx = shTip;
     m.gapPx = std::max(0.0, best - 1.0);
-    m.gapMm = m.gapPx * projector.retinaDistanceMm(m.tipPx, m.shadowTipPx, retinaRadiusMm) / best;
+    m.gapMm = best > 1e-9 ? m.gapPx * where.projector.retinaDistanceMm(m.tipPx, shTip, R) / best
+                          : 0.0;
+    const auto shadowPoint = where.projector.retinaPoint(shTip, R);
+    const Eigen::Vector3d foot = R * where.tipWorld.normalized();
+    m.footToShadowMm =
+        shadowPoint ? R * std::acos(std::clamp(foot.normalized().dot(shadowPoint->normalized()),
+                                               -1.0, 1.0))
+                    : kNaN;
 
-    if (!measurePenumbra(v, sil, shTip, shAxis, tipEnd, mmPerPx, settings.sectionBehindMm, m)) {
+    if (!measurePenumbra(visibility, sil, shTip, shAxis, tipEnd, mmPerPx,
+                         settings.sectionBehindMm, m)) {
         m.failure = "no shadow edge across the shadow";
         return m;
     }
+    m.ok = true;
+    return m;
+}
+
+ShadowMeasurement measureShadow(const StudyImages& images, const CueGeometry& where,
+                                const MeasureSettings& settings) {
+    ShadowMeasurement m =
+        readCue(silhouetteMask(images, settings.silhouetteThreshold),
+                lampVisibility(images, settings.minLampShare), where, settings);
+    if (!m.ok) return m;
     const cv::Mat ya = luminance(images.full), yb = luminance(images.noShadow);
     const double lit = sample(yb, m.sectionCentre), shaded = sample(ya, m.sectionCentre);
     m.contrast = lit > 0 ? (lit - shaded) / lit : kNaN;
-    m.ok = true;
     return m;
 }
 

@@ -1,6 +1,22 @@
 // The shadow depth cue measured from the pixels of four renders of one configuration: the gap
 // between the instrument's tip and the tip of its shadow, the penumbra across the shadow's edge
-// and the shadow's contrast.
+// and the shadow's contrast. The prediction (ShadowPredictor.h) draws the same two images from
+// geometry, the silhouette and the lamp's visibility, and reads them with the same readCue, so
+// that measured and predicted follow one definition:
+//   shadow tip   the end of the shadow (the lamp less than half visible, outside the
+//                silhouettes) nearer the instrument's tip (the end of its silhouette away from
+//                the image border): the mean of its pixels within 1 px of its extreme along the
+//                shadow's own axis near it; where the shaft hides the shadow's tip, where the
+//                shadow comes out from behind it;
+//   tip          the silhouette's pixel nearest the shadow's tip (the tip itself, unless the
+//                shaft lies closer to the shadow);
+//   gap          the image distance between their outlines (px: centre distance - 1, so 0 when
+//                they touch); gap_mm the same scaled to the distance between the retina points
+//                seen through the two pixels (for an oblique camera this includes the raised
+//                tip's parallax); foot_to_shadow_mm on the retina from the tip's foot (the
+//                retina point closest to the apex) to the point seen through the shadow's tip;
+//   penumbra     the 10-90 % width of the visibility across the shadow's outer edge, 1 mm
+//                behind its tip, between the profile's local floor and ceiling at the edge.
 #pragma once
 
 #include <Eigen/Core>
@@ -30,8 +46,8 @@ struct MeasureSettings {
 struct ShadowMeasurement {
     bool ok = false;
     std::string failure;                             // why not, when !ok
-    Eigen::Vector2d tipPx{0, 0}, shadowTipPx{0, 0};  // the closest pair
-    double gapPx = 0, gapMm = 0;
+    Eigen::Vector2d tipPx{0, 0}, shadowTipPx{0, 0};
+    double gapPx = 0, gapMm = 0, footToShadowMm = 0;
     Eigen::Vector2d sectionCentre{0, 0}, sectionOutward{0, 0};  // penumbra cross-section
     double sectionHalfLengthPx = 0;
     Eigen::Vector2d edge10{0, 0}, edge90{0, 0};  // the 10 % and 90 % points of the outer edge
@@ -43,10 +59,25 @@ struct ShadowMeasurement {
 /// with linear luminance Y; NaN where the lamp's share of the light is below minLampShare.
 cv::Mat lampVisibility(const StudyImages& images, double minLampShare);
 
-/// Measures the cue from the pixels. `nearPx`: a pixel near the instrument's tip, to tell its
-/// silhouette from other instruments' (the light pipe).
-ShadowMeasurement measureShadow(const StudyImages& images, const PixelProjector& projector,
-                                double retinaRadiusMm, const Eigen::Vector2d& nearPx,
+/// The instruments' silhouette (CV_8U, 255 = drawn): where drawing them changes the image.
+cv::Mat silhouetteMask(const StudyImages& images, int threshold);
+
+/// Where the cue is read, and the tip's world position (for its foot on the retina).
+struct CueGeometry {
+    const PixelProjector& projector;
+    double retinaRadiusMm;
+    Eigen::Vector2d nearPx;    // a pixel near the tip: tells its silhouette from others'
+    Eigen::Vector3d tipWorld;  // the tip's apex
+};
+
+/// Reads the cue from a silhouette mask and a lamp-visibility image (NaN: not seen) by the
+/// definitions above; contrast stays 0 (it needs the renders).
+ShadowMeasurement readCue(const cv::Mat& silhouette, const cv::Mat& visibility,
+                          const CueGeometry& where, const MeasureSettings& settings = {});
+
+/// Measures the cue from the pixels (readCue on the renders' silhouette and visibility), with
+/// the shadow's contrast at the penumbra's cross-section.
+ShadowMeasurement measureShadow(const StudyImages& images, const CueGeometry& where,
                                 const MeasureSettings& settings = {});
 
 }  // namespace vitreo

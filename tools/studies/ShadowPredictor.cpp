@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <map>
 #include <opencv2/imgproc.hpp>
 #include <utility>
 
@@ -12,6 +11,7 @@
 #include "tools/scene/Vitrectomy.h"
 #include "tools/studies/impl/Numbers.h"
 #include "tools/studies/impl/Polygon.h"
+#include "tools/studies/ShadowMeasurement.h"
 #include "tools/studies/impl/ShadowEdge.h"
 
 namespace vitreo {
@@ -59,68 +59,6 @@ std::vector<Eigen::Vector3d> clippedBody(const render::Mesh& mesh,
     return body;
 }
 
-// A square grid of kSub x kSub cells per pixel, `size` cells wide, from `origin` (px); cell
-// (i, j) has its centre at origin + (i + 0.5, j + 0.5) / kSub.
-struct SubpixelGrid {
-    static constexpr int kSub = 4;
-    static constexpr int kShift = 8;  // fractional bits of the polygon vertices
-    Eigen::Vector2d origin;
-    int size = 0;
-
-    std::vector<cv::Point> vertices(const std::vector<cv::Point2f>& hull) const {
-        std::vector<cv::Point> pts;
-        for (const cv::Point2f& q : hull)
-            pts.emplace_back(int(std::lround(((q.x - origin.x()) * kSub - 0.5) * (1 << kShift))),
-                             int(std::lround(((q.y - origin.y()) * kSub - 0.5) * (1 << kShift))));
-        return pts;
-    }
-    Eigen::Vector2d centre(int col, int row) const {
-        return origin + Eigen::Vector2d(col + 0.5, row + 0.5) / kSub;
-    }
-};
-
-// The cells where more than half of the lamp's samples are hidden, outside the silhouette.
-cv::Mat halfShadowRegion(const SubpixelGrid& grid,
-                         const std::vector<std::vector<cv::Point2f>>& shadows,
-                         const std::vector<cv::Point2f>& silhouette) {
-    const int size = grid.size;
-    cv::Mat count(size, size, CV_16U, cv::Scalar(0)), one(size, size, CV_8U);
-    for (const auto& hull : shadows) {
-        if (hull.size() < 3) continue;
-        one.setTo(0);
-        cv::fillConvexPoly(one, grid.vertices(hull), cv::Scalar(1), cv::LINE_8,
-                           SubpixelGrid::kShift);
-        cv::add(count, one, count, cv::noArray(), CV_16U);
-    }
-    cv::Mat region = count > int(shadows.size()) / 2;  // more than half the lamp hidden
-    cv::Mat sil(size, size, CV_8U, cv::Scalar(0));
-    if (silhouette.size() >= 3)
-        cv::fillConvexPoly(sil, grid.vertices(silhouette), cv::Scalar(255), cv::LINE_8,
-                           SubpixelGrid::kShift);
-    region.setTo(0, sil);
-    return region;
-}
-
-// The closest pair between the silhouette (a) and the boundary cells of `region` (b).
-PointPair closestToOutline(const SubpixelGrid& grid, const cv::Mat& region,
-                           const std::vector<cv::Point2f>& silhouette) {
-    const int size = grid.size;
-    auto in = [&](int r, int c) { return region.at<uint8_t>(r, c) != 0; };
-    PointPair best;
-    for (int r = 0; r < size; ++r)
-        for (int c = 0; c < size; ++c) {
-            if (!in(r, c)) continue;
-            const bool interior = r > 0 && c > 0 && r + 1 < size && c + 1 < size && in(r - 1, c) &&
-                                  in(r + 1, c) && in(r, c - 1) && in(r, c + 1);
-            if (interior) continue;
-            const Eigen::Vector2d q = grid.centre(c, r);
-            const Eigen::Vector2d a =
-                insidePolygon(silhouette, q) ? q : closestOnOutline(silhouette, q);
-            if ((q - a).norm() < best.distance) best = {a, q, (q - a).norm()};
-        }
-    return best;
-}
-
 }  // namespace
 
 ShadowPredictor::ShadowPredictor(const StudySetup& setup, const Scene& scene,
@@ -145,6 +83,11 @@ ShadowPredictor::ShadowPredictor(const StudySetup& setup, const Scene& scene,
     for (const Eigen::Vector3d& q : mBody)
         if (const auto px = projector.project(q)) silhouette.push_back(*px);
     mSilhouette = hullOf(silhouette);
+    silhouette.clear();
+    for (const Eigen::Vector3f& q : mesh.positions)
+        if (const auto px = projector.project(worldFromObject * q.cast<double>()))
+            silhouette.push_back(*px);
+    mWholeSilhouette = hullOf(silhouette);
     mHardShadow = shadowHull(mLamp);
     // Points of the lamp's disc (the fibre's end face, perpendicular to its axis), spread evenly
     // (Vogel's golden-angle disc).
@@ -188,57 +131,45 @@ ShadowPrediction ShadowPredictor::predict() const {
     p.pointGapMm = mProjector.retinaDistanceMm(p.apexPx, p.apexShadowPx, R);
     p.mmPerPx = mProjector.mmPerPx(p.apexPx, R);
     p.hardGapPx = polygonDistance(mSilhouette, mHardShadow).distance;
-    softShadowGap(p);
+    readPredictedCue(p);
     return p;
 }
 
-void ShadowPredictor::softShadowGap(ShadowPrediction& p) const {
-    // The soft shadow's 50 % region on a 4x finer grid around the apex's shadow, outside the
-    // silhouette; the gap is its closest approach to the silhouette.
-    const double half = 2.5 / p.mmPerPx;
-    const SubpixelGrid grid{p.apexShadowPx - Eigen::Vector2d(half, half),
-                            int(std::ceil(2 * half * SubpixelGrid::kSub))};
-    const cv::Mat region = halfShadowRegion(grid, mShadows, mSilhouette);
-    const PointPair best = closestToOutline(grid, region, mSilhouette);
-    if (!std::isfinite(best.distance)) {
-        p.gapPx = p.gapMm = kNaN;
+void ShadowPredictor::readPredictedCue(ShadowPrediction& p) const {
+    // The two images readCue takes, drawn from geometry: the whole instrument's silhouette, and
+    // the lamp's visibility within 3.5 mm of the apex's shadow (lit beyond, where the tip
+    // region's shadow ends), both at pixel centres as a render samples them.
+    const int w = mProjector.width(), h = mProjector.height();
+    cv::Mat sil(h, w, CV_8U, cv::Scalar(0));
+    cv::Mat vis(h, w, CV_32F, cv::Scalar(1.0f));
+    const double half = 3.5 / p.mmPerPx;
+    const int c0 = std::max(0, int(std::floor(p.apexShadowPx.x() - half)));
+    const int c1 = std::min(w - 1, int(std::ceil(p.apexShadowPx.x() + half)));
+    const int r0 = std::max(0, int(std::floor(p.apexShadowPx.y() - half)));
+    const int r1 = std::min(h - 1, int(std::ceil(p.apexShadowPx.y() + half)));
+    for (int r = 0; r < h; ++r)
+        for (int c = 0; c < w; ++c) {
+            const Eigen::Vector2d q = pixelCentre(c, r);
+            if (insidePolygon(mWholeSilhouette, q)) {
+                sil.at<uint8_t>(r, c) = 255;
+                vis.at<float>(r, c) = float(kNaN);
+            } else if (c >= c0 && c <= c1 && r >= r0 && r <= r1) {
+                vis.at<float>(r, c) = float(visibility(q));
+            }
+        }
+    const ShadowMeasurement cue =
+        readCue(sil, vis, CueGeometry{mProjector, mSetup.retinaRadiusMm, p.apexPx, mApex});
+    if (cue.silhouettePixels == 0 || cue.shadowPixels == 0) {
+        p.gapPx = p.gapMm = p.footToShadowMm = p.penumbraPx = kNaN;
         return;
     }
-    p.tipPx = best.a;
-    p.shadowTipPx = best.b;
-    // Region cells are centres inside the 50 % contour; the contour lies half a cell further.
-    p.gapPx = std::max(0.0, best.distance - 0.5 / SubpixelGrid::kSub);
-    const double pairPx = (best.b - best.a).norm();
-    p.gapMm =
-        pairPx > 1e-6
-            ? p.gapPx * mProjector.retinaDistanceMm(best.a, best.b, mSetup.retinaRadiusMm) / pairPx
-            : p.gapPx * p.mmPerPx;
-}
-
-double ShadowPredictor::penumbraPx(const Eigen::Vector2d& centre, const Eigen::Vector2d& outward,
-                                   double halfLengthPx) const {
-    // Sampled as the measurement samples a render: at pixel centres, interpolated bilinearly.
-    std::map<std::pair<int, int>, double> atPixel;
-    auto pixel = [&](int c, int r) {
-        const auto key = std::make_pair(c, r);
-        auto it = atPixel.find(key);
-        if (it == atPixel.end()) {
-            const Eigen::Vector2d q = pixelCentre(c, r);
-            it = atPixel.emplace(key, inSilhouette(q) ? kNaN : visibility(q)).first;
-        }
-        return it->second;
-    };
-    std::vector<double> t, v;
-    for (double s = -halfLengthPx; s <= halfLengthPx; s += 0.1) {
-        const Eigen::Vector2d q = centre + s * outward;
-        const double x = q.x() - 0.5, y = q.y() - 0.5;
-        const int x0 = int(std::floor(x)), y0 = int(std::floor(y));
-        const double fx = x - x0, fy = y - y0;
-        t.push_back(s);
-        v.push_back((1 - fy) * ((1 - fx) * pixel(x0, y0) + fx * pixel(x0 + 1, y0)) +
-                    fy * ((1 - fx) * pixel(x0, y0 + 1) + fx * pixel(x0 + 1, y0 + 1)));
-    }
-    return outerEdge(t, v).width;
+    p.tipPx = cue.tipPx;
+    p.shadowTipPx = cue.shadowTipPx;
+    p.gapPx = cue.gapPx;
+    p.gapMm = cue.gapMm;
+    p.footToShadowMm = cue.footToShadowMm;
+    p.penumbraPx = cue.ok ? cue.penumbraPx : kNaN;
+    p.penumbraEdgePx = 0.5 * (cue.edge10 + cue.edge90);
 }
 
 double ShadowPredictor::penumbraFormulaPx(const Eigen::Vector2d& edgePx) const {

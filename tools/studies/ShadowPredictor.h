@@ -23,12 +23,15 @@ struct ShadowPrediction {
     // The point model of scenes/README.md: the ray from the lamp's centre through the tip's apex.
     Eigen::Vector2d apexPx{0, 0}, apexShadowPx{0, 0};
     double pointGapPx = 0, pointGapMm = 0;
-    // The closest pair between the instrument's silhouette near its tip and the region where
-    // more than half of the lamp's disc is hidden (its shadow's 50 % contour), from the tip
-    // region's mesh, rays from points of the lamp's disc and the retina sphere.
+    // The cue by the measurement's definitions (ShadowMeasurement.h), read from the silhouette
+    // of the instrument's mesh and the lamp's visibility from points of its disc past the tip
+    // region onto the retina sphere.
     Eigen::Vector2d tipPx{0, 0}, shadowTipPx{0, 0};
-    double gapPx = 0, gapMm = 0;
-    double hardGapPx = 0;  // the same with a point lamp (hard shadow)
+    double gapPx = 0, gapMm = 0, footToShadowMm = 0;
+    double penumbraPx = 0;
+    Eigen::Vector2d penumbraEdgePx{0, 0};  // the middle of the penumbra's 10-90 % span
+    // The closest approach of the tip region's silhouette and its shadow from a point lamp.
+    double hardGapPx = 0;
     double mmPerPx = 0;    // on the retina at the tip
 };
 
@@ -44,25 +47,22 @@ public:
     /// past the instrument's tip region (1: lit, 0: umbra), and whether the silhouette hides it.
     double visibility(const Eigen::Vector2d& px) const;
     bool inSilhouette(const Eigen::Vector2d& px) const;
-    /// The 10-90 % width (px) of the normalised profile of visibility() along a cross-section,
-    /// as measureShadow takes it (see ShadowMeasurement::section*).
-    double penumbraPx(const Eigen::Vector2d& centre, const Eigen::Vector2d& outward,
-                      double halfLengthPx) const;
     /// The estimate D hs / (Hs - hs) of scenes/README.md (mm, across the lamp's rays) for the
     /// shaft point casting the shadow edge at `edgePx`, converted to pixels at the retina there.
     double penumbraFormulaPx(const Eigen::Vector2d& edgePx) const;
 
 private:
     std::vector<cv::Point2f> shadowHull(const Eigen::Vector3d& from) const;
-    /// Sets the prediction's gap from the 50 % region of the soft shadow.
-    void softShadowGap(ShadowPrediction& p) const;
+    /// Sets the prediction's cue: readCue on the silhouette and visibility geometry draws.
+    void readPredictedCue(ShadowPrediction& p) const;
 
     const StudySetup& mSetup;
     const PixelProjector& mProjector;
     Eigen::Vector3d mLamp, mApex, mAxis;  // lamp centre, tip apex, shaft axis (tip -> handle)
     double mSourceMm = 0;
     std::vector<Eigen::Vector3d> mBody;              // world points of the tip region (convex)
-    std::vector<cv::Point2f> mSilhouette;            // hull, px
+    std::vector<cv::Point2f> mSilhouette;            // hull of the tip region, px
+    std::vector<cv::Point2f> mWholeSilhouette;       // hull of the whole instrument, px
     std::vector<std::vector<cv::Point2f>> mShadows;  // hull per lamp sample, px
     std::vector<cv::Point2f> mHardShadow;            // hull from the lamp's centre
 };

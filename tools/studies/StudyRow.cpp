@@ -38,6 +38,8 @@ nlohmann::json predictedJson(const StudyRow& row) {
             {"shadow_tip_px", vec(p.shadowTipPx)},
             {"gap_px", num(p.gapPx)},
             {"gap_mm", num(p.gapMm)},
+            {"foot_to_shadow_mm", num(p.footToShadowMm)},
+            {"penumbra_edge_px", vec(p.penumbraEdgePx)},
             {"hard_gap_px", num(p.hardGapPx)},
             {"mm_per_px", num(p.mmPerPx)},
             {"penumbra_px", num(row.penumbraPxPredicted)},
@@ -51,6 +53,7 @@ nlohmann::json measuredJson(const ShadowMeasurement& m) {
             {"shadow_tip_px", vec(m.shadowTipPx)},
             {"gap_px", num(m.gapPx)},
             {"gap_mm", num(m.gapMm)},
+            {"foot_to_shadow_mm", num(m.footToShadowMm)},
             {"section_centre_px", vec(m.sectionCentre)},
             {"section_outward", vec(m.sectionOutward)},
             {"section_half_length_px", num(m.sectionHalfLengthPx)},
@@ -71,9 +74,11 @@ void readPredicted(const nlohmann::json& p, StudyRow& row) {
     row.predicted.shadowTipPx = vec(p.at("shadow_tip_px"));
     row.predicted.gapPx = num(p.at("gap_px"));
     row.predicted.gapMm = num(p.at("gap_mm"));
+    row.predicted.footToShadowMm = num(p.at("foot_to_shadow_mm"));
+    row.predicted.penumbraEdgePx = vec(p.at("penumbra_edge_px"));
     row.predicted.hardGapPx = num(p.at("hard_gap_px"));
     row.predicted.mmPerPx = num(p.at("mm_per_px"));
-    row.penumbraPxPredicted = num(p.at("penumbra_px"));
+    row.penumbraPxPredicted = row.predicted.penumbraPx = num(p.at("penumbra_px"));
     row.penumbraPxFormula = num(p.at("penumbra_formula_px"));
 }
 
@@ -85,6 +90,7 @@ ShadowMeasurement measuredFromJson(const nlohmann::json& m) {
     out.shadowTipPx = vec(m.at("shadow_tip_px"));
     out.gapPx = num(m.at("gap_px"));
     out.gapMm = num(m.at("gap_mm"));
+    out.footToShadowMm = num(m.at("foot_to_shadow_mm"));
     out.sectionCentre = vec(m.at("section_centre_px"));
     out.sectionOutward = vec(m.at("section_outward"));
     out.sectionHalfLengthPx = num(m.at("section_half_length_px"));
@@ -141,7 +147,8 @@ std::string csvHeader() {
          "penumbra_px_measured,penumbra_px_predicted,contrast,"
          "gap_px_point,gap_mm_point,gap_px_hard,penumbra_px_formula,"
          "penumbra_mm_measured,penumbra_mm_predicted,mm_per_px,"
-         "tip_x_px,tip_y_px,shadow_tip_x_px,shadow_tip_y_px,measured";
+         "tip_x_px,tip_y_px,shadow_tip_x_px,shadow_tip_y_px,measured,"
+         "foot_to_shadow_mm_measured,foot_to_shadow_mm_predicted";
     return h;
 }
 
@@ -172,6 +179,7 @@ std::string csvLine(const StudyRow& row) {
                                                    {m.ok ? m.shadowTipPx.y() : nan, 2}};
     for (const auto& [v, d] : cols) line += "," + fixed(v, d);
     line += m.ok ? ",1" : ",0";
+    line += "," + fixed(m.ok ? m.footToShadowMm : nan, 4) + "," + fixed(p.footToShadowMm, 4);
     return line;
 }
 

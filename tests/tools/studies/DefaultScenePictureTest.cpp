@@ -81,7 +81,8 @@ TEST(DefaultScene, ShowsTheLampsSpotAndTheVitrectorsShadow) {
         const auto tipPx = projector.project(state.poses[vitrector].tipMm);
         ASSERT_TRUE(tipPx) << "frame " << frame;
         const ShadowMeasurement m =
-            measureShadow(images, projector, retinaRadiusMm(scene.eye), *tipPx);
+            measureShadow(images, CueGeometry{projector, retinaRadiusMm(scene.eye), *tipPx,
+                                              state.poses[vitrector].tipMm});
         ASSERT_TRUE(m.ok) << "frame " << frame << ": " << m.failure;
         EXPECT_GE(m.contrast, 0.3) << "frame " << frame;
 

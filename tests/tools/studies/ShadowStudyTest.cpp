@@ -239,13 +239,15 @@ TEST(ShadowStudy, PredictionFollowsTheShadowGeometry) {
         EXPECT_NEAR(p.pointGapMm, flat, 0.02 + (h <= 1 ? 0.05 : 0.2) * flat);
         if (h == 0) {
             EXPECT_NEAR(p.pointGapPx, 0.0, 1e-6);
-            EXPECT_NEAR(p.gapPx, 0.0, 1e-9);
+            // Read from pixel masks as a render is: touching outlines within half a pixel.
+            EXPECT_LE(p.gapPx, 0.5);
             EXPECT_NEAR(p.hardGapPx, 0.0, 1e-9);
         }
         EXPECT_GE(p.gapPx, last);
         last = p.gapPx;
-        // The visible gap is shorter than the apex's: the instrument and its shadow are wide.
-        EXPECT_LE(p.gapPx, p.pointGapPx + 1e-6);
+        // The visible gap is shorter than the apex's (the instrument and its shadow are wide),
+        // up to the masks' pixels.
+        EXPECT_LE(p.gapPx, p.pointGapPx + 1.0);
     }
     EXPECT_GT(last, 100);  // 5 mm up: a gap of about 4 mm at 47 px/mm
 }
