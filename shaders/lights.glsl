@@ -115,22 +115,34 @@ float meshVisibility(int i, vec3 p, vec3 n, bool soft) {
         float searchUv = min(k * R * (dQ - dNear) / (dNear * dQ), 0.1);
         float sum = 0.0;
         int count = 0;
+        // A texel counts as a blocker only where it hides part of the disc from p: at depth
+        // dB and uv offset o, the rays from p to the disc pass within k R (dQ - dB) / (dB dQ)
+        // of p's uv. Blockers outside that cone (a shaft rising toward the lamp, seen within
+        // the wide search) would pull the mean depth toward the lamp and widen the penumbra.
+        // Where the search's taps are too sparse to land in a narrow cone (a blocker close to
+        // p), the blocker nearest p stands in: its cone is the narrowest.
+        float deepest = 0.0;
         for (int s = 0; s < 16; ++s) {
-            float z = textureLod(uShadowDepth[i], uv + vogelDisc(s, 16) * searchUv, 0.0).r;
+            vec2 o = vogelDisc(s, 16) * searchUv;
+            float z = textureLod(uShadowDepth[i], uv + o, 0.0).r;
+            float dT = max(z * uShadowFar[i], 1e-3);
             if (z < ref) {
-                sum += z;
-                ++count;
+                deepest = max(deepest, z);
+                if (length(o) <= k * R * (dQ - dT) / (dT * dQ)) {
+                    sum += z;
+                    ++count;
+                }
             }
         }
-        if (count == 0) return 1.0;
-        float dB = max(sum / float(count) * uShadowFar[i], 1e-3);
+        if (deepest == 0.0) return 1.0;
+        float dB = max((count > 0 ? sum / float(count) : deepest) * uShadowFar[i], 1e-3);
         filterUv = clamp(k * R * (dQ - dB) / (dB * dQ), uShadowTexel[i], 0.1);
         // 32 taps: the profile across an edge rises in steps of 1/32, so its 10-90 % width is
         // found within a few per cent. llvmpipe runs an if's body for every pixel of a group
         // whatever the condition, but leaves a loop once no pixel's count goes on: the trip
         // count is 0 where no blocker was found, so lit groups skip the filter.
         float lit = 0.0;
-        int taps = count > 0 ? 32 : 0;
+        int taps = deepest > 0.0 ? 32 : 0;
         for (int s = 0; s < taps; ++s)
             lit += textureLod(uShadowCompare[i], vec3(uv + vogelDisc(s, 32) * filterUv, ref), 0.0);
         return lit / 32.0;

@@ -24,6 +24,8 @@ vitreo_tools_suite(vitreo_tests_commands vitreo_commands commands/RenderCommandT
 # whole example scenes, labelled `slow` (the sanitizer build skips them).
 vitreo_tools_suite(vitreo_tests_simulation vitreo_scene simulation/ExportedLinks.cpp
                    simulation/ExportedLinksTest.cpp LABELS slow)
+# The shadow cue on 30 seeded random configurations, rendered (label slow).
+vitreo_tools_suite(vitreo_tests_cue vitreo_studies studies/ShadowCueRandomTest.cpp LABELS slow)
 # The default scene's frames rendered and measured as the shadow study measures (label slow).
 vitreo_tools_suite(vitreo_tests_picture vitreo_studies studies/DefaultScenePictureTest.cpp
                    LABELS slow)

@@ -180,9 +180,8 @@ ShadowMeasurement readCue(const cv::Mat& silhouette, const cv::Mat& visibility,
     const Eigen::Vector2d tipEnd = tipOfSilhouette(silBlob, w, h, settings.tipRegionMm / mmPerPx);
 
     cv::Mat shadowLabels;
-    const int shLabel =
-        nearestComponent(shadowMask(visibility, sil, settings.shadowVisibility), tipEnd,
-                         shadowLabels);
+    const int shLabel = nearestComponent(shadowMask(visibility, sil, settings.shadowVisibility),
+                                         tipEnd, shadowLabels);
     if (shLabel == 0) {
         m.failure = "no shadow";
         return m;
@@ -199,17 +198,17 @@ ShadowMeasurement readCue(const cv::Mat& silhouette, const cv::Mat& visibility,
         if ((p - shTip).norm() < best) best = (p - shTip).norm(), m.tipPx = p;
     m.shadowTipPx = shTip;
     m.gapPx = std::max(0.0, best - 1.0);
-    m.gapMm = best > 1e-9 ? m.gapPx * where.projector.retinaDistanceMm(m.tipPx, shTip, R) / best
-                          : 0.0;
+    m.gapMm =
+        best > 1e-9 ? m.gapPx * where.projector.retinaDistanceMm(m.tipPx, shTip, R) / best : 0.0;
     const auto shadowPoint = where.projector.retinaPoint(shTip, R);
     const Eigen::Vector3d foot = R * where.tipWorld.normalized();
     m.footToShadowMm =
-        shadowPoint ? R * std::acos(std::clamp(foot.normalized().dot(shadowPoint->normalized()),
-                                               -1.0, 1.0))
-                    : kNaN;
+        shadowPoint
+            ? R * std::acos(std::clamp(foot.normalized().dot(shadowPoint->normalized()), -1.0, 1.0))
+            : kNaN;
 
-    if (!measurePenumbra(visibility, sil, shTip, shAxis, tipEnd, mmPerPx,
-                         settings.sectionBehindMm, m)) {
+    if (!measurePenumbra(visibility, sil, shTip, shAxis, tipEnd, mmPerPx, settings.sectionBehindMm,
+                         m)) {
         m.failure = "no shadow edge across the shadow";
         return m;
     }
@@ -219,9 +218,8 @@ ShadowMeasurement readCue(const cv::Mat& silhouette, const cv::Mat& visibility,
 
 ShadowMeasurement measureShadow(const StudyImages& images, const CueGeometry& where,
                                 const MeasureSettings& settings) {
-    ShadowMeasurement m =
-        readCue(silhouetteMask(images, settings.silhouetteThreshold),
-                lampVisibility(images, settings.minLampShare), where, settings);
+    ShadowMeasurement m = readCue(silhouetteMask(images, settings.silhouetteThreshold),
+                                  lampVisibility(images, settings.minLampShare), where, settings);
     if (!m.ok) return m;
     const cv::Mat ya = luminance(images.full), yb = luminance(images.noShadow);
     const double lit = sample(yb, m.sectionCentre), shaded = sample(ya, m.sectionCentre);

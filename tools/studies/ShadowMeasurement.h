@@ -45,7 +45,7 @@ struct MeasureSettings {
 
 struct ShadowMeasurement {
     bool ok = false;
-    std::string failure;                             // why not, when !ok
+    std::string failure;  // why not, when !ok
     Eigen::Vector2d tipPx{0, 0}, shadowTipPx{0, 0};
     double gapPx = 0, gapMm = 0, footToShadowMm = 0;
     Eigen::Vector2d sectionCentre{0, 0}, sectionOutward{0, 0};  // penumbra cross-section

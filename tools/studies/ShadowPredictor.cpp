@@ -9,9 +9,9 @@
 
 #include "tools/scene/EyeModel.h"
 #include "tools/scene/Vitrectomy.h"
+#include "tools/studies/ShadowMeasurement.h"
 #include "tools/studies/impl/Numbers.h"
 #include "tools/studies/impl/Polygon.h"
-#include "tools/studies/ShadowMeasurement.h"
 #include "tools/studies/impl/ShadowEdge.h"
 
 namespace vitreo {

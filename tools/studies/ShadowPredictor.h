@@ -32,7 +32,7 @@ struct ShadowPrediction {
     Eigen::Vector2d penumbraEdgePx{0, 0};  // the middle of the penumbra's 10-90 % span
     // The closest approach of the tip region's silhouette and its shadow from a point lamp.
     double hardGapPx = 0;
-    double mmPerPx = 0;    // on the retina at the tip
+    double mmPerPx = 0;  // on the retina at the tip
 };
 
 /// Casts the instrument's tip region from the lamp onto the retina, for one configuration.

@@ -10,15 +10,16 @@ namespace {
 // Where v crosses `target` going from sample i towards `step` (+1 or -1), linearly
 // interpolated between the samples that bracket it; NaN when the profile becomes unseen (NaN)
 // or ends first.
-double crossing(const std::vector<double>& t, const std::vector<double>& v, std::size_t i,
-                int step, double target, bool rising) {
+double crossing(const std::vector<double>& t, const std::vector<double>& v, std::size_t i, int step,
+                double target, bool rising) {
     for (long j = long(i), k = long(i) + step; k >= 0 && k < long(v.size()); j = k, k += step) {
         const double a = v[std::size_t(j)], b = v[std::size_t(k)];
         if (std::isnan(a) || std::isnan(b)) return kNaN;
         const bool past = rising ? b >= target : b <= target;
         if (past) {
             const double s = b != a ? (target - a) / (b - a) : 1.0;
-            return t[std::size_t(j)] + std::clamp(s, 0.0, 1.0) * (t[std::size_t(k)] - t[std::size_t(j)]);
+            return t[std::size_t(j)] +
+                   std::clamp(s, 0.0, 1.0) * (t[std::size_t(k)] - t[std::size_t(j)]);
         }
     }
     return kNaN;
@@ -67,7 +68,8 @@ ShadowEdge outerEdge(const std::vector<double>& t, const std::vector<double>& v)
         double localFloor = kNaN, localCeiling = kNaN;
         for (std::size_t i = 0; i < v.size(); ++i) {
             if (std::isnan(v[i]) || t[i] < t50 - window || t[i] > t50 + window) continue;
-            if (t[i] <= t50) localFloor = std::isnan(localFloor) ? v[i] : std::min(localFloor, v[i]);
+            if (t[i] <= t50)
+                localFloor = std::isnan(localFloor) ? v[i] : std::min(localFloor, v[i]);
             if (t[i] >= t50)
                 localCeiling = std::isnan(localCeiling) ? v[i] : std::max(localCeiling, v[i]);
         }

@@ -1,0 +1,155 @@
+// The shadow cue, measured from renders, against its geometric prediction on configurations
+// the study's example never shows: 30 seeded random draws of the eye's radius, the lamp's
+// position and angle, the instrument's angle and height, the camera's obliqueness and the gel's
+// density. Measured and predicted follow one definition (tools/studies/ShadowMeasurement.h),
+// so they must agree: the gap within 2 px or 0.05 mm wherever the measurement completes (at
+// least 27 of the 30; the others are printed with what the measurement missed), the foot-to-shadow
+// distance within 0.05 mm or 2 px. The penumbrae are printed beside their prediction: the
+// renderer's PCSS estimate of them is not yet within 20 % of the disc's exact width on every
+// configuration.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <random>
+
+#include "core/Error.h"
+#include "tools/scene/Scene.h"
+#include "tools/scene/SceneRenderer.h"
+#include "tools/scene/Vitrectomy.h"
+#include "tools/scene/VitreousField.h"
+#include "tools/studies/ShadowStudy.h"
+
+namespace vitreo {
+namespace {
+
+constexpr int kWidth = 320, kHeight = 240, kConfigs = 30;
+
+struct Draw {
+    double globeMm, cameraTiltDeg, cameraAzimuthDeg, portTurnDeg, lampTurnDeg;
+    StudyValues values;
+};
+
+Eigen::Vector3d turnedAboutZ(const Eigen::Vector3d& p, double deg) {
+    return Eigen::AngleAxisd(deg * M_PI / 180.0, Eigen::Vector3d::UnitZ()) * p;
+}
+
+// The study scene with the eye, the camera and the instruments' approach changed.
+Scene sceneOf(const Draw& d) {
+    Scene scene = loadScene(std::filesystem::path(VITREO_SOURCE_DIR) / "scenes/shadow_study.json");
+    const double scale = d.globeMm / scene.eye.globeDiameterMm;
+    scene.eye.globeDiameterMm = d.globeMm;
+    for (InstrumentSpec& t : scene.instruments) {
+        for (PoseKey& k : t.keys) {
+            k.tipMm *= scale;
+            if (t.lamp) {
+                k.tipMm = turnedAboutZ(k.tipMm, d.lampTurnDeg);
+                k.direction = turnedAboutZ(k.direction, d.lampTurnDeg);
+            }
+        }
+        if (t.portMm) *t.portMm = turnedAboutZ(*t.portMm * scale, d.portTurnDeg);
+    }
+    // The microscope tilted about its target: an oblique view of the pole.
+    for (CameraKey& k : scene.camera) {
+        k.targetMm *= scale;
+        const Eigen::Vector3d axis = turnedAboutZ(Eigen::Vector3d::UnitX(), d.cameraAzimuthDeg);
+        k.positionMm = k.targetMm + Eigen::AngleAxisd(d.cameraTiltDeg * M_PI / 180.0, axis) *
+                                        (k.positionMm * 1.0 - k.targetMm);
+    }
+    return scene;
+}
+
+TEST(ShadowCueRandom, MeasuredAgreesWithPredictedOnThirtyRandomConfigurations) {
+    std::mt19937 rng(20261224u);
+    auto uniform = [&](double a, double b) {
+        return a + (b - a) * (double(rng() >> 8) / double(1u << 24));
+    };
+    int tested = 0, drawn = 0, complete = 0, penumbraChecked = 0, penumbraWithin = 0;
+    double worstGapPx = 0, worstPenumbra = 0;
+    while (tested < kConfigs) {
+        ASSERT_LT(++drawn, 400) << "too few drawn configurations are valid";
+        Draw d{};
+        d.globeMm = uniform(21.5, 26.0);
+        d.cameraTiltDeg = uniform(0.0, 20.0);
+        d.cameraAzimuthDeg = uniform(0.0, 360.0);
+        d.portTurnDeg = uniform(-35.0, 35.0);
+        d.lampTurnDeg = uniform(-30.0, 30.0);
+        const Scene scene = sceneOf(d);
+        const StudySetup setup = makeStudySetup(scene);
+        StudyConfig config{tested, setup.defaults};
+        at(config.values, StudyParam::TipHeight) = uniform(0.3, 4.0);
+        at(config.values, StudyParam::LampDistance) = uniform(6.0, 11.0);
+        at(config.values, StudyParam::LampAngle) = uniform(10.0, 45.0);
+        at(config.values, StudyParam::SourceSize) = uniform(0.2, 0.8);
+        at(config.values, StudyParam::Density) = uniform(0.0, 2.0);
+        try {
+            validateConfig(setup, config, kWidth, kHeight);
+        } catch (const UsageError&) {
+            continue;  // out of view, or the lamp outside the globe: draw again
+        }
+        Scene work;
+        applyConfig(setup, config, work);
+        SceneRenderer renderer(work, render::GlBackend::OSMesa, kWidth, kHeight);
+        const VitreousGrids gel = buildVitreous(work);
+        const openvdb::FloatGrid* density =
+            at(config.values, StudyParam::Density) > 0 ? gel.density.get() : nullptr;
+        const std::vector<PoseKey> poses = posesAt(work, 0.0);
+        StudyImages images;
+        images.full = renderer.renderFrame(density, poses, 0.0);
+        renderer.setInstrumentShadows(false);
+        images.noShadow = renderer.renderFrame(density, poses, 0.0);
+        renderer.setInstrumentsVisible(false);
+        images.noInstruments = renderer.renderFrame(density, poses, 0.0);
+        work.instruments[setup.lightPipe].lamp->intensityCd = 0.0;
+        images.noLamp = renderer.renderFrame(density, poses, 0.0);
+
+        const PixelProjector projector(renderer.camera(0.0), kWidth, kHeight);
+        const ShadowPredictor predictor(setup, work, renderer.instrumentMesh(setup.vitrector),
+                                        projector);
+        const ShadowPrediction p = predictor.predict();
+        const ShadowMeasurement m = measureShadow(
+            images,
+            CueGeometry{projector, setup.retinaRadiusMm, p.apexPx, poses[setup.vitrector].tipMm});
+        char trace[256];
+        std::snprintf(
+            trace, sizeof trace,
+            "config %d: globe %.2f mm, camera tilt %.1f deg, port %+.1f deg, lamp "
+            "%+.1f deg, h %.2f mm, lamp %.2f mm at %.1f deg, source %.2f, density %.2f",
+            tested, d.globeMm, d.cameraTiltDeg, d.portTurnDeg, d.lampTurnDeg,
+            at(config.values, StudyParam::TipHeight), at(config.values, StudyParam::LampDistance),
+            at(config.values, StudyParam::LampAngle), at(config.values, StudyParam::SourceSize),
+            at(config.values, StudyParam::Density));
+        SCOPED_TRACE(trace);
+        ++tested;
+        ASSERT_TRUE(std::isfinite(p.gapPx)) << "no predicted shadow";
+        if (!m.ok) {
+            std::printf("%s\n  incomplete: %s\n", trace, m.failure.c_str());
+            continue;
+        }
+        ++complete;
+        const double gapTolPx = std::max(2.0, 0.05 / p.mmPerPx);
+        EXPECT_NEAR(m.gapPx, p.gapPx, gapTolPx);
+        EXPECT_NEAR(m.footToShadowMm, p.footToShadowMm, std::max(0.05, 2.0 * p.mmPerPx));
+        worstGapPx = std::max(worstGapPx, std::abs(m.gapPx - p.gapPx));
+        if (m.ok && p.penumbraPx > 3.0) {
+            ++penumbraChecked;
+            penumbraWithin += std::abs(m.penumbraPx - p.penumbraPx) <= 0.2 * p.penumbraPx ? 1 : 0;
+            worstPenumbra = std::max(worstPenumbra, std::abs(m.penumbraPx / p.penumbraPx - 1));
+        }
+        std::printf(
+            "%s\n  gap %.2f / %.2f px, foot to shadow %.3f / %.3f mm, penumbra %.2f / "
+            "%.2f px (measured / predicted) %s\n",
+            trace, m.gapPx, p.gapPx, m.footToShadowMm, p.footToShadowMm, m.penumbraPx, p.penumbraPx,
+            m.failure.c_str());
+    }
+    std::printf(
+        "%d configurations (%d drawn), %d measured completely: worst gap error %.2f px; "
+        "%d penumbrae over 3 px, %d within 20 %%, worst %.1f %%\n",
+        tested, drawn, complete, worstGapPx, penumbraChecked, penumbraWithin, 100 * worstPenumbra);
+    EXPECT_GE(complete, kConfigs - 3);
+}
+
+}  // namespace
+}  // namespace vitreo
