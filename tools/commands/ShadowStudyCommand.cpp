@@ -151,9 +151,9 @@ void renderConfigs(const StudySetup& setup, StudyRendering& rendering,
         const ShadowPredictor predictor(setup, work, mesh, projector);
         row.predicted = predictor.predict();
         row.mmPerPx = row.predicted.mmPerPx;
-        row.measured = measureShadow(images, CueGeometry{projector, setup.retinaRadiusMm,
-                                                         row.predicted.apexPx,
-                                                         posesAt(work, 0.0)[setup.vitrector].tipMm});
+        row.measured =
+            measureShadow(images, CueGeometry{projector, setup.retinaRadiusMm, row.predicted.apexPx,
+                                              posesAt(work, 0.0)[setup.vitrector].tipMm});
         row.penumbraPxPredicted = row.predicted.penumbraPx;
         row.penumbraPxFormula = std::isfinite(row.predicted.penumbraPx)
                                     ? predictor.penumbraFormulaPx(row.predicted.penumbraEdgePx)
