@@ -138,6 +138,26 @@ std::shared_ptr<render::TextureImage> readFundusPhotograph(const Scene& scene) {
 
 }  // namespace
 
+bool eyeWallHides(const EyeSpec& eye, const Eigen::Vector3d& from, const Eigen::Vector3d& to) {
+    const Eigen::Vector3d d = to - from;
+    const double len2 = d.squaredNorm();
+    if (len2 <= 0) return false;
+    for (const double r : {eye.globeDiameterMm / 2, retinaRadiusMm(eye)}) {
+        // |from + t d| = r: the crossings strictly between the ends.
+        const double b = from.dot(d) / len2, c = (from.squaredNorm() - r * r) / len2;
+        const double disc = b * b - c;
+        if (disc < 0) continue;
+        for (const double t : {-b - std::sqrt(disc), -b + std::sqrt(disc)}) {
+            if (t <= 1e-6 || t >= 1 - 1e-6) continue;
+            const Eigen::Vector3d p = from + t * d;
+            const bool open = p.z() > kShellFront * r ||
+                              (eye.cutaway && p.dot(eye.cutaway->head<3>()) > (*eye.cutaway)[3]);
+            if (!open) return true;
+        }
+    }
+    return false;
+}
+
 Eigen::Affine3f instrumentWorldFromObject(const InstrumentSpec& spec, const PoseKey& pose) {
     // Object +z runs from the tip to the handle: world -direction.
     const Eigen::Vector3f zAxis = -pose.direction.cast<float>().normalized();

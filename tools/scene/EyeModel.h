@@ -26,6 +26,11 @@ EyeMeshes buildEyeMeshes(const Scene& scene);
 
 /// worldFromObject of an instrument mesh (tip at the origin, shaft along +z, 1 mm diameter,
 /// 30 mm long; see MakeMeshesCommand.cpp) at `pose`, scaled to the instrument's size.
+/// Whether the eye's opaque wall (the sclera and the retina's shell, open at the front for the
+/// view through the pupil, and where a cutaway removes it) lies across the segment from `from`
+/// to `to` (world mm; `to` inside the globe, a point of the retina counting as inside).
+bool eyeWallHides(const EyeSpec& eye, const Eigen::Vector3d& from, const Eigen::Vector3d& to);
+
 Eigen::Affine3f instrumentWorldFromObject(const InstrumentSpec& spec, const PoseKey& pose);
 
 }  // namespace vitreo

@@ -8,6 +8,7 @@
 
 #include "core/Error.h"
 #include "render/Camera.h"
+#include "tools/scene/EyeModel.h"
 #include "tools/scene/Vitrectomy.h"
 #include "tools/scene/VitreousField.h"
 #include "tools/studies/NeedleGauge.h"
@@ -178,6 +179,12 @@ void validateConfig(const StudySetup& setup, const StudyConfig& config, int widt
     if (!inView(apex)) fail(StudyParam::TipHeight, "puts the tip out of the camera's view");
     if (!shadow || !inView(*shadow) || (*shadow - apex).dot(apex - lamp.tipMm) < -1e-9)
         fail(StudyParam::TipHeight, "puts the tip's shadow out of the camera's view");
+    // In the image's frame is not enough: the camera looks in through the globe's opening.
+    if (eyeWallHides(scene.eye, cam.positionMm, apex))
+        fail(StudyParam::TipHeight, "puts the tip behind the eye's wall, out of the camera's view");
+    if (eyeWallHides(scene.eye, cam.positionMm, *shadow))
+        fail(StudyParam::TipHeight,
+             "puts the tip's shadow behind the eye's wall, out of the camera's view");
     const double offAxis =
         std::acos(std::clamp((*shadow - lamp.tipMm).normalized().dot(lamp.direction), -1.0, 1.0));
     if (offAxis > 0.5 * cone * kDeg * 0.9)

@@ -3,8 +3,8 @@
 // position and angle, the instrument's angle and height, the camera's obliqueness and the gel's
 // density. Measured and predicted follow one definition (tools/studies/ShadowMeasurement.h),
 // so they must agree: the gap within 2 px or 0.05 mm wherever the measurement completes (at
-// least 27 of the 30; the others are printed with what the measurement missed), the foot-to-shadow
-// distance within 0.05 mm or 2 px. The penumbrae are printed beside their prediction: the
+// least 28 of the 30; the others are printed with what it missed), the foot-to-shadow distance
+// within 0.05 mm or 2 px. The penumbrae are printed beside their prediction: the
 // renderer's PCSS estimate of them is not yet within 20 % of the disc's exact width on every
 // configuration.
 #include <gtest/gtest.h>
@@ -16,6 +16,7 @@
 #include <random>
 
 #include "core/Error.h"
+#include "tools/scene/EyeModel.h"
 #include "tools/scene/Scene.h"
 #include "tools/scene/SceneRenderer.h"
 #include "tools/scene/Vitrectomy.h"
@@ -148,7 +149,21 @@ TEST(ShadowCueRandom, MeasuredAgreesWithPredictedOnThirtyRandomConfigurations) {
         "%d configurations (%d drawn), %d measured completely: worst gap error %.2f px; "
         "%d penumbrae over 3 px, %d within 20 %%, worst %.1f %%\n",
         tested, drawn, complete, worstGapPx, penumbraChecked, penumbraWithin, 100 * worstPenumbra);
-    EXPECT_GE(complete, kConfigs - 3);
+    EXPECT_GE(complete, kConfigs - 2);
+}
+
+// The camera looks in through the globe's opening: the wall hides what lies behind it.
+TEST(ShadowCueRandom, TheEyesWallHidesWhatTheOpeningDoesNotShow) {
+    EyeSpec eye;
+    eye.globeDiameterMm = 24.0;
+    const double R = retinaRadiusMm(eye);
+    const Eigen::Vector3d pole(0, 0, -R), above(0, 0, -R + 2);
+    EXPECT_FALSE(eyeWallHides(eye, {0, 0, 30}, pole));   // straight down through the pupil
+    EXPECT_FALSE(eyeWallHides(eye, {0, 0, 30}, above));  // a tip above the pole
+    EXPECT_TRUE(eyeWallHides(eye, {25, 0, 0}, pole));    // from the side, through the sclera
+    EXPECT_TRUE(eyeWallHides(eye, {0, 20, 12}, {0, -R * 0.9, -R * 0.3}));  // past the rim
+    eye.cutaway = Eigen::Vector4d(1, 0, 0, 0);                             // the +x half cut away
+    EXPECT_FALSE(eyeWallHides(eye, {25, 0, 0}, pole));
 }
 
 }  // namespace
