@@ -19,6 +19,7 @@
 #include "tools/common/Progress.h"
 #include "tools/common/Timing.h"
 #include "tools/imaging/ImageFile.h"
+#include "tools/imaging/StereoLayout.h"
 #include "tools/imaging/VideoFile.h"
 #include "tools/scene/FrameCache.h"
 #include "tools/scene/SceneRenderer.h"
@@ -37,12 +38,18 @@ struct SimulatedFrame {
     openvdb::FloatGrid::Ptr density;
 };
 
-// A rendered frame on its way to the files.
+// A rendered frame on its way to the files: one image, or the stereo pair's two.
 struct RenderedFrame {
     std::size_t slot = 0;  // its entry in the summary
-    std::string file;
-    render::Image image;
+    std::vector<std::string> files;
+    std::vector<render::Image> images;
 };
+
+// frame_0000.png -> frame_0000_left.png: the view's name before the extension.
+std::string viewFileName(const std::string& file, const char* view) {
+    const std::size_t dot = file.rfind('.');
+    return file.substr(0, dot) + "_" + view + file.substr(dot);
+}
 
 }  // namespace
 
@@ -68,6 +75,12 @@ int runRender(const Args& args) {
                 "also encode the sequence as it renders: FILE.mp4 or .mkv (H.264) or .webm (VP9), "
                 "at the scene's frame rate")
         .flag({"--no-png"}, "write no image files (with --video)")
+        .flag({"--stereo"},
+              "render the operating microscope's two views (the scene's camera "
+              "stereo_base_mm and working_distance_mm): DIR/frame_0000_left.png and _right.png")
+        .option({"--stereo-layout"}, "side-by-side|anaglyph",
+                "with --stereo, one image per frame instead: the views side by side, or a "
+                "red-cyan anaglyph")
         .flag({"--quiet"}, "print nothing but errors");
     if (!p.parse(args)) return 0;
     if (p.has("--max-memory")) setMemoryBudget(parseMemorySize(p.get("--max-memory")));
@@ -95,6 +108,16 @@ int runRender(const Args& args) {
     }
     const bool writePngs = !p.has("--no-png");
     if (!writePngs && !videoPath) throw UsageError("--no-png needs --video FILE");
+    const bool stereo = p.has("--stereo");
+    StereoLayout layout = StereoLayout::Pair;
+    if (p.has("--stereo-layout")) {
+        if (!stereo) throw UsageError("--stereo-layout needs --stereo");
+        layout = parseStereoLayout(p.get("--stereo-layout"), "--stereo-layout");
+    }
+    if (stereo && layout == StereoLayout::Pair && videoPath)
+        throw UsageError("--video with --stereo needs --stereo-layout (one image per frame)");
+    const std::vector<StereoView> views =
+        stereo ? std::vector{StereoView::Left, StereoView::Right} : std::vector{StereoView::Centre};
 
     // Everything that can fail on bad input (meshes, the lattice's memory, the GL context)
     // comes before the output folder is touched.
@@ -118,7 +141,9 @@ int runRender(const Args& args) {
     Progress progress("render", last - first + 1, quiet);
     std::unique_ptr<VideoFile> video;
     if (videoPath)
-        video = std::make_unique<VideoFile>(*videoPath, cv::Size(width, height), scene.fps);
+        video = std::make_unique<VideoFile>(
+            *videoPath, cv::Size(layout == StereoLayout::SideBySide ? 2 * width : width, height),
+            scene.fps);
 
     // Three stages overlap: frame N+1 simulates while frame N renders (here, on the GL
     // context's thread) and frame N-1 is encoded. Each stage takes the frames in order and
@@ -150,8 +175,9 @@ int runRender(const Args& args) {
         try {
             while (std::optional<RenderedFrame> r = rendered.pop()) {
                 const auto t0 = SteadyClock::now();
-                if (writePngs) writeImage(outDir / r->file, r->image);
-                if (video) video->write(r->image);
+                for (std::size_t v = 0; v < r->images.size(); ++v)
+                    if (writePngs) writeImage(outDir / r->files[v], r->images[v]);
+                if (video) video->write(r->images.front());
                 writeMs[r->slot] = msSince(t0);
             }
         } catch (...) {
@@ -166,14 +192,28 @@ int runRender(const Args& args) {
             if (interrupted()) break;
             const auto t0 = SteadyClock::now();
             const std::string file = scene.outputPattern.fileName(s->index);
-            render::Image image = renderer.renderFrame(
-                s->density.get(), s->state.poses, s->state.timeS, scene.outputPattern.linear());
+            RenderedFrame out;
+            for (StereoView view : views)
+                out.images.push_back(renderer.renderFrame(s->density.get(), s->state.poses,
+                                                          s->state.timeS,
+                                                          scene.outputPattern.linear(), view));
+            if (stereo && layout != StereoLayout::Pair) {
+                out.images = {composeStereo(out.images[0], out.images[1], layout)};
+                out.files = {file};
+            } else if (stereo) {
+                out.files = {viewFileName(file, "left"), viewFileName(file, "right")};
+            } else {
+                out.files = {file};
+            }
             const double renderMs = msSince(t0);
             nlohmann::json entry = frameSummaryJson(s->state);
-            if (writePngs) entry["file"] = file;
+            if (writePngs && out.files.size() == 1) entry["file"] = out.files[0];
+            if (writePngs && out.files.size() == 2)
+                entry["files"] = {{"left", out.files[0]}, {"right", out.files[1]}};
             entry["render_ms"] = renderMs;
             frames.push_back(std::move(entry));
-            if (!rendered.push({frames.size() - 1, file, std::move(image)})) break;
+            out.slot = frames.size() - 1;
+            if (!rendered.push(std::move(out))) break;
             char detail[96];
             std::snprintf(detail, sizeof detail, "sim %.0f ms, render %.0f ms", s->state.simMs,
                           renderMs);
@@ -218,6 +258,12 @@ int runRender(const Args& args) {
                              {"write_ms", writeTotal}}},
                            {"peak_rss_mb", peakRssMb()}};
     if (videoPath) summary["video"] = videoPath->string();
+    if (stereo)
+        summary["stereo"] = {{"base_mm", scene.stereo.baseMm},
+                             {"working_distance_mm", scene.stereo.workingDistanceMm},
+                             {"layout", layout == StereoLayout::Pair       ? "pair"
+                                        : layout == StereoLayout::Anaglyph ? "anaglyph"
+                                                                           : "side-by-side"}};
     writeTextAtomically(p.has("--summary") ? fs::path(p.get("--summary")) : outDir / "summary.json",
                         summary.dump(2) + "\n");
     if (!quiet)

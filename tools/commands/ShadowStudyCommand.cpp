@@ -63,6 +63,7 @@ struct StudyOptions {
     int width = 0, height = 0;
     render::GlBackend backend = render::GlBackend::OSMesa;
     bool quiet = false;
+    bool stereo = false;  // also the microscope's two views: the tip's and shadow's disparity
     std::string keyBase;  // scene fingerprint and image size
 };
 
@@ -123,27 +124,34 @@ void renderConfigs(const StudySetup& setup, StudyRendering& rendering,
         // Without extinction the gel is invisible: skip its ray march.
         const openvdb::FloatGrid* density =
             at(c.values, StudyParam::Density) > 0 ? gel.density.get() : nullptr;
-        StudyImages images;
-        renderer.setInstrumentsVisible(true);
-        renderer.setInstrumentShadows(true);
-        images.full = renderer.renderFrame(density, poses, 0.0);
-        renderer.setInstrumentShadows(false);
-        images.noShadow = renderer.renderFrame(density, poses, 0.0);
-        renderer.setInstrumentsVisible(false);
-        const std::string lampKey = cacheKey(c, {StudyParam::LampDistance, StudyParam::LampAngle,
-                                                 StudyParam::ConeAngle, StudyParam::Density});
-        if (!noInstruments.count(lampKey))
-            noInstruments[lampKey] = renderer.renderFrame(density, poses, 0.0);
-        images.noInstruments = noInstruments[lampKey];
-        const std::string gelKey = cacheKey(c, {StudyParam::Density});
-        if (!noLamp.count(gelKey)) {
-            LampSpec& lamp = *work.instruments[setup.lightPipe].lamp;
-            const LampSpec on = lamp;
-            lamp.intensityCd = 0.0;
-            noLamp[gelKey] = renderer.renderFrame(density, poses, 0.0);
-            lamp = on;
-        }
-        images.noLamp = noLamp[gelKey];
+        auto renderImages = [&](StereoView view) {
+            StudyImages images;
+            renderer.setInstrumentsVisible(true);
+            renderer.setInstrumentShadows(true);
+            images.full = renderer.renderFrame(density, poses, 0.0, false, view);
+            renderer.setInstrumentShadows(false);
+            images.noShadow = renderer.renderFrame(density, poses, 0.0, false, view);
+            renderer.setInstrumentsVisible(false);
+            const std::string viewKey = std::to_string(int(view)) + "|";
+            const std::string lampKey =
+                viewKey + cacheKey(c, {StudyParam::LampDistance, StudyParam::LampAngle,
+                                       StudyParam::ConeAngle, StudyParam::Density});
+            if (!noInstruments.count(lampKey))
+                noInstruments[lampKey] = renderer.renderFrame(density, poses, 0.0, false, view);
+            images.noInstruments = noInstruments[lampKey];
+            const std::string gelKey = viewKey + cacheKey(c, {StudyParam::Density});
+            if (!noLamp.count(gelKey)) {
+                LampSpec& lamp = *work.instruments[setup.lightPipe].lamp;
+                const LampSpec on = lamp;
+                lamp.intensityCd = 0.0;
+                noLamp[gelKey] = renderer.renderFrame(density, poses, 0.0, false, view);
+                lamp = on;
+            }
+            images.noLamp = noLamp[gelKey];
+            return images;
+        };
+        const Eigen::Vector3d apex = poses[setup.vitrector].tipMm;
+        const StudyImages images = renderImages(StereoView::Centre);
 
         StudyRow row;
         row.config = c;
@@ -151,13 +159,36 @@ void renderConfigs(const StudySetup& setup, StudyRendering& rendering,
         const ShadowPredictor predictor(setup, work, mesh, projector);
         row.predicted = predictor.predict();
         row.mmPerPx = row.predicted.mmPerPx;
-        row.measured =
-            measureShadow(images, CueGeometry{projector, setup.retinaRadiusMm, row.predicted.apexPx,
-                                              posesAt(work, 0.0)[setup.vitrector].tipMm});
+        row.measured = measureShadow(
+            images, CueGeometry{projector, setup.retinaRadiusMm, row.predicted.apexPx, apex});
         row.penumbraPxPredicted = row.predicted.penumbraPx;
         row.penumbraPxFormula = std::isfinite(row.predicted.penumbraPx)
                                     ? predictor.penumbraFormulaPx(row.predicted.penumbraEdgePx)
                                     : std::nan("");
+        if (o.stereo) {
+            // Each view read as the centre's: its renders measured, its geometry predicted.
+            StereoCue cue;
+            ShadowMeasurement measured[2];
+            ShadowPrediction predicted[2];
+            const StereoView views[2] = {StereoView::Left, StereoView::Right};
+            for (int v = 0; v < 2; ++v) {
+                const PixelProjector eye(renderer.camera(0.0, views[v]), o.width, o.height);
+                const ShadowPredictor eyePredictor(setup, work, mesh, eye);
+                predicted[v] = eyePredictor.predict();
+                measured[v] = measureShadow(
+                    renderImages(views[v]),
+                    CueGeometry{eye, setup.retinaRadiusMm, predicted[v].apexPx, apex});
+            }
+            const double nan = std::nan("");
+            const bool ok = measured[0].ok && measured[1].ok;
+            cue.tipMeasured = ok ? measured[0].tipEndPx.x() - measured[1].tipEndPx.x() : nan;
+            cue.shadowMeasured =
+                ok ? measured[0].shadowTipPx.x() - measured[1].shadowTipPx.x() : nan;
+            cue.tipPredicted = predicted[0].tipEndPx.x() - predicted[1].tipEndPx.x();
+            cue.shadowPredicted = predicted[0].shadowTipPx.x() - predicted[1].shadowTipPx.x();
+            cue.apexPredicted = predicted[0].apexPx.x() - predicted[1].apexPx.x();
+            row.stereo = cue;
+        }
         writeImage(o.outDir / "renders" / configName(c.index, "png"), images.full);
         writeTextAtomically(o.outDir / "rows" / configName(c.index, "json"),
                             toJson(row).dump(1) + "\n");
@@ -284,12 +315,28 @@ cv::Mat studyPlot(const std::vector<StudyRow>& rows, const std::vector<Sweep>& s
                   paramLabel(xParam),
                   "penumbra width (px)",
                   {}};
+    // The two depth cues in one unit: the shadow's gap and the stereo disparity of the tip
+    // relative to its shadow's tip (the disparity the tip's height adds), both in pixels.
+    PlotPanel cues{"Depth cues: shadow gap and stereo disparity (tip - shadow's tip)",
+                   paramLabel(xParam),
+                   "px",
+                   {}};
+    const bool stereo = std::any_of(rows.begin(), rows.end(),
+                                    [](const StudyRow& r) { return r.stereo.has_value(); });
     const auto groups = lineGroups(rows, sweeps);
     for (std::size_t g = 0; g < groups.size(); ++g) {
         const std::string suffix = groups[g].first.empty() ? "" : ", " + groups[g].first;
         PlotSeries gm{"measured" + suffix, {}, {}, seriesColour(int(g)), false, true};
         PlotSeries gp{"predicted" + suffix, {}, {}, seriesColour(int(g)), true, true};
         PlotSeries pm = gm, pp = gp;
+        PlotSeries sgm{"shadow gap, measured" + suffix, {},    {},
+                       seriesColour(2 * int(g)),        false, true};
+        PlotSeries sgp{"shadow gap, predicted" + suffix, {},   {},
+                       seriesColour(2 * int(g)),         true, true};
+        PlotSeries dm{"disparity, measured" + suffix, {},    {},
+                      seriesColour(2 * int(g) + 1),   false, true};
+        PlotSeries dp{"disparity, predicted" + suffix, {},   {},
+                      seriesColour(2 * int(g) + 1),    true, true};
         for (const StudyRow* r : groups[g].second) {
             const double x = at(r->config.values, xParam);
             const bool ok = r->measured.ok;
@@ -297,11 +344,20 @@ cv::Mat studyPlot(const std::vector<StudyRow>& rows, const std::vector<Sweep>& s
             gp.x.push_back(x), gp.y.push_back(r->predicted.gapMm);
             pm.x.push_back(x), pm.y.push_back(ok ? r->measured.penumbraPx : NAN);
             pp.x.push_back(x), pp.y.push_back(r->penumbraPxPredicted);
+            if (!r->stereo) continue;
+            const StereoCue& st = *r->stereo;
+            sgm.x.push_back(x), sgm.y.push_back(ok ? r->measured.gapPx : NAN);
+            sgp.x.push_back(x), sgp.y.push_back(r->predicted.gapPx);
+            dm.x.push_back(x), dm.y.push_back(std::abs(st.tipMeasured - st.shadowMeasured));
+            dp.x.push_back(x), dp.y.push_back(std::abs(st.tipPredicted - st.shadowPredicted));
         }
         gap.series.push_back(gm), gap.series.push_back(gp);
         pen.series.push_back(pm), pen.series.push_back(pp);
+        for (const PlotSeries* series : {&sgm, &sgp, &dm, &dp}) cues.series.push_back(*series);
     }
-    return sideBySide({drawLinePlot(gap, 640, 480), drawLinePlot(pen, 640, 480)});
+    std::vector<cv::Mat> panels{drawLinePlot(gap, 640, 480), drawLinePlot(pen, 640, 480)};
+    if (stereo) panels.push_back(drawLinePlot(cues, 640, 480));
+    return sideBySide(panels);
 }
 
 cv::Mat markedTile(const fs::path& renderFile, const StudyRow& row) {
@@ -435,6 +491,10 @@ bool parseStudy(const Args& args, StudyPlan& plan) {
             {"--max-memory"}, "SIZE",
             "memory the command may plan to use (4G, 512M, ...); inputs estimated to need more are "
             "refused before allocating (default: 3/4 of physical memory)")
+        .flag({"--stereo"},
+              "also render the microscope's left and right views (the scene's camera "
+              "stereo_base_mm,\nworking_distance_mm) and measure the disparity of the tip and "
+              "of its shadow's tip")
         .flag({"--quiet"}, "print nothing but errors")
         .epilog(
             "parameters: tip_height (mm above the posterior pole), lamp_distance (mm from "
@@ -455,6 +515,7 @@ bool parseStudy(const Args& args, StudyPlan& plan) {
     o.backend = render::parseGlBackend(p.has("--gl") ? p.get("--gl") : scene.render.gl);
     o.outDir = p.get("-o");
     o.quiet = p.has("--quiet");
+    o.stereo = p.has("--stereo");
     plan.jobs = int(p.getInt("--jobs", 1, 64));
     plan.setup = makeStudySetup(std::move(scene));
     for (const std::string& s : p.getAll("--sweep")) plan.sweeps.push_back(parseSweep(s));
@@ -465,7 +526,8 @@ bool parseStudy(const Args& args, StudyPlan& plan) {
     std::snprintf(size, sizeof size, "%dx%d", o.width, o.height);
     plan.size = size;
     // The scene's fingerprint: rows of an edited scene are redone.
-    o.keyBase = std::to_string(fnv1a(readFileText(o.sceneFile))) + "|" + plan.size;
+    o.keyBase = std::to_string(fnv1a(readFileText(o.sceneFile))) + "|" + plan.size +
+                (o.stereo ? "|stereo" : "");
     return true;
 }
 

@@ -22,7 +22,7 @@ add_library(vitreo_image_probe STATIC ImageProbe.cpp)
 target_link_libraries(vitreo_image_probe PUBLIC vitreo_common PRIVATE vitreo_warnings)
 
 add_library(vitreo_imaging STATIC
-  Srgb.cpp codecs/PngCodec.cpp codecs/JpegCodec.cpp codecs/ExrCodec.cpp ImageFile.cpp VideoFile.cpp NormalisedImage.cpp impl/Filtering.cpp Ssim.cpp Flip.cpp
+  Srgb.cpp StereoLayout.cpp codecs/PngCodec.cpp codecs/JpegCodec.cpp codecs/ExrCodec.cpp ImageFile.cpp VideoFile.cpp NormalisedImage.cpp impl/Filtering.cpp Ssim.cpp Flip.cpp
   ErrorMetrics.cpp Verdict.cpp ImageDiff.cpp impl/ReportAssets.cpp DiffReport.cpp Plot.cpp
   ${VITREO_EMBEDDED_REPORT_ASSETS})
 vitreo_unity(vitreo_imaging)

@@ -233,7 +233,10 @@ InstrumentSpec readInstrument(JsonObject& in, const EyeSpec& eye,
     return t;
 }
 
-std::vector<CameraKey> readCamera(JsonObject cam) {
+std::vector<CameraKey> readCamera(JsonObject cam, StereoSpec& stereo) {
+    stereo.baseMm = cam.number("stereo_base_mm", stereo.baseMm, 0.1, 200);
+    stereo.workingDistanceMm =
+        cam.number("working_distance_mm", stereo.workingDistanceMm, 10, 2000);
     std::vector<CameraKey> keys;
     for (JsonObject k : cam.objects("keyframes", true, 1, kMaxKeyframes)) {
         CameraKey c;
@@ -304,7 +307,7 @@ Scene readScene(const nlohmann::json& doc, const std::filesystem::path& path) {
                              std::to_string(render::Lights::kMaxSpotLights) + " light pipes)");
     }
 
-    if (auto cam = root.optionalObject("camera")) s.camera = readCamera(*cam);
+    if (auto cam = root.optionalObject("camera")) s.camera = readCamera(*cam, s.stereo);
     if (s.camera.empty()) s.camera.push_back(CameraKey{});
 
     if (auto r = root.optionalObject("render")) s.render = readRender(*r);
@@ -394,6 +397,19 @@ CameraKey cameraAt(const std::vector<CameraKey>& keys, double timeS) {
     c.fovDeg =
         keys[i].fovDeg + t * (keys[std::min(i + 1, keys.size() - 1)].fovDeg - keys[i].fovDeg);
     return c;
+}
+
+CameraKey stereoViewOf(const CameraKey& c, const StereoSpec& stereo, StereoView view) {
+    if (view == StereoView::Centre) return c;
+    const Eigen::Vector3d offset = c.positionMm - c.targetMm;
+    const Eigen::Vector3d back = offset.normalized();
+    const Eigen::Vector3d right = (-back).cross(c.up).normalized();
+    const double half = std::atan(stereo.baseMm / (2.0 * stereo.workingDistanceMm));
+    const double side = view == StereoView::Left ? -1.0 : 1.0;
+    CameraKey out = c;
+    out.positionMm =
+        c.targetMm + offset.norm() * (std::cos(half) * back + side * std::sin(half) * right);
+    return out;
 }
 
 }  // namespace vitreo

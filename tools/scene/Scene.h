@@ -139,6 +139,15 @@ struct RenderSpec {
     bool interreflection = true;  // the globe's wall as an integrating sphere (scenes/README.md)
 };
 
+/// The operating microscope's stereo pair (`render --stereo`, `shadow-study --stereo`): two
+/// views converging on the camera's target at the microscope's convergence angle
+/// 2 atan(base / (2 working distance)). Defaults: an ophthalmic microscope's objective of
+/// f = 200 mm and a stereo base of 22 mm (about 6.3 degrees; scenes/README.md).
+struct StereoSpec {
+    double baseMm = 22.0;
+    double workingDistanceMm = 200.0;
+};
+
 struct Scene {
     std::filesystem::path file;  // where it was read from ("<built-in>" otherwise)
     std::string title;
@@ -146,6 +155,7 @@ struct Scene {
     VitreousSpec vitreous;
     std::vector<InstrumentSpec> instruments;
     std::vector<CameraKey> camera;
+    StereoSpec stereo;
     RenderSpec render;
     int frames = 48;
     double fps = 24;
@@ -171,5 +181,12 @@ std::filesystem::path defaultScenePath();
 /// Smooth (Catmull-Rom) interpolation of instrument poses and camera keys at a time.
 PoseKey poseAt(const std::vector<PoseKey>& keys, double timeS);
 CameraKey cameraAt(const std::vector<CameraKey>& keys, double timeS);
+
+/// Which of the microscope's views: the camera itself, or its left or right eye.
+enum class StereoView { Centre, Left, Right };
+/// The camera of a view: the left and right eyes sit at the camera's distance from its target,
+/// turned about its up axis through the target by -/+ half the convergence angle (so that they
+/// converge on the target, as the microscope's two paths converge on its focal plane).
+CameraKey stereoViewOf(const CameraKey& c, const StereoSpec& stereo, StereoView view);
 
 }  // namespace vitreo

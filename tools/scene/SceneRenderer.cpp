@@ -43,8 +43,8 @@ void SceneRenderer::updateGelOptics() {
 
 SceneRenderer::~SceneRenderer() = default;
 
-render::Camera SceneRenderer::camera(double timeS) const {
-    const CameraKey c = cameraAt(mScene.camera, timeS);
+render::Camera SceneRenderer::camera(double timeS, StereoView view) const {
+    const CameraKey c = stereoViewOf(cameraAt(mScene.camera, timeS), mScene.stereo, view);
     return render::Camera::lookAt(c.positionMm.cast<float>(), c.targetMm.cast<float>(),
                                   c.up.cast<float>(), float(c.fovDeg));
 }
@@ -111,7 +111,7 @@ render::Lights SceneRenderer::lights(const std::vector<PoseKey>& poses) const {
 
 render::Image SceneRenderer::renderFrame(const openvdb::FloatGrid* density,
                                          const std::vector<PoseKey>& poses, double timeS,
-                                         bool linear) {
+                                         bool linear, StereoView view) {
     std::vector<render::MeshInstance> instances = mMeshes.eye;
     for (std::size_t i = 0;
          mInstrumentsVisible && i < mScene.instruments.size() && i < poses.size(); ++i) {
@@ -134,8 +134,8 @@ render::Image SceneRenderer::renderFrame(const openvdb::FloatGrid* density,
     render::VolumeData volume;
     if (density) volume = volumeFromGrid(*density);
     mRenderer->setVolume(volume.empty() ? nullptr : &volume);
-    return linear ? mRenderer->renderLinear(camera(timeS), frameLights)
-                  : mRenderer->render(camera(timeS), frameLights);
+    return linear ? mRenderer->renderLinear(camera(timeS, view), frameLights)
+                  : mRenderer->render(camera(timeS, view), frameLights);
 }
 
 }  // namespace vitreo

@@ -18,13 +18,15 @@ public:
     SceneRenderer(const Scene& scene, render::GlBackend backend, int width, int height);
     ~SceneRenderer();
 
-    /// Renders the gel `density` (may be null: meshes only) with the instruments at `poses`:
-    /// 8-bit sRGB RGBA, or linear float RGBA when `linear` (for EXR files).
+    /// Renders the gel `density` (may be null: meshes only) with the instruments at `poses`
+    /// through the camera or one of its stereo views: 8-bit sRGB RGBA, or linear float RGBA
+    /// when `linear` (for EXR files).
     render::Image renderFrame(const openvdb::FloatGrid* density, const std::vector<PoseKey>& poses,
-                              double timeS, bool linear = false);
+                              double timeS, bool linear = false,
+                              StereoView view = StereoView::Centre);
     const render::FrameStats& lastFrameStats() const { return mRenderer->lastFrameStats(); }
 
-    render::Camera camera(double timeS) const;
+    render::Camera camera(double timeS, StereoView view = StereoView::Centre) const;
     /// Switches for measurements (shadow studies render with and without): instruments cast
     /// shadows / are drawn at all.
     void setInstrumentShadows(bool enabled) { mInstrumentShadows = enabled; }

@@ -197,6 +197,7 @@ ShadowMeasurement readCue(const cv::Mat& silhouette, const cv::Mat& visibility,
     for (const Eigen::Vector2d& p : silBlob.pixels)
         if ((p - shTip).norm() < best) best = (p - shTip).norm(), m.tipPx = p;
     m.shadowTipPx = shTip;
+    m.tipEndPx = tipEnd;
     m.gapPx = std::max(0.0, best - 1.0);
     m.gapMm =
         best > 1e-9 ? m.gapPx * where.projector.retinaDistanceMm(m.tipPx, shTip, R) / best : 0.0;

@@ -47,6 +47,7 @@ struct ShadowMeasurement {
     bool ok = false;
     std::string failure;  // why not, when !ok
     Eigen::Vector2d tipPx{0, 0}, shadowTipPx{0, 0};
+    Eigen::Vector2d tipEndPx{0, 0};  // the silhouette's end (the instrument's tip in the image)
     double gapPx = 0, gapMm = 0, footToShadowMm = 0;
     Eigen::Vector2d sectionCentre{0, 0}, sectionOutward{0, 0};  // penumbra cross-section
     double sectionHalfLengthPx = 0;

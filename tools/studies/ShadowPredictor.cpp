@@ -165,6 +165,7 @@ void ShadowPredictor::readPredictedCue(ShadowPrediction& p) const {
     }
     p.tipPx = cue.tipPx;
     p.shadowTipPx = cue.shadowTipPx;
+    p.tipEndPx = cue.tipEndPx;
     p.gapPx = cue.gapPx;
     p.gapMm = cue.gapMm;
     p.footToShadowMm = cue.footToShadowMm;

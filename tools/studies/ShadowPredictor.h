@@ -26,7 +26,7 @@ struct ShadowPrediction {
     // The cue by the measurement's definitions (ShadowMeasurement.h), read from the silhouette
     // of the instrument's mesh and the lamp's visibility from points of its disc past the tip
     // region onto the retina sphere.
-    Eigen::Vector2d tipPx{0, 0}, shadowTipPx{0, 0};
+    Eigen::Vector2d tipPx{0, 0}, shadowTipPx{0, 0}, tipEndPx{0, 0};
     double gapPx = 0, gapMm = 0, footToShadowMm = 0;
     double penumbraPx = 0;
     Eigen::Vector2d penumbraEdgePx{0, 0};  // the middle of the penumbra's 10-90 % span

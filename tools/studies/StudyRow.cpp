@@ -35,6 +35,7 @@ nlohmann::json predictedJson(const StudyRow& row) {
             {"point_gap_px", num(p.pointGapPx)},
             {"point_gap_mm", num(p.pointGapMm)},
             {"tip_px", vec(p.tipPx)},
+            {"tip_end_px", vec(p.tipEndPx)},
             {"shadow_tip_px", vec(p.shadowTipPx)},
             {"gap_px", num(p.gapPx)},
             {"gap_mm", num(p.gapMm)},
@@ -50,6 +51,7 @@ nlohmann::json measuredJson(const ShadowMeasurement& m) {
     return {{"ok", m.ok},
             {"failure", m.failure},
             {"tip_px", vec(m.tipPx)},
+            {"tip_end_px", vec(m.tipEndPx)},
             {"shadow_tip_px", vec(m.shadowTipPx)},
             {"gap_px", num(m.gapPx)},
             {"gap_mm", num(m.gapMm)},
@@ -71,6 +73,7 @@ void readPredicted(const nlohmann::json& p, StudyRow& row) {
     row.predicted.pointGapPx = num(p.at("point_gap_px"));
     row.predicted.pointGapMm = num(p.at("point_gap_mm"));
     row.predicted.tipPx = vec(p.at("tip_px"));
+    row.predicted.tipEndPx = vec(p.at("tip_end_px"));
     row.predicted.shadowTipPx = vec(p.at("shadow_tip_px"));
     row.predicted.gapPx = num(p.at("gap_px"));
     row.predicted.gapMm = num(p.at("gap_mm"));
@@ -87,6 +90,7 @@ ShadowMeasurement measuredFromJson(const nlohmann::json& m) {
     out.ok = m.at("ok").get<bool>();
     out.failure = m.at("failure").get<std::string>();
     out.tipPx = vec(m.at("tip_px"));
+    out.tipEndPx = vec(m.at("tip_end_px"));
     out.shadowTipPx = vec(m.at("shadow_tip_px"));
     out.gapPx = num(m.at("gap_px"));
     out.gapMm = num(m.at("gap_mm"));
@@ -120,12 +124,19 @@ std::string fixed(double v, int digits) {
 nlohmann::json toJson(const StudyRow& row) {
     nlohmann::json values;
     for (const StudyParamInfo& p : studyParams()) values[p.name] = at(row.config.values, p.param);
-    return {{"config", row.config.index},
-            {"key", row.key},
-            {"values", values},
-            {"predicted", predictedJson(row)},
-            {"measured", measuredJson(row.measured)},
-            {"mm_per_px", num(row.mmPerPx)}};
+    nlohmann::json j{{"config", row.config.index},
+                     {"key", row.key},
+                     {"values", values},
+                     {"predicted", predictedJson(row)},
+                     {"measured", measuredJson(row.measured)},
+                     {"mm_per_px", num(row.mmPerPx)}};
+    if (row.stereo)
+        j["stereo"] = {{"disparity_px_measured", num(row.stereo->tipMeasured)},
+                       {"disparity_px_predicted", num(row.stereo->tipPredicted)},
+                       {"shadow_disparity_px_measured", num(row.stereo->shadowMeasured)},
+                       {"shadow_disparity_px_predicted", num(row.stereo->shadowPredicted)},
+                       {"apex_disparity_px", num(row.stereo->apexPredicted)}};
+    return j;
 }
 
 StudyRow rowFromJson(const nlohmann::json& j) {
@@ -137,6 +148,13 @@ StudyRow rowFromJson(const nlohmann::json& j) {
     readPredicted(j.at("predicted"), row);
     row.measured = measuredFromJson(j.at("measured"));
     row.mmPerPx = num(j.at("mm_per_px"));
+    if (j.contains("stereo")) {
+        const nlohmann::json& st = j.at("stereo");
+        row.stereo =
+            StereoCue{num(st.at("disparity_px_measured")), num(st.at("disparity_px_predicted")),
+                      num(st.at("shadow_disparity_px_measured")),
+                      num(st.at("shadow_disparity_px_predicted")), num(st.at("apex_disparity_px"))};
+    }
     return row;
 }
 
@@ -148,7 +166,9 @@ std::string csvHeader() {
          "gap_px_point,gap_mm_point,gap_px_hard,penumbra_px_formula,"
          "penumbra_mm_measured,penumbra_mm_predicted,mm_per_px,"
          "tip_x_px,tip_y_px,shadow_tip_x_px,shadow_tip_y_px,measured,"
-         "foot_to_shadow_mm_measured,foot_to_shadow_mm_predicted";
+         "foot_to_shadow_mm_measured,foot_to_shadow_mm_predicted,"
+         "disparity_px_measured,disparity_px_predicted,"
+         "shadow_disparity_px_measured,shadow_disparity_px_predicted";
     return h;
 }
 
@@ -180,6 +200,10 @@ std::string csvLine(const StudyRow& row) {
     for (const auto& [v, d] : cols) line += "," + fixed(v, d);
     line += m.ok ? ",1" : ",0";
     line += "," + fixed(m.ok ? m.footToShadowMm : nan, 4) + "," + fixed(p.footToShadowMm, 4);
+    const StereoCue none{nan, nan, nan, nan, nan};
+    const StereoCue& st = row.stereo ? *row.stereo : none;
+    for (double v : {st.tipMeasured, st.tipPredicted, st.shadowMeasured, st.shadowPredicted})
+        line += "," + fixed(v, 3);
     return line;
 }
 

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 
 #include "tools/studies/ShadowMeasurement.h"
@@ -10,6 +11,15 @@
 #include "tools/studies/StudyParams.h"
 
 namespace vitreo {
+
+/// The stereo cue of a configuration (`shadow-study --stereo`): horizontal disparities
+/// x_left - x_right (px) of the tip (the silhouette's end) and of the shadow's tip, measured in
+/// the two views' renders and predicted from their geometry by the same reading
+/// (ShadowMeasurement.h), and of the apex's projections.
+struct StereoCue {
+    double tipMeasured = 0, tipPredicted = 0, shadowMeasured = 0, shadowPredicted = 0;
+    double apexPredicted = 0;
+};
 
 /// One configuration's result: what goes into study.csv and the contact sheet.
 struct StudyRow {
@@ -19,6 +29,7 @@ struct StudyRow {
     ShadowMeasurement measured;
     double penumbraPxPredicted = 0, penumbraPxFormula = 0;
     double mmPerPx = 0;
+    std::optional<StereoCue> stereo;
 };
 nlohmann::json toJson(const StudyRow& row);
 /// The inverse of toJson. Throws nlohmann::json's exceptions for a damaged row.

@@ -348,3 +348,65 @@ TEST(RenderCommand, VideoOptionsAreCheckedBeforeAnythingIsWritten) {
     EXPECT_NE(alone.err.find("--video"), std::string::npos) << alone.err;
     EXPECT_FALSE(fs::exists(out));
 }
+
+namespace vitreo {
+namespace stereo_render {
+
+// --stereo writes the microscope's two views; --stereo-layout one image made of them, checked
+// here pixel by pixel against the pair; bad combinations are refused before anything is
+// written.
+TEST(RenderCommand, StereoWritesTheViewsAndTheirLayouts) {
+    const fs::path pair = tempDir("stereo-pair");
+    const RunResult r = runCommandLine(
+        "render " + kTiny + " --frames 0:0 --size 96x72 --quiet --stereo -o " + pair.string());
+    ASSERT_EQ(r.exitCode, 0) << r.all();
+    const cv::Mat left = cv::imread((pair / "frame_0000_left.png").string(), cv::IMREAD_UNCHANGED);
+    const cv::Mat right =
+        cv::imread((pair / "frame_0000_right.png").string(), cv::IMREAD_UNCHANGED);
+    ASSERT_FALSE(left.empty());
+    ASSERT_FALSE(right.empty());
+    EXPECT_FALSE(fs::exists(pair / "frame_0000.png"));
+    EXPECT_GT(cv::norm(left, right, cv::NORM_L1), 0.0);  // two different views
+    const nlohmann::json summary = nlohmann::json::parse(readFile(pair / "summary.json"));
+    EXPECT_EQ(summary["frames"][0]["files"]["left"], "frame_0000_left.png");
+    EXPECT_NEAR(summary["stereo"]["base_mm"].get<double>(), 22.0, 1e-12);
+    EXPECT_NEAR(summary["stereo"]["working_distance_mm"].get<double>(), 200.0, 1e-12);
+
+    const fs::path sbs = tempDir("stereo-sbs");
+    ASSERT_EQ(runCommandLine("render " + kTiny + " --frames 0:0 --size 96x72 --quiet --stereo " +
+                             "--stereo-layout side-by-side -o " + sbs.string())
+                  .exitCode,
+              0);
+    const cv::Mat wide = cv::imread((sbs / "frame_0000.png").string(), cv::IMREAD_UNCHANGED);
+    ASSERT_EQ(wide.size(), cv::Size(192, 72));
+    EXPECT_EQ(cv::norm(wide(cv::Rect(0, 0, 96, 72)), left, cv::NORM_INF), 0.0);
+    EXPECT_EQ(cv::norm(wide(cv::Rect(96, 0, 96, 72)), right, cv::NORM_INF), 0.0);
+
+    const fs::path ana = tempDir("stereo-anaglyph");
+    ASSERT_EQ(runCommandLine("render " + kTiny + " --frames 0:0 --size 96x72 --quiet --stereo " +
+                             "--stereo-layout anaglyph -o " + ana.string())
+                  .exitCode,
+              0);
+    const cv::Mat red = cv::imread((ana / "frame_0000.png").string(), cv::IMREAD_UNCHANGED);
+    ASSERT_EQ(red.size(), left.size());
+    std::vector<cv::Mat> a, l, rr;
+    cv::split(red, a), cv::split(left, l), cv::split(right, rr);  // B, G, R, A
+    EXPECT_EQ(cv::norm(a[2], l[2], cv::NORM_INF), 0.0);           // red from the left view
+    EXPECT_EQ(cv::norm(a[1], rr[1], cv::NORM_INF), 0.0);          // green and blue from the right
+    EXPECT_EQ(cv::norm(a[0], rr[0], cv::NORM_INF), 0.0);
+
+    const fs::path bad = tempDir("stereo-bad");
+    fs::remove_all(bad);
+    for (const std::string& args :
+         std::vector<std::string>{" --stereo-layout anaglyph", " --stereo --stereo-layout mirrored",
+                                  " --stereo --video " + (bad / "s.mp4").string()}) {
+        const RunResult b =
+            runCommandLine("render " + kTiny + " --quiet -o " + bad.string() + args);
+        EXPECT_EQ(b.exitCode, 2) << args << ": " << b.all();
+        EXPECT_EQ(lineCount(b.err), 1u) << b.err;
+        EXPECT_FALSE(fs::exists(bad)) << args;
+    }
+}
+
+}  // namespace stereo_render
+}  // namespace vitreo

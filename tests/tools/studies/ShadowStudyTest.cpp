@@ -8,6 +8,7 @@
 #include <cmath>
 #include <filesystem>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "core/Error.h"
@@ -315,4 +316,52 @@ TEST(ShadowStudy, BadSweepFailsBeforeAnythingRenders) {
         2);
     EXPECT_EQ(run("--sweep lamp_power=1:2:1 --quiet -o " + dir.string() + " 2>/dev/null"), 2);
     EXPECT_FALSE(fs::exists(dir));
+}
+
+// The microscope's two views converge on the camera's target at its convergence angle; the
+// target has no disparity, a point nearer the camera a positive one (x_left - x_right).
+TEST(ShadowStudy, StereoViewsConvergeAtTheMicroscopesAngle) {
+    const StudySetup s = setup();
+    const CameraKey c = s.scene.camera.front();
+    const CameraKey l = stereoViewOf(c, s.scene.stereo, StereoView::Left);
+    const CameraKey r = stereoViewOf(c, s.scene.stereo, StereoView::Right);
+    const double angle = std::acos(
+        (c.targetMm - l.positionMm).normalized().dot((c.targetMm - r.positionMm).normalized()));
+    EXPECT_NEAR(angle, 2 * std::atan(22.0 / 400.0), 1e-9);  // base 22 mm at 200 mm
+    EXPECT_NEAR((l.positionMm - c.targetMm).norm(), (c.positionMm - c.targetMm).norm(), 1e-9);
+    auto projector = [](const CameraKey& k) {
+        return PixelProjector(
+            render::Camera::lookAt(k.positionMm.cast<float>(), k.targetMm.cast<float>(),
+                                   k.up.cast<float>(), float(k.fovDeg)),
+            640, 480);
+    };
+    const PixelProjector pl = projector(l), pr = projector(r);
+    EXPECT_NEAR(pl.project(c.targetMm)->x(), pr.project(c.targetMm)->x(), 1e-3);
+    const Eigen::Vector3d nearer = c.targetMm + 3.0 * (c.positionMm - c.targetMm).normalized();
+    EXPECT_GT(pl.project(nearer)->x() - pr.project(nearer)->x(), 1.0);
+}
+
+// shadow-study --stereo: the disparity of the tip and of its shadow's tip measured in the two
+// views' renders agrees with their geometry within half a pixel, the tip's within a pixel of
+// its apex's projections, and the tip's disparity grows with its height.
+TEST(ShadowStudy, StereoDisparityMeasuredAgreesWithGeometry) {
+    const fs::path dir = test::testOutputDir("shadow-study-stereo");
+    ASSERT_EQ(run("--stereo --sweep tip_height=0,1.5,3 --size 320x240 --quiet -o " + dir.string()),
+              0);
+    const auto rows = readCsv(dir / "study.csv");
+    ASSERT_EQ(rows.size(), 3u);
+    double last = -1;
+    for (const auto& r : rows) {
+        SCOPED_TRACE("tip_height " + r.at("tip_height"));
+        EXPECT_NEAR(num(r, "disparity_px_measured"), num(r, "disparity_px_predicted"), 0.5);
+        EXPECT_NEAR(num(r, "shadow_disparity_px_measured"), num(r, "shadow_disparity_px_predicted"),
+                    0.5);
+        EXPECT_GT(num(r, "disparity_px_measured"), last);
+        last = num(r, "disparity_px_measured");
+    }
+    const nlohmann::json row =
+        nlohmann::json::parse(readFileText(dir / "rows" / "config_0002.json"));
+    EXPECT_NEAR(row["stereo"]["disparity_px_measured"].get<double>(),
+                row["stereo"]["apex_disparity_px"].get<double>(), 1.0);
+    EXPECT_TRUE(fs::exists(dir / "study.png"));
 }
