@@ -108,7 +108,7 @@ void renderConfigs(const StudySetup& setup, StudyRendering& rendering,
     SceneRenderer& renderer = rendering.renderer;
     const VitreousGrids& gel = rendering.gel;
     const render::Mesh& mesh = renderer.instrumentMesh(setup.vitrector);
-    const PixelProjector projector(renderer.camera(0.0), o.width, o.height);
+    const PixelProjector projector(renderer.camera(0.0), o.width, o.height, renderer.lens(0.0));
     // Renders without instruments depend only on the lamp and the gel: keep them.
     std::map<std::string, cv::Mat> noInstruments, noLamp;
     auto cacheKey = [](const StudyConfig& c, std::initializer_list<StudyParam> params) {
@@ -172,7 +172,8 @@ void renderConfigs(const StudySetup& setup, StudyRendering& rendering,
             ShadowPrediction predicted[2];
             const StereoView views[2] = {StereoView::Left, StereoView::Right};
             for (int v = 0; v < 2; ++v) {
-                const PixelProjector eye(renderer.camera(0.0, views[v]), o.width, o.height);
+                const PixelProjector eye(renderer.camera(0.0, views[v]), o.width, o.height,
+                                         renderer.lens(0.0));
                 const ShadowPredictor eyePredictor(setup, work, mesh, eye);
                 predicted[v] = eyePredictor.predict();
                 measured[v] = measureShadow(

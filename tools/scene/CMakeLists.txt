@@ -1,7 +1,7 @@
 # vitreo_scene_file: the scene file read and checked, with every file it names probed; no
 # OpenVDB, GL or OpenCV, so that the fuzzer builds it alone.
 add_library(vitreo_scene_file STATIC
-  Scene.cpp SceneJson.cpp JsonStructure.cpp OutputPattern.cpp MeshProbe.cpp)
+  Scene.cpp SceneJson.cpp JsonStructure.cpp OutputPattern.cpp MeshProbe.cpp WideAngleLens.cpp)
 target_compile_definitions(vitreo_scene_file PRIVATE
                            VITREO_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
 target_link_libraries(vitreo_scene_file PUBLIC vitreo_common vitreo_image_probe Eigen3::Eigen

@@ -233,7 +233,12 @@ InstrumentSpec readInstrument(JsonObject& in, const EyeSpec& eye,
     return t;
 }
 
-std::vector<CameraKey> readCamera(JsonObject cam, StereoSpec& stereo) {
+std::vector<CameraKey> readCamera(JsonObject cam, StereoSpec& stereo,
+                                  CameraProjection& projection) {
+    projection =
+        cam.string("projection", "perspective", {"perspective", "wide_angle"}) == "wide_angle"
+            ? CameraProjection::WideAngle
+            : CameraProjection::Perspective;
     stereo.baseMm = cam.number("stereo_base_mm", stereo.baseMm, 0.1, 200);
     stereo.workingDistanceMm =
         cam.number("working_distance_mm", stereo.workingDistanceMm, 10, 2000);
@@ -244,7 +249,9 @@ std::vector<CameraKey> readCamera(JsonObject cam, StereoSpec& stereo) {
         c.positionMm = k.vec3("position_mm", std::nullopt, -1000, 1000);
         c.targetMm = k.vec3("target_mm", std::nullopt, -1000, 1000);
         c.up = k.direction("up", Eigen::Vector3d::UnitY());
-        c.fovDeg = k.number("fov_deg", c.fovDeg, 1, 150);
+        c.fovDeg = projection == CameraProjection::WideAngle
+                       ? k.number("fov_deg", 120.0, 60, 150)
+                       : k.number("fov_deg", c.fovDeg, 1, 150);
         if ((c.targetMm - c.positionMm).norm() < 1e-6)
             k.fail("target_mm", "a target away from the position");
         // The camera's frame is built from the view direction and `up`: parallel ones leave
@@ -307,7 +314,8 @@ Scene readScene(const nlohmann::json& doc, const std::filesystem::path& path) {
                              std::to_string(render::Lights::kMaxSpotLights) + " light pipes)");
     }
 
-    if (auto cam = root.optionalObject("camera")) s.camera = readCamera(*cam, s.stereo);
+    if (auto cam = root.optionalObject("camera"))
+        s.camera = readCamera(*cam, s.stereo, s.projection);
     if (s.camera.empty()) s.camera.push_back(CameraKey{});
 
     if (auto r = root.optionalObject("render")) s.render = readRender(*r);

@@ -148,6 +148,10 @@ struct StereoSpec {
     double workingDistanceMm = 200.0;
 };
 
+/// How the camera projects: a pinhole (fov_deg vertical), or the wide-angle viewing system
+/// (tools/scene/WideAngleLens.h; fov_deg the field across the image's circle, 60-150 degrees).
+enum class CameraProjection { Perspective, WideAngle };
+
 struct Scene {
     std::filesystem::path file;  // where it was read from ("<built-in>" otherwise)
     std::string title;
@@ -155,6 +159,7 @@ struct Scene {
     VitreousSpec vitreous;
     std::vector<InstrumentSpec> instruments;
     std::vector<CameraKey> camera;
+    CameraProjection projection = CameraProjection::Perspective;
     StereoSpec stereo;
     RenderSpec render;
     int frames = 48;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <opencv2/imgproc.hpp>
 
 #include "core/Error.h"
 #include "tools/scene/VolumeFromGrid.h"
@@ -14,6 +15,17 @@ SceneRenderer::SceneRenderer(const Scene& scene, render::GlBackend backend, int 
     render::RenderSettings settings;
     settings.width = width;
     settings.height = height;
+    if (scene.projection == CameraProjection::WideAngle) {
+        // A pinhole renders the lens's field into a square whose centre has at least the lens's
+        // pixels per radian (r = f tan theta against r = R theta / theta_max), then the image
+        // is resampled through the lens.
+        double widest = 0;
+        for (const CameraKey& k : scene.camera) widest = std::max(widest, k.fovDeg);
+        const WideAngleLens lens{widest, width, height};
+        const double t = lens.halfFieldRad();
+        mSquare = int(std::ceil(2.0 * lens.radiusPx() * std::tan(t) / t));
+        settings.width = settings.height = mSquare;
+    }
     settings.stepVoxels = float(scene.render.stepVoxels);
     settings.shadowMapSize = scene.render.shadowMapSize;
     mRenderer = std::make_unique<render::Renderer>(*mContext, settings);
@@ -45,8 +57,42 @@ SceneRenderer::~SceneRenderer() = default;
 
 render::Camera SceneRenderer::camera(double timeS, StereoView view) const {
     const CameraKey c = stereoViewOf(cameraAt(mScene.camera, timeS), mScene.stereo, view);
+    // Through the lens, the pinhole's square image spans the lens's field from side to side.
     return render::Camera::lookAt(c.positionMm.cast<float>(), c.targetMm.cast<float>(),
                                   c.up.cast<float>(), float(c.fovDeg));
+}
+
+std::optional<WideAngleLens> SceneRenderer::lens(double timeS) const {
+    if (mScene.projection != CameraProjection::WideAngle) return std::nullopt;
+    return WideAngleLens{cameraAt(mScene.camera, timeS).fovDeg, mWidth, mHeight};
+}
+
+render::Image SceneRenderer::throughLens(const render::Image& square, const WideAngleLens& lens) {
+    auto it = mLensMaps.find(lens.fovDeg);
+    if (it == mLensMaps.end()) {
+        // For each output pixel centre: its direction through the lens, and where the pinhole
+        // drew that direction (x / -z = tan theta_max at the square's sides); -1 outside the
+        // lens's circle, which the resampling leaves opaque black (nothing is seen there).
+        cv::Mat mapX(mHeight, mWidth, CV_32F), mapY(mHeight, mWidth, CV_32F);
+        const double tanMax = std::tan(lens.halfFieldRad()), half = 0.5 * mSquare;
+        for (int r = 0; r < mHeight; ++r)
+            for (int c = 0; c < mWidth; ++c) {
+                const auto d = lens.directionOf({c + 0.5, r + 0.5});
+                float x = -1, y = -1;
+                if (d && d->z() < 0) {
+                    x = float(half + half * (d->x() / -d->z()) / tanMax - 0.5);
+                    y = float(half - half * (d->y() / -d->z()) / tanMax - 0.5);
+                }
+                mapX.at<float>(r, c) = x;
+                mapY.at<float>(r, c) = y;
+            }
+        it = mLensMaps.emplace(lens.fovDeg, std::make_pair(mapX, mapY)).first;
+    }
+    render::Image out;
+    const double opaque = square.depth() == CV_8U ? 255.0 : 1.0;
+    cv::remap(square, out, it->second.first, it->second.second, cv::INTER_LINEAR,
+              cv::BORDER_CONSTANT, cv::Scalar(0, 0, 0, opaque));
+    return out;
 }
 
 namespace {
@@ -134,8 +180,10 @@ render::Image SceneRenderer::renderFrame(const openvdb::FloatGrid* density,
     render::VolumeData volume;
     if (density) volume = volumeFromGrid(*density);
     mRenderer->setVolume(volume.empty() ? nullptr : &volume);
-    return linear ? mRenderer->renderLinear(camera(timeS, view), frameLights)
-                  : mRenderer->render(camera(timeS, view), frameLights);
+    render::Image image = linear ? mRenderer->renderLinear(camera(timeS, view), frameLights)
+                                 : mRenderer->render(camera(timeS, view), frameLights);
+    if (const auto l = lens(timeS)) return throughLens(image, *l);
+    return image;
 }
 
 }  // namespace vitreo

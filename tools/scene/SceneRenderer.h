@@ -4,12 +4,15 @@
 
 #include "core/VdbGrids.h"
 
+#include <map>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "render/Renderer.h"
 #include "tools/scene/EyeModel.h"
 #include "tools/scene/Scene.h"
+#include "tools/scene/WideAngleLens.h"
 
 namespace vitreo {
 
@@ -26,7 +29,11 @@ public:
                               StereoView view = StereoView::Centre);
     const render::FrameStats& lastFrameStats() const { return mRenderer->lastFrameStats(); }
 
+    /// The camera of a frame. For the wide-angle viewing system, the pinhole that renders the
+    /// lens's field (a square image; renderFrame resamples it through lens()).
     render::Camera camera(double timeS, StereoView view = StereoView::Centre) const;
+    /// The wide-angle lens at a time (nullopt for a perspective camera).
+    std::optional<WideAngleLens> lens(double timeS) const;
     /// Switches for measurements (shadow studies render with and without): instruments cast
     /// shadows / are drawn at all.
     void setInstrumentShadows(bool enabled) { mInstrumentShadows = enabled; }
@@ -43,8 +50,14 @@ private:
     /// the globe's interreflection, which needs the frame's meshes).
     render::Lights lights(const std::vector<PoseKey>& poses) const;
 
+    /// The image through the lens: `square` (the pinhole's render of its field) resampled.
+    render::Image throughLens(const render::Image& square, const WideAngleLens& lens);
+
     const Scene& mScene;
     int mWidth, mHeight;
+    int mSquare = 0;  // the pinhole's image size for a wide-angle camera
+    // Resampling maps of the lens per field of view (CV_32FC1 x and y into the square image).
+    std::map<double, std::pair<cv::Mat, cv::Mat>> mLensMaps;
     std::unique_ptr<render::GlContext> mContext;
     std::unique_ptr<render::Renderer> mRenderer;
     EyeMeshes mMeshes;

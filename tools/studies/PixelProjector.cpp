@@ -9,26 +9,42 @@ namespace vitreo {
 
 using shadow_impl::kNaN;
 
-PixelProjector::PixelProjector(const render::Camera& camera, int width, int height)
-    : mWidth(width), mHeight(height) {
+PixelProjector::PixelProjector(const render::Camera& camera, int width, int height,
+                               std::optional<WideAngleLens> lens)
+    : mLens(lens), mWidth(width), mHeight(height) {
     mClipFromWorld = camera.clipFromWorld(float(width) / float(height)).cast<double>();
     mWorldFromClip = mClipFromWorld.inverse();
+    mWorldFromCamera = camera.worldFromCamera().cast<double>();
 }
 
 std::optional<Eigen::Vector2d> PixelProjector::project(const Eigen::Vector3d& world) const {
+    if (mLens) return mLens->pixelOf(mWorldFromCamera.inverse() * world);
     const Eigen::Vector4d c = mClipFromWorld * world.homogeneous();
     if (c.w() <= 0) return std::nullopt;
     const double x = c.x() / c.w(), y = c.y() / c.w();
     return Eigen::Vector2d((x + 1) * 0.5 * mWidth, (1 - y) * 0.5 * mHeight);
 }
 
-std::optional<Eigen::Vector3d> PixelProjector::retinaPoint(const Eigen::Vector2d& px,
-                                                           double radiusMm) const {
+std::optional<std::pair<Eigen::Vector3d, Eigen::Vector3d>> PixelProjector::ray(
+    const Eigen::Vector2d& px) const {
+    if (mLens) {
+        const auto d = mLens->directionOf(px);
+        if (!d) return std::nullopt;
+        return std::make_pair(mWorldFromCamera.translation(),
+                              (mWorldFromCamera.linear() * *d).normalized());
+    }
     const double x = 2 * px.x() / mWidth - 1, y = 1 - 2 * px.y() / mHeight;
     const Eigen::Vector4d n = mWorldFromClip * Eigen::Vector4d(x, y, -1, 1);
     const Eigen::Vector4d f = mWorldFromClip * Eigen::Vector4d(x, y, 1, 1);
     const Eigen::Vector3d o = n.head<3>() / n.w();
-    const Eigen::Vector3d d = (f.head<3>() / f.w() - o).normalized();
+    return std::make_pair(o, Eigen::Vector3d((f.head<3>() / f.w() - o).normalized()));
+}
+
+std::optional<Eigen::Vector3d> PixelProjector::retinaPoint(const Eigen::Vector2d& px,
+                                                           double radiusMm) const {
+    const auto r = ray(px);
+    if (!r) return std::nullopt;
+    const auto& [o, d] = *r;
     const double b = o.dot(d), c = o.squaredNorm() - radiusMm * radiusMm;
     const double disc = b * b - c;
     if (disc < 0) return std::nullopt;

@@ -4,16 +4,21 @@
 
 #include <Eigen/Core>
 #include <optional>
+#include <utility>
 
 #include "render/Camera.h"
+#include "tools/scene/WideAngleLens.h"
 
 namespace vitreo {
 
 /// World <-> pixel for one camera and image size. Pixel (column c, row r) covers
-/// [c, c + 1) x [r, r + 1), rows top-down, so its centre is (c + 0.5, r + 0.5).
+/// [c, c + 1) x [r, r + 1), rows top-down, so its centre is (c + 0.5, r + 0.5). With a
+/// wide-angle lens the camera gives the position and axes and the lens the projection
+/// (SceneRenderer::camera and ::lens), inverted exactly.
 class PixelProjector {
 public:
-    PixelProjector(const render::Camera& camera, int width, int height);
+    PixelProjector(const render::Camera& camera, int width, int height,
+                   std::optional<WideAngleLens> lens = std::nullopt);
     /// nullopt behind the camera.
     std::optional<Eigen::Vector2d> project(const Eigen::Vector3d& world) const;
     /// The point of the retina sphere (radius about the origin) seen through `px`: the far
@@ -28,7 +33,12 @@ public:
     int height() const { return mHeight; }
 
 private:
+    /// The camera ray through `px`: origin and unit direction (world).
+    std::optional<std::pair<Eigen::Vector3d, Eigen::Vector3d>> ray(const Eigen::Vector2d& px) const;
+
     Eigen::Matrix4d mClipFromWorld, mWorldFromClip;
+    Eigen::Affine3d mWorldFromCamera;
+    std::optional<WideAngleLens> mLens;
     int mWidth, mHeight;
 };
 

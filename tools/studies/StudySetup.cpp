@@ -170,7 +170,10 @@ void validateConfig(const StudySetup& setup, const StudyConfig& config, int widt
     const PixelProjector projector(
         render::Camera::lookAt(cam.positionMm.cast<float>(), cam.targetMm.cast<float>(),
                                cam.up.cast<float>(), float(cam.fovDeg)),
-        width, height);
+        width, height,
+        scene.projection == CameraProjection::WideAngle
+            ? std::optional<WideAngleLens>(WideAngleLens{cam.fovDeg, width, height})
+            : std::nullopt);
     auto inView = [&](const Eigen::Vector3d& p) {
         const auto px = projector.project(p);
         return px && px->x() >= 0.05 * width && px->x() <= 0.95 * width &&

@@ -132,7 +132,8 @@ INSTANTIATE_TEST_SUITE_P(Scenes, GoldenImages,
                          ::testing::Values(GoldenScene{"default", "0:1"},
                                            GoldenScene{"side_cutaway", "0:1"},
                                            GoldenScene{"membrane", "0:1"},
-                                           GoldenScene{"shadow_study", "0:0"}),
+                                           GoldenScene{"shadow_study", "0:0"},
+                                           GoldenScene{"wide_angle", "0:0"}),
                          [](const auto& info) { return std::string(info.param.name); });
 
 // The comparison must be able to fail: small, real changes of the study scene.

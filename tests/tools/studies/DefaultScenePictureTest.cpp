@@ -63,7 +63,8 @@ TEST(DefaultScene, ShowsTheLampsSpotAndTheVitrectorsShadow) {
     for (const int frame : {0, 16, 32, 47}) {
         const FrameState state = sim.advanceTo(frame);
         const openvdb::FloatGrid::Ptr density = sim.density();
-        const PixelProjector projector(renderer.camera(state.timeS), width, height);
+        const PixelProjector projector(renderer.camera(state.timeS), width, height,
+                                       renderer.lens(state.timeS));
         StudyImages images;
         renderer.setInstrumentsVisible(true);
         renderer.setInstrumentShadows(true);

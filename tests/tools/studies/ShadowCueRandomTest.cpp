@@ -106,7 +106,7 @@ TEST(ShadowCueRandom, MeasuredAgreesWithPredictedOnThirtyRandomConfigurations) {
         work.instruments[setup.lightPipe].lamp->intensityCd = 0.0;
         images.noLamp = renderer.renderFrame(density, poses, 0.0);
 
-        const PixelProjector projector(renderer.camera(0.0), kWidth, kHeight);
+        const PixelProjector projector(renderer.camera(0.0), kWidth, kHeight, renderer.lens(0.0));
         const ShadowPredictor predictor(setup, work, renderer.instrumentMesh(setup.vitrector),
                                         projector);
         const ShadowPrediction p = predictor.predict();

@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -16,6 +17,7 @@
 #include "tests/tools/RunVitreo.h"
 #include "tools/scene/Scene.h"
 #include "tools/scene/Vitrectomy.h"
+#include "tools/scene/WideAngleLens.h"
 #include "tools/studies/ShadowStudy.h"
 
 namespace fs = std::filesystem;
@@ -364,4 +366,73 @@ TEST(ShadowStudy, StereoDisparityMeasuredAgreesWithGeometry) {
     EXPECT_NEAR(row["stereo"]["disparity_px_measured"].get<double>(),
                 row["stereo"]["apex_disparity_px"].get<double>(), 1.0);
     EXPECT_TRUE(fs::exists(dir / "study.png"));
+}
+
+// The wide-angle lens's projection and its inverse: directions round-trip through pixels, the
+// axis lands at the image's centre, the field's edge on the inscribed circle, and the angle
+// from the axis grows linearly with the distance from the centre (equidistant).
+TEST(ShadowStudy, WideAngleProjectionInvertsExactly) {
+    const WideAngleLens lens{120.0, 640, 480};
+    EXPECT_NEAR((*lens.pixelOf({0, 0, -1}) - Eigen::Vector2d(320, 240)).norm(), 0.0, 1e-9);
+    const double edge = 60.0 * M_PI / 180.0;
+    const Eigen::Vector2d top = *lens.pixelOf({0, std::sin(edge), -std::cos(edge)});
+    EXPECT_NEAR(top.y(), 0.0, 1e-9);  // +y up: the top of the circle
+    const Eigen::Vector2d half = *lens.pixelOf({std::sin(edge / 2), 0, -std::cos(edge / 2)});
+    EXPECT_NEAR(half.x(), 320 + 120, 1e-9);
+    for (int i = 0; i < 200; ++i) {
+        const Eigen::Vector2d px(80 + 480 * ((i * 37) % 200) / 200.0,
+                                 480 * ((i * 91) % 200) / 200.0);
+        const auto d = lens.directionOf(px);
+        if ((px - Eigen::Vector2d(320, 240)).norm() > 240) {
+            EXPECT_FALSE(d) << px.transpose();
+            continue;
+        }
+        ASSERT_TRUE(d) << px.transpose();
+        EXPECT_NEAR(d->norm(), 1.0, 1e-12);
+        EXPECT_NEAR((*lens.pixelOf(*d) - px).norm(), 0.0, 1e-9) << px.transpose();
+    }
+    EXPECT_FALSE(lens.pixelOf({0, 1, 0.1}));  // beyond the field
+}
+
+// The study through the wide-angle viewing system: the camera at the pupil, 120 degrees of
+// field; the cue measured in the renders (meshes and gel drawn through the lens) agrees with
+// the geometry projected through the lens's exact inverse.
+TEST(ShadowStudy, MeasuredCueAgreesWithGeometryThroughTheWideAngleLens) {
+    const fs::path dir = test::testOutputDir("shadow-study-wide");
+    fs::create_directories(dir);
+    std::string text = readFileText(studyScene());
+    const std::size_t camera = text.find("\"camera\": {");
+    const std::size_t render = text.find("\"render\": {");
+    ASSERT_NE(camera, std::string::npos);
+    text = text.substr(0, camera) +
+           R"("camera": { "projection": "wide_angle", "keyframes": [ { "time": 0.0,
+               "position_mm": [0.0, 0.0, 8.0], "target_mm": [0.0, 0.0, -11.2],
+               "fov_deg": 110 } ] },
+  )" + text.substr(render);
+    // The scene's meshes are found beside it.
+    const fs::path sceneDir = dir / "scene";
+    fs::create_directories(sceneDir);
+    if (!fs::exists(sceneDir / "meshes"))
+        fs::create_directory_symlink(fs::path(VITREO_SOURCE_DIR) / "scenes" / "meshes",
+                                     sceneDir / "meshes");
+    const fs::path scene = sceneDir / "wide_study.json";
+    std::ofstream(scene) << text;
+    ASSERT_EQ(run(scene.string() + " --sweep tip_height=0,1,2,3 --size 320x240 --quiet -o " +
+                  (dir / "out").string()),
+              0);
+    const fs::path outDir = dir / "out";
+    const auto rows = readCsv(outDir / "study.csv");
+    ASSERT_EQ(rows.size(), 4u);
+    double last = -1;
+    for (const auto& r : rows) {
+        SCOPED_TRACE("tip_height " + r.at("tip_height"));
+        ASSERT_EQ(r.at("measured"), "1");
+        const double tol = std::max(2.0, 0.05 / num(r, "mm_per_px"));
+        EXPECT_NEAR(num(r, "gap_px_measured"), num(r, "gap_px_predicted"), tol);
+        // Within 0.05 mm or 2 px (at 320x240 through 110 degrees a pixel is about 0.09 mm).
+        EXPECT_NEAR(num(r, "foot_to_shadow_mm_measured"), num(r, "foot_to_shadow_mm_predicted"),
+                    std::max(0.05, 2 * num(r, "mm_per_px")));
+        EXPECT_GE(num(r, "gap_px_measured"), last);
+        last = num(r, "gap_px_measured");
+    }
 }
