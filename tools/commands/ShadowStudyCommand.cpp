@@ -159,8 +159,8 @@ void renderConfigs(const StudySetup& setup, StudyRendering& rendering,
         const ShadowPredictor predictor(setup, work, mesh, projector);
         row.predicted = predictor.predict();
         row.mmPerPx = row.predicted.mmPerPx;
-        row.measured = measureShadow(
-            images, CueGeometry{projector, setup.retinaRadiusMm, row.predicted.apexPx, apex});
+        row.measured = measureShadow(images, CueGeometry{projector, setup.retinaRadiusMm,
+                                                         row.predicted.apexPx, apex, &work.eye});
         row.penumbraPxPredicted = row.predicted.penumbraPx;
         row.penumbraPxFormula = std::isfinite(row.predicted.penumbraPx)
                                     ? predictor.penumbraFormulaPx(row.predicted.penumbraEdgePx)
@@ -178,7 +178,7 @@ void renderConfigs(const StudySetup& setup, StudyRendering& rendering,
                 predicted[v] = eyePredictor.predict();
                 measured[v] = measureShadow(
                     renderImages(views[v]),
-                    CueGeometry{eye, setup.retinaRadiusMm, predicted[v].apexPx, apex});
+                    CueGeometry{eye, setup.retinaRadiusMm, predicted[v].apexPx, apex, &work.eye});
             }
             const double nan = std::nan("");
             const bool ok = measured[0].ok && measured[1].ok;

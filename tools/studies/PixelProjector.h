@@ -29,6 +29,8 @@ public:
                             double radiusMm) const;
     /// Millimetres on the retina per pixel around `px` (mean over the two image axes).
     double mmPerPx(const Eigen::Vector2d& px, double radiusMm) const;
+    /// The camera's centre of projection (world).
+    Eigen::Vector3d cameraPosition() const { return mWorldFromCamera.translation(); }
     int width() const { return mWidth; }
     int height() const { return mHeight; }
 

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "tools/imaging/Srgb.h"
+#include "tools/scene/EyeModel.h"
 #include "tools/studies/impl/Numbers.h"
 #include "tools/studies/impl/PixelRegions.h"
 #include "tools/studies/impl/ShadowEdge.h"
@@ -161,9 +162,23 @@ cv::Mat lampVisibility(const StudyImages& images, double minLampShare) {
     return v;
 }
 
-ShadowMeasurement readCue(const cv::Mat& silhouette, const cv::Mat& visibility,
+ShadowMeasurement readCue(const cv::Mat& silhouette, const cv::Mat& lampVisibility,
                           const CueGeometry& where, const MeasureSettings& settings) {
     ShadowMeasurement m;
+    // Pixels that look at the eye's wall rather than the retina are not read.
+    cv::Mat visibility = lampVisibility;
+    if (where.eye) {
+        visibility = lampVisibility.clone();
+        for (int r = 0; r < visibility.rows; ++r)
+            for (int c = 0; c < visibility.cols; ++c) {
+                float& v = visibility.at<float>(r, c);
+                if (std::isnan(v)) continue;
+                const auto seen =
+                    where.projector.retinaPoint(pixelCentre(c, r), where.retinaRadiusMm);
+                if (!seen || eyeWallHides(*where.eye, where.projector.cameraPosition(), *seen))
+                    v = kNaNf;
+            }
+    }
     const int w = silhouette.cols, h = silhouette.rows;
     const cv::Mat& sil = silhouette;
     // The instrument's component: the one nearest the pixel we were given.

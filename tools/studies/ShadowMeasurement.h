@@ -23,6 +23,7 @@
 #include <opencv2/core.hpp>
 #include <string>
 
+#include "tools/scene/Scene.h"
 #include "tools/studies/PixelProjector.h"
 
 namespace vitreo {
@@ -69,10 +70,12 @@ struct CueGeometry {
     double retinaRadiusMm;
     Eigen::Vector2d nearPx;    // a pixel near the tip: tells its silhouette from others'
     Eigen::Vector3d tipWorld;  // the tip's apex
+    const EyeSpec* eye;        // its wall hides retina pixels from the camera (null: none)
 };
 
 /// Reads the cue from a silhouette mask and a lamp-visibility image (NaN: not seen) by the
-/// definitions above; contrast stays 0 (it needs the renders).
+/// definitions above, counting only pixels that see the retina (not the eye's wall); contrast
+/// stays 0 (it needs the renders).
 ShadowMeasurement readCue(const cv::Mat& silhouette, const cv::Mat& visibility,
                           const CueGeometry& where, const MeasureSettings& settings = {});
 

@@ -158,7 +158,8 @@ void ShadowPredictor::readPredictedCue(ShadowPrediction& p) const {
             }
         }
     const ShadowMeasurement cue =
-        readCue(sil, vis, CueGeometry{mProjector, mSetup.retinaRadiusMm, p.apexPx, mApex});
+        readCue(sil, vis,
+                CueGeometry{mProjector, mSetup.retinaRadiusMm, p.apexPx, mApex, &mSetup.scene.eye});
     if (cue.silhouettePixels == 0 || cue.shadowPixels == 0) {
         p.gapPx = p.gapMm = p.footToShadowMm = p.penumbraPx = kNaN;
         return;

@@ -83,7 +83,7 @@ TEST(DefaultScene, ShowsTheLampsSpotAndTheVitrectorsShadow) {
         ASSERT_TRUE(tipPx) << "frame " << frame;
         const ShadowMeasurement m =
             measureShadow(images, CueGeometry{projector, retinaRadiusMm(scene.eye), *tipPx,
-                                              state.poses[vitrector].tipMm});
+                                              state.poses[vitrector].tipMm, &scene.eye});
         ASSERT_TRUE(m.ok) << "frame " << frame << ": " << m.failure;
         EXPECT_GE(m.contrast, 0.3) << "frame " << frame;
 

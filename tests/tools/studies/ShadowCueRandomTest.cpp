@@ -4,9 +4,9 @@
 // density. Measured and predicted follow one definition (tools/studies/ShadowMeasurement.h),
 // so they must agree: the gap within 2 px or 0.05 mm wherever the measurement completes (at
 // least 28 of the 30; the others are printed with what it missed), the foot-to-shadow distance
-// within 0.05 mm or 2 px. The penumbrae are printed beside their prediction: the
-// renderer's PCSS estimate of them is not yet within 20 % of the disc's exact width on every
-// configuration.
+// within 0.05 mm or 2 px. Penumbrae wider than 3 px are compared with the disc's exact width:
+// the renderer's PCSS estimate holds 20 % on most configurations, not yet on all (the test
+// requires 85 % of them and prints each).
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
@@ -110,9 +110,9 @@ TEST(ShadowCueRandom, MeasuredAgreesWithPredictedOnThirtyRandomConfigurations) {
         const ShadowPredictor predictor(setup, work, renderer.instrumentMesh(setup.vitrector),
                                         projector);
         const ShadowPrediction p = predictor.predict();
-        const ShadowMeasurement m = measureShadow(
-            images,
-            CueGeometry{projector, setup.retinaRadiusMm, p.apexPx, poses[setup.vitrector].tipMm});
+        const ShadowMeasurement m =
+            measureShadow(images, CueGeometry{projector, setup.retinaRadiusMm, p.apexPx,
+                                              poses[setup.vitrector].tipMm, &work.eye});
         char trace[256];
         std::snprintf(
             trace, sizeof trace,
@@ -150,6 +150,7 @@ TEST(ShadowCueRandom, MeasuredAgreesWithPredictedOnThirtyRandomConfigurations) {
         "%d penumbrae over 3 px, %d within 20 %%, worst %.1f %%\n",
         tested, drawn, complete, worstGapPx, penumbraChecked, penumbraWithin, 100 * worstPenumbra);
     EXPECT_GE(complete, kConfigs - 2);
+    EXPECT_GE(penumbraWithin, 0.85 * penumbraChecked);
 }
 
 // The camera looks in through the globe's opening: the wall hides what lies behind it.
