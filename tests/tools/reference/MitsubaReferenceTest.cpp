@@ -43,15 +43,21 @@ const Eigen::Vector3f kTip(0.5f, 0.0f, -5.0f), kHandle(6.0f, 0.0f, 5.0f);
 constexpr float kRetinaAlbedo = 0.6f, kShaftAlbedo = 0.3f;
 
 // Mitsuba's Python, in a virtual environment made on first use; empty when it cannot be made.
+// The tests of this file run in parallel: the first makes the environment under a lock, the
+// others wait for it, and an environment counts only once its installation completed.
 std::string mitsubaPython(std::string& why) {
     const fs::path venv = fs::path(VITREO_BINARY_DIR) / "mitsuba-venv";
     const std::string python = (venv / "bin" / "python").string();
-    if (fs::exists(python)) return python;
+    const fs::path complete = venv / ".installed";
+    if (fs::exists(complete)) return python;
+    const std::string v = shellQuote(venv.string());
     const test::RunResult made =
-        test::runShell("python3 -m venv " + shellQuote(venv.string()) + " && " +
-                       shellQuote(python) + " -m pip install -q mitsuba==3.9.1 numpy");
-    if (made.exitCode != 0) {
-        fs::remove_all(venv);
+        test::runShell("flock " + shellQuote(venv.string() + ".lock") + " sh -c " +
+                       shellQuote("test -f " + shellQuote(complete.string()) + " || { rm -rf " + v +
+                                  " && python3 -m venv " + v + " && " + shellQuote(python) +
+                                  " -m pip install -q mitsuba==3.9.1 numpy && touch " +
+                                  shellQuote(complete.string()) + "; }"));
+    if (made.exitCode != 0 || !fs::exists(complete)) {
         why = made.err;
         return "";
     }

@@ -47,7 +47,9 @@ ShadowEdge outerEdge(const std::vector<double>& t, const std::vector<double>& v)
     for (std::size_t i = iMin + 1; i < v.size() && !std::isnan(v[i]); ++i)
         ceiling = std::max(ceiling, v[i]);
     double floor = e.vMin;
-    if (ceiling - floor < 0.1) return e;
+    // An edge needs its lit side: a profile that the unseen (the view's rim, a silhouette)
+    // cuts off before it rises most of the way to the lamp's full light has none.
+    if (ceiling - floor < 0.1 || ceiling < 0.75) return e;
     // The edge between the global floor and ceiling first; then, twice, between the floor and
     // ceiling within 1.5 widths (at least 3 px) of its middle, so that a floor that rises
     // towards the edge (gel glowing in front of the shadow) or a lit level that sags does not

@@ -20,8 +20,8 @@ inline Eigen::Vector2d pixelCentre(int col, int row) {
 struct ShadowEdge {
     double width = kNaN, t10 = kNaN, t90 = kNaN, tMin = kNaN, vMin = kNaN;
 };
-/// NaN width when the profile has no minimum below 0.9, rises by less than 0.1, or does not
-/// rise to 90 % past it.
+/// NaN width when the profile has no minimum below 0.9, rises by less than 0.1 or to less than
+/// 0.75 (no lit side seen), or does not rise to 90 % past it.
 ShadowEdge outerEdge(const std::vector<double>& t, const std::vector<double>& v);
 
 }  // namespace vitreo::shadow_impl
