@@ -136,14 +136,14 @@ float meshVisibility(int i, vec3 p, vec3 n, bool soft) {
         }
         if (deepest == 0.0) return 1.0;
         float dB = max((count > 0 ? sum / float(count) : deepest) * uShadowFar[i], 1e-3);
-        // The wide search's taps are sparse where the cone is narrow: search again, as densely,
+        // The wide search's taps are sparse where the cone is narrow: search again, more densely,
         // within the cone at the first estimate's depth (the blockers that matter lie there).
         float coneUv = min(k * R * (dQ - dB) / (dB * dQ), searchUv);
         sum = 0.0;
         count = 0;
-        int coneTaps = deepest > 0.0 ? 16 : 0;  // a loop that lit groups of pixels leave at once
+        int coneTaps = deepest > 0.0 ? 32 : 0;  // a loop that lit groups of pixels leave at once
         for (int s = 0; s < coneTaps; ++s) {
-            vec2 o = vogelDisc(s, 16) * coneUv;
+            vec2 o = vogelDisc(s, 32) * coneUv;
             float z = textureLod(uShadowDepth[i], uv + o, 0.0).r;
             float dT = max(z * uShadowFar[i], 1e-3);
             if (z < ref && length(o) <= k * R * (dQ - dT) / (dT * dQ)) {

@@ -5,8 +5,8 @@
 // so they must agree: the gap within 2 px or 0.05 mm wherever the measurement completes (at
 // least 28 of the 30; the others are printed with what it missed), the foot-to-shadow distance
 // within 0.05 mm or 2 px. Penumbrae wider than 3 px are compared with the disc's exact width:
-// the renderer's PCSS estimate holds 20 % on most configurations, not yet on all (the test
-// requires 85 % of them and prints each).
+// on this seed all hold 20 %, the widest error close to it (PCSS estimates the blockers' depth
+// from a few taps), so the test requires 85 % of them and prints each.
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
