@@ -161,7 +161,6 @@ void renderConfigs(const StudySetup& setup, StudyRendering& rendering,
         row.mmPerPx = row.predicted.mmPerPx;
         row.measured = measureShadow(images, CueGeometry{projector, setup.retinaRadiusMm,
                                                          row.predicted.apexPx, apex, &work.eye});
-        row.penumbraPxPredicted = row.predicted.penumbraPx;
         row.penumbraPxFormula = std::isfinite(row.predicted.penumbraPx)
                                     ? predictor.penumbraFormulaPx(row.predicted.penumbraEdgePx)
                                     : std::nan("");
@@ -344,7 +343,7 @@ cv::Mat studyPlot(const std::vector<StudyRow>& rows, const std::vector<Sweep>& s
             gm.x.push_back(x), gm.y.push_back(ok ? r->measured.gapMm : NAN);
             gp.x.push_back(x), gp.y.push_back(r->predicted.gapMm);
             pm.x.push_back(x), pm.y.push_back(ok ? r->measured.penumbraPx : NAN);
-            pp.x.push_back(x), pp.y.push_back(r->penumbraPxPredicted);
+            pp.x.push_back(x), pp.y.push_back(r->predicted.penumbraPx);
             if (!r->stereo) continue;
             const StereoCue& st = *r->stereo;
             sgm.x.push_back(x), sgm.y.push_back(ok ? r->measured.gapPx : NAN);
@@ -419,7 +418,7 @@ void writeOutputs(const StudyOptions& o, const StudySetup& setup, const std::vec
             std::snprintf(l2, sizeof l2, "gap %.1f px (pred %.1f) %.3f mm", r.measured.gapPx,
                           r.predicted.gapPx, r.measured.gapMm);
             std::snprintf(l3, sizeof l3, "penumbra %.1f px (pred %.1f), contrast %.2f",
-                          r.measured.penumbraPx, r.penumbraPxPredicted, r.measured.contrast);
+                          r.measured.penumbraPx, r.predicted.penumbraPx, r.measured.contrast);
         } else {
             std::snprintf(l2, sizeof l2, "not measured: %s", r.measured.failure.c_str());
             std::snprintf(l3, sizeof l3, "predicted gap %.1f px", r.predicted.gapPx);

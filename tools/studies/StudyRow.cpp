@@ -43,7 +43,7 @@ nlohmann::json predictedJson(const StudyRow& row) {
             {"penumbra_edge_px", vec(p.penumbraEdgePx)},
             {"hard_gap_px", num(p.hardGapPx)},
             {"mm_per_px", num(p.mmPerPx)},
-            {"penumbra_px", num(row.penumbraPxPredicted)},
+            {"penumbra_px", num(p.penumbraPx)},
             {"penumbra_formula_px", num(row.penumbraPxFormula)}};
 }
 
@@ -81,7 +81,7 @@ void readPredicted(const nlohmann::json& p, StudyRow& row) {
     row.predicted.penumbraEdgePx = vec(p.at("penumbra_edge_px"));
     row.predicted.hardGapPx = num(p.at("hard_gap_px"));
     row.predicted.mmPerPx = num(p.at("mm_per_px"));
-    row.penumbraPxPredicted = row.predicted.penumbraPx = num(p.at("penumbra_px"));
+    row.predicted.penumbraPx = num(p.at("penumbra_px"));
     row.penumbraPxFormula = num(p.at("penumbra_formula_px"));
 }
 
@@ -184,14 +184,14 @@ std::string csvLine(const StudyRow& row) {
                                                    {m.ok ? m.gapMm : nan, 4},
                                                    {p.gapMm, 4},
                                                    {m.ok ? m.penumbraPx : nan, 3},
-                                                   {row.penumbraPxPredicted, 3},
+                                                   {p.penumbraPx, 3},
                                                    {m.ok ? m.contrast : nan, 4},
                                                    {p.pointGapPx, 3},
                                                    {p.pointGapMm, 4},
                                                    {p.hardGapPx, 3},
                                                    {row.penumbraPxFormula, 3},
                                                    {m.ok ? m.penumbraPx * row.mmPerPx : nan, 4},
-                                                   {row.penumbraPxPredicted * row.mmPerPx, 4},
+                                                   {p.penumbraPx * row.mmPerPx, 4},
                                                    {row.mmPerPx, 5},
                                                    {m.ok ? m.tipPx.x() : nan, 2},
                                                    {m.ok ? m.tipPx.y() : nan, 2},

@@ -27,7 +27,7 @@ struct StudyRow {
     std::string key;  // identifies the study setup (scene, size, values): resumed rows must match
     ShadowPrediction predicted;
     ShadowMeasurement measured;
-    double penumbraPxPredicted = 0, penumbraPxFormula = 0;
+    double penumbraPxFormula = 0;  // the estimate D h / (H - h) of scenes/README.md
     double mmPerPx = 0;
     std::optional<StereoCue> stereo;
 };
