@@ -13,6 +13,7 @@ set(VITREO_RENDER_SOURCES
     impl/GpuLights.cpp
     impl/GpuMeshCache.cpp
     impl/GpuVolume.cpp
+    impl/LabelPass.cpp
     impl/LightVolumePass.cpp
     impl/LightingInputs.cpp
     impl/MaterialTextures.cpp

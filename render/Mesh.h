@@ -114,6 +114,8 @@ struct MeshInstance {
     const Mesh* mesh = nullptr;  // read by Renderer::setMeshes only (it draws a GPU copy)
     Eigen::Affine3f worldFromObject = Eigen::Affine3f::Identity();
     SurfaceMaterial material;
+    /// The instance's number in label images (Renderer::labels); 0 for none.
+    std::uint16_t labelId = 0;
 };
 
 }  // namespace vitreo::render

@@ -1,5 +1,5 @@
 // The renderer's state and its frame: validation of the inputs, the uploads, and the passes
-// of render/impl/ in order (shadow maps, light volumes, meshes, gel march, read-back).
+// of render/impl/ in order (shadow maps, light volumes, meshes, gel march, read-back, labels).
 #include "render/Renderer.h"
 
 #include <cmath>
@@ -8,6 +8,7 @@
 #include "render/Error.h"
 #include "render/impl/Frame.h"
 #include "render/impl/GlObjects.h"
+#include "render/impl/LabelPass.h"
 #include "render/impl/LightVolumePass.h"
 #include "render/impl/LightingInputs.h"
 #include "render/impl/MaterialTextures.h"
@@ -171,20 +172,21 @@ void Renderer::setMeshes(std::vector<MeshInstance> instances) {
     s.meshes.clear();
     for (std::size_t i = 0; i < instances.size(); ++i) {
         const MeshInstance& inst = instances[i];
-        s.meshes.push_back(
-            {gpu[i], inst.worldFromObject, inst.material, s.textures.of(inst.material)});
+        s.meshes.push_back({gpu[i], inst.worldFromObject, inst.material,
+                            s.textures.of(inst.material), inst.labelId});
     }
     impl::checkGl(s.gl, "mesh upload");
 }
 
-Image Renderer::render(const Camera& camera, const Lights& lights) {
-    return renderFrame(camera, lights, false);
+Image Renderer::render(const Camera& camera, const Lights& lights, PixelLabels* labels) {
+    return renderFrame(camera, lights, false, labels);
 }
-Image Renderer::renderLinear(const Camera& camera, const Lights& lights) {
-    return renderFrame(camera, lights, true);
+Image Renderer::renderLinear(const Camera& camera, const Lights& lights, PixelLabels* labels) {
+    return renderFrame(camera, lights, true, labels);
 }
 
-Image Renderer::renderFrame(const Camera& camera, const Lights& lights, bool linear) {
+Image Renderer::renderFrame(const Camera& camera, const Lights& lights, bool linear,
+                            PixelLabels* labels) {
     State& s = *mState;
     const auto tFrame = Clock::now();
     s.stats = FrameStats{};
@@ -242,6 +244,11 @@ Image Renderer::renderFrame(const Camera& camera, const Lights& lights, bool lin
     t0 = Clock::now();
     Image out = impl::readBack(f, linear, s.stats);
     s.stats.readbackMs = msSince(t0);
+    if (labels) {
+        t0 = Clock::now();
+        *labels = impl::renderLabels(f);
+        s.stats.labelMs = msSince(t0);
+    }
     s.stats.totalMs = msSince(tFrame);
     return out;
 }

@@ -45,11 +45,22 @@ struct RenderSettings {
 /// Wall-clock milliseconds of the last frame's passes (after glFinish) and its sample count.
 struct FrameStats {
     double shadowMapMs = 0, lightVolumeMs = 0, meshMs = 0, volumeMs = 0, readbackMs = 0;
+    double labelMs = 0;  // the label pass with its read-back, when asked for
     double totalMs = 0;
     double volumeSamples = 0;  // only with RenderSettings::countSamples
     /// The last frame's shadow maps / light volumes held (the lights, the casters and the gel
     /// were as before), so they were not made again.
     bool shadowMapsReused = false, lightVolumesReused = false;
+};
+
+/// The ground truth of a frame's pixels, from the geometry it drew (rows top-down, as the
+/// image). The background (no surface) is id 0, visibility 0, depth +inf.
+struct PixelLabels {
+    cv::Mat id;          ///< CV_16UC1: MeshInstance::labelId of the first opaque surface
+    cv::Mat visibility;  ///< CV_32FC1: the first light's visibility there past the shadow
+                         ///< casters, the lookup that shades it (PCSS); 1 without lights
+    cv::Mat depthMm;     ///< CV_32FC1: that surface's depth along the camera's view axis
+    cv::Mat gelOpacity;  ///< CV_32FC1: 1 - the gel's transmittance (mean of R, G, B) in front
 };
 
 class Renderer {
@@ -77,15 +88,16 @@ public:
     /// leaving the meshes as they were.
     void setMeshes(std::vector<MeshInstance> instances);
 
-    /// Renders one frame: CV_8UC4 sRGB RGBA. Throws ValueError for invalid lights or camera.
-    Image render(const Camera& camera, const Lights& lights);
+    /// Renders one frame: CV_8UC4 sRGB RGBA, and its labels when `labels` is given (an extra
+    /// pass over the meshes). Throws ValueError for invalid lights or camera.
+    Image render(const Camera& camera, const Lights& lights, PixelLabels* labels = nullptr);
     /// The same frame as CV_32FC4 linear RGBA (alpha = 1 - transmittance).
-    Image renderLinear(const Camera& camera, const Lights& lights);
+    Image renderLinear(const Camera& camera, const Lights& lights, PixelLabels* labels = nullptr);
 
     const FrameStats& lastFrameStats() const;
 
 private:
-    Image renderFrame(const Camera& camera, const Lights& lights, bool linear);
+    Image renderFrame(const Camera& camera, const Lights& lights, bool linear, PixelLabels* labels);
     struct State;
     std::unique_ptr<State> mState;
 };

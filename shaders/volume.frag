@@ -22,7 +22,9 @@ uniform int uAmbientCoaxial;
 uniform vec3 uInterreflection;  // irradiance from every direction (render/Interreflection.h)
 
 layout(location = 0) out vec4 outColor;
-layout(location = 1) out float outSamples;
+// The samples taken (counted with RenderSettings::countSamples) and the gel's own transmittance
+// in front of the opaque surface (the gel's label, Renderer::labels).
+layout(location = 1) out vec2 outMarch;
 
 vec3 worldAt(vec2 pixel, float depth) {
     vec4 clip = vec4(pixel / uViewport * 2.0 - 1.0, depth * 2.0 - 1.0, 1.0);
@@ -34,7 +36,7 @@ void main() {
     ivec2 pix = ivec2(gl_FragCoord.xy);
     vec4 opaque = texelFetch(uOpaqueColor, pix, 0);
     float depth = texelFetch(uOpaqueDepth, pix, 0).r;
-    outSamples = 0.0;
+    outMarch = vec2(0.0, 1.0);
     if (uHasVolume == 0) {
         outColor = opaque;
         return;
@@ -122,5 +124,5 @@ void main() {
     }
     float transmittance = (T.r + T.g + T.b) / 3.0;
     outColor = vec4(L + T * opaque.rgb, 1.0 - transmittance * (1.0 - opaque.a));
-    outSamples = samples;
+    outMarch = vec2(samples, transmittance);
 }

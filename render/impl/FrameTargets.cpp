@@ -49,11 +49,16 @@ FrameTargets createFrameTargets(const GlFunctions& gl, const RenderSettings& rs)
     t.opaqueFbo =
         makeFbo(gl, {{GL_COLOR_ATTACHMENT0, t.opaqueColor}, {GL_DEPTH_ATTACHMENT, t.opaqueDepth}});
     t.volumeColor = makeTexture2D(gl, GL_RGBA32F, w, h, GL_RGBA, GL_FLOAT, GL_NEAREST);
-    t.volumeSamples = makeTexture2D(gl, GL_R32F, w, h, GL_RED, GL_FLOAT, GL_NEAREST);
+    t.volumeSamples = makeTexture2D(gl, GL_RG32F, w, h, GL_RG, GL_FLOAT, GL_NEAREST);
     t.volumeFbo = makeFbo(
         gl, {{GL_COLOR_ATTACHMENT0, t.volumeColor}, {GL_COLOR_ATTACHMENT1, t.volumeSamples}});
     t.encodeColor = makeTexture2D(gl, GL_RGBA8, w, h, GL_RGBA, GL_UNSIGNED_BYTE, GL_NEAREST);
     t.encodeFbo = makeFbo(gl, {{GL_COLOR_ATTACHMENT0, t.encodeColor}});
+    t.labelColor = makeTexture2D(gl, GL_RGBA32F, w, h, GL_RGBA, GL_FLOAT, GL_NEAREST);
+    t.labelDepth =
+        makeTexture2D(gl, GL_DEPTH_COMPONENT32F, w, h, GL_DEPTH_COMPONENT, GL_FLOAT, GL_NEAREST);
+    t.labelFbo =
+        makeFbo(gl, {{GL_COLOR_ATTACHMENT0, t.labelColor}, {GL_DEPTH_ATTACHMENT, t.labelDepth}});
     for (int i = 0; i < kMaxLights; ++i) {
         t.shadowDepth[i] =
             makeTexture2D(gl, GL_DEPTH_COMPONENT32F, rs.shadowMapSize, rs.shadowMapSize,
@@ -67,12 +72,12 @@ FrameTargets createFrameTargets(const GlFunctions& gl, const RenderSettings& rs)
 }
 
 void destroyFrameTargets(const GlFunctions& gl, FrameTargets& t) {
-    GLuint tex[] = {t.opaqueColor, t.opaqueDepth, t.volumeColor, t.volumeSamples,
-                    t.encodeColor, t.dummy3d,     t.dummyDepth,  t.dummy2d};
+    GLuint tex[] = {t.opaqueColor, t.opaqueDepth, t.volumeColor, t.volumeSamples, t.encodeColor,
+                    t.labelColor,  t.labelDepth,  t.dummy3d,     t.dummyDepth,    t.dummy2d};
     gl.DeleteTextures(sizeof tex / sizeof tex[0], tex);
     gl.DeleteTextures(kMaxLights, t.shadowDepth);
-    GLuint fbo[] = {t.opaqueFbo, t.volumeFbo, t.encodeFbo};
-    gl.DeleteFramebuffers(3, fbo);
+    GLuint fbo[] = {t.opaqueFbo, t.volumeFbo, t.encodeFbo, t.labelFbo};
+    gl.DeleteFramebuffers(4, fbo);
     gl.DeleteFramebuffers(kMaxLights, t.shadowFbo);
     GLuint samplers[] = {t.samplerRaw, t.samplerCompare};
     gl.DeleteSamplers(2, samplers);

@@ -1,5 +1,5 @@
 // The GL objects a frame draws into and samples besides the scene's own data: the opaque,
-// gel and encode framebuffers, one shadow map per light slot, the samplers, and 1-texel
+// gel, encode and label framebuffers, one shadow map per light slot, the samplers, and 1-texel
 // placeholders for inputs a frame does not have.
 #pragma once
 
@@ -15,7 +15,9 @@ namespace vitreo::render::impl {
 struct FrameTargets {
     GLuint emptyVao = 0;  // the full-screen triangle's (vertices come from gl_VertexID)
     GLuint opaqueFbo = 0, opaqueColor = 0, opaqueDepth = 0;
+    // volumeSamples: the samples taken and the gel's own transmittance, per pixel.
     GLuint volumeFbo = 0, volumeColor = 0, volumeSamples = 0;
+    GLuint labelFbo = 0, labelColor = 0, labelDepth = 0;  // Renderer::labels
     GLuint encodeFbo = 0, encodeColor = 0;
     GLuint shadowFbo[kMaxLights] = {}, shadowDepth[kMaxLights] = {};
     GLuint samplerRaw = 0, samplerCompare = 0;

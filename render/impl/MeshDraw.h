@@ -13,6 +13,7 @@ struct MeshDraw {
     Eigen::Affine3f worldFromObject = Eigen::Affine3f::Identity();
     SurfaceMaterial material;
     GLuint texture = 0;  // the material's texture when it has one
+    std::uint16_t labelId = 0;
 };
 
 }  // namespace vitreo::render::impl

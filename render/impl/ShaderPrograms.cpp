@@ -37,6 +37,8 @@ ShaderPrograms::ShaderPrograms(const GlFunctions& gl) {
     const std::string defines = "#define MAX_LIGHTS " + std::to_string(kMaxLights) + "\n";
     mesh = std::make_unique<ShaderProgram>(
         gl, Stages{{GL_VERTEX_SHADER, "mesh.vert"}, {GL_FRAGMENT_SHADER, "mesh.frag"}}, defines);
+    labels = std::make_unique<ShaderProgram>(
+        gl, Stages{{GL_VERTEX_SHADER, "mesh.vert"}, {GL_FRAGMENT_SHADER, "labels.frag"}}, defines);
     shadow = std::make_unique<ShaderProgram>(
         gl, Stages{{GL_VERTEX_SHADER, "shadow.vert"}, {GL_FRAGMENT_SHADER, "shadow.frag"}},
         defines);
@@ -53,8 +55,8 @@ ShaderPrograms::ShaderPrograms(const GlFunctions& gl) {
         gl, Stages{{GL_COMPUTE_SHADER, "lightvolume.comp"}}, defines);
     inScatter =
         std::make_unique<ShaderProgram>(gl, Stages{{GL_COMPUTE_SHADER, "inscatter.comp"}}, defines);
-    for (ShaderProgram* p : {mesh.get(), volume.get(), volumeHighlight.get(), encode.get(),
-                             lightVolume.get(), inScatter.get()})
+    for (ShaderProgram* p : {mesh.get(), labels.get(), volume.get(), volumeHighlight.get(),
+                             encode.get(), lightVolume.get(), inScatter.get()})
         bindSamplerUnits(*p);
 }
 

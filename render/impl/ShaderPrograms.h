@@ -13,6 +13,7 @@ struct ShaderPrograms {
     explicit ShaderPrograms(const GlFunctions& gl);
 
     std::unique_ptr<ShaderProgram> mesh;    // mesh.vert + mesh.frag
+    std::unique_ptr<ShaderProgram> labels;  // mesh.vert + labels.frag
     std::unique_ptr<ShaderProgram> shadow;  // shadow.vert + shadow.frag
     /// fullscreen.vert + volume.frag, without and with the gel's gradient highlights.
     std::unique_ptr<ShaderProgram> volume, volumeHighlight;

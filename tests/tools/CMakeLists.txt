@@ -17,6 +17,8 @@ vitreo_tools_suite(vitreo_tests_scene vitreo_scene scene/SceneTest.cpp scene/Out
                    scene/VdbInputTest.cpp scene/HostileSceneTest.cpp scene/FundusTest.cpp)
 vitreo_tools_suite(vitreo_tests_studies vitreo_studies studies/ShadowStudyTest.cpp
                    studies/Deform2dTest.cpp)
+vitreo_tools_suite(vitreo_tests_labels vitreo_labels labels/FrameLabelsTest.cpp)
+target_link_libraries(vitreo_tests_labels PRIVATE OpenEXR::OpenEXR)
 vitreo_tools_suite(vitreo_tests_commands vitreo_commands commands/RenderCommandTest.cpp
                    commands/HostileInputTest.cpp
                    commands/GoldenTest.cpp)

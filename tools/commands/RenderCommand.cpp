@@ -21,6 +21,7 @@
 #include "tools/imaging/ImageFile.h"
 #include "tools/imaging/StereoLayout.h"
 #include "tools/imaging/VideoFile.h"
+#include "tools/labels/FrameLabels.h"
 #include "tools/scene/FrameCache.h"
 #include "tools/scene/SceneRenderer.h"
 #include "tools/scene/Vitrectomy.h"
@@ -38,12 +39,20 @@ struct SimulatedFrame {
     openvdb::FloatGrid::Ptr density;
 };
 
-// A rendered frame on its way to the files: one image, or the stereo pair's two.
+// A rendered frame on its way to the files: one image, or the stereo pair's two; with
+// --labels, its views' labels and frame_NNNN.json.
 struct RenderedFrame {
     std::size_t slot = 0;  // its entry in the summary
     std::vector<std::string> files;
     std::vector<render::Image> images;
+    std::string stem;  // frame_0000
+    std::vector<LabelledView> labels;
+    nlohmann::json labelJson;
 };
+
+std::string labelStem(const std::string& stem, const LabelledView& view) {
+    return view.name.empty() ? stem : stem + "_" + view.name;
+}
 
 // frame_0000.png -> frame_0000_left.png: the view's name before the extension.
 std::string viewFileName(const std::string& file, const char* view) {
@@ -81,6 +90,13 @@ int runRender(const Args& args) {
         .option({"--stereo-layout"}, "side-by-side|anaglyph",
                 "with --stereo, one image per frame instead: the views side by side, or a "
                 "red-cyan anaglyph")
+        .flag({"--labels"},
+              "also write each frame's ground truth to DIR/labels/: frame_0000.json (camera K and "
+              "pose,\ninstruments' tips and their shadows' tips), frame_0000_mask.png (16-bit "
+              "ids), _shadow.png\n(16-bit lamp visibility) and _depth.exr (depth in mm); see "
+              "scenes/README.md")
+        .option({"--gel-threshold"}, "OPACITY",
+                "with --labels, the gel's opacity above which the mask marks it (default 0.5)")
         .flag({"--quiet"}, "print nothing but errors");
     if (!p.parse(args)) return 0;
     if (p.has("--max-memory")) setMemoryBudget(parseMemorySize(p.get("--max-memory")));
@@ -116,6 +132,16 @@ int runRender(const Args& args) {
     }
     if (stereo && layout == StereoLayout::Pair && videoPath)
         throw UsageError("--video with --stereo needs --stereo-layout (one image per frame)");
+    const bool labels = p.has("--labels");
+    LabelSettings labelSettings;
+    if (p.has("--gel-threshold")) {
+        if (!labels) throw UsageError("--gel-threshold needs --labels");
+        labelSettings.gelOpacityThreshold = p.getDouble("--gel-threshold", 0.0, 1.0);
+    }
+    if (labels && scene.projection == CameraProjection::WideAngle)
+        throw UsageError(scene.file.string() +
+                         ": /camera/projection: --labels needs a perspective camera (K), got "
+                         "wide_angle");
     const std::vector<StereoView> views =
         stereo ? std::vector{StereoView::Left, StereoView::Right} : std::vector{StereoView::Centre};
 
@@ -133,6 +159,10 @@ int runRender(const Args& args) {
         throw IoError(videoPath->string() + ": folder does not exist");
     prepareOutputFolder(outDir);
     removeStaleTemporaries(outDir);
+    if (labels) {
+        prepareOutputFolder(outDir / "labels");
+        removeStaleTemporaries(outDir / "labels");
+    }
     if (videoDir) removeStaleTemporaries(*videoDir);
     installInterruptHandler();
     if (!quiet)
@@ -178,6 +208,12 @@ int runRender(const Args& args) {
                 for (std::size_t v = 0; v < r->images.size(); ++v)
                     if (writePngs) writeImage(outDir / r->files[v], r->images[v]);
                 if (video) video->write(r->images.front());
+                for (const LabelledView& v : r->labels)
+                    writeLabelImages(outDir / "labels", labelStem(r->stem, v), v.pixels,
+                                     labelSettings);
+                if (labels)
+                    writeTextAtomically(outDir / "labels" / (r->stem + ".json"),
+                                        r->labelJson.dump(1) + "\n");
                 writeMs[r->slot] = msSince(t0);
             }
         } catch (...) {
@@ -193,10 +229,25 @@ int runRender(const Args& args) {
             const auto t0 = SteadyClock::now();
             const std::string file = scene.outputPattern.fileName(s->index);
             RenderedFrame out;
-            for (StereoView view : views)
-                out.images.push_back(renderer.renderFrame(s->density.get(), s->state.poses,
-                                                          s->state.timeS,
-                                                          scene.outputPattern.linear(), view));
+            double labelMs = 0;
+            for (StereoView view : views) {
+                render::PixelLabels pixels;
+                out.images.push_back(renderer.renderFrame(
+                    s->density.get(), s->state.poses, s->state.timeS, scene.outputPattern.linear(),
+                    view, labels ? &pixels : nullptr));
+                labelMs += renderer.lastFrameStats().labelMs;
+                if (labels)
+                    out.labels.push_back({view == StereoView::Left    ? "left"
+                                          : view == StereoView::Right ? "right"
+                                                                      : "",
+                                          renderer.camera(s->state.timeS, view), width, height,
+                                          std::move(pixels)});
+            }
+            out.stem = fs::path(file).stem().string();
+            if (labels)
+                out.labelJson =
+                    frameLabelsJson(scene, s->state.poses, s->index, s->state.timeS, out.labels,
+                                    nlohmann::json::object(), labelSettings);
             if (stereo && layout != StereoLayout::Pair) {
                 out.images = {composeStereo(out.images[0], out.images[1], layout)};
                 out.files = {file};
@@ -210,6 +261,10 @@ int runRender(const Args& args) {
             if (writePngs && out.files.size() == 1) entry["file"] = out.files[0];
             if (writePngs && out.files.size() == 2)
                 entry["files"] = {{"left", out.files[0]}, {"right", out.files[1]}};
+            if (labels) {
+                entry["labels"] = "labels/" + out.stem + ".json";
+                entry["label_ms"] = labelMs;
+            }
             entry["render_ms"] = renderMs;
             frames.push_back(std::move(entry));
             out.slot = frames.size() - 1;

@@ -190,11 +190,12 @@ EyeMeshes buildEyeMeshes(const Scene& scene) {
             return true;
         };
     };
-    auto add = [&](render::Mesh mesh, render::SurfaceMaterial material) {
+    auto add = [&](render::Mesh mesh, render::SurfaceMaterial material, LabelId id) {
         out.meshes.push_back(std::make_unique<render::Mesh>(std::move(mesh)));
         render::MeshInstance instance;
         instance.mesh = out.meshes.back().get();
         instance.material = material;
+        instance.labelId = std::uint16_t(id);
         out.eye.push_back(instance);
     };
 
@@ -217,7 +218,7 @@ EyeMeshes buildEyeMeshes(const Scene& scene) {
         retina.textureImage = readFundusPhotograph(scene);
         retina.poleMaxAngleRad = float(eye.fundusImageFieldDeg * M_PI / 360.0);
     }
-    add(sphereShell(retinaRadius, true, keep(retinaRadius)), retina);
+    add(sphereShell(retinaRadius, true, keep(retinaRadius)), retina, LabelId::Retina);
     {
         const RetinaAlbedo albedo{retina, fundusRgb(*retina.textureImage)};
         const auto covered = keep(retinaRadius);
@@ -231,7 +232,7 @@ EyeMeshes buildEyeMeshes(const Scene& scene) {
     sclera.baseColor = {0.85f, 0.83f, 0.78f};
     sclera.specular = 0.1f;
     sclera.castsShadow = false;
-    add(sphereShell(globeRadius, false, keep(globeRadius)), sclera);
+    add(sphereShell(globeRadius, false, keep(globeRadius)), sclera, LabelId::Sclera);
 
     const float irisZ = globeRadius - 3.6f;  // lens front, 3.6 mm behind the corneal apex
     if (eye.iris) {
@@ -241,7 +242,7 @@ EyeMeshes buildEyeMeshes(const Scene& scene) {
             std::make_shared<render::TextureImage>(paintIris(eye.fundusSeed, 1024, 128));
         iris.specular = 0.05f;
         iris.castsShadow = false;
-        add(annulus(float(eye.pupilDiameterMm / 2), 6.0f, irisZ), iris);
+        add(annulus(float(eye.pupilDiameterMm / 2), 6.0f, irisZ), iris, LabelId::Iris);
     }
     if (eye.lens) {
         // Schematic lens: 9.5 mm wide, 4 mm thick, between 3.6 and 7.2 mm behind the apex.
@@ -257,7 +258,7 @@ EyeMeshes buildEyeMeshes(const Scene& scene) {
         m.specular = 0.6f;
         m.shininess = 64;
         m.castsShadow = false;
-        add(std::move(lens), m);
+        add(std::move(lens), m, LabelId::Lens);
     }
 
     for (std::size_t i = 0; i < scene.instruments.size(); ++i) {

@@ -3,6 +3,7 @@
 // and the instruments' meshes placed at their poses.
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <vector>
 
@@ -11,6 +12,22 @@
 #include "tools/scene/Scene.h"
 
 namespace vitreo {
+
+/// The numbers of the label images (`vitreo render --labels`, frame_NNNN_mask.png): 0 where no
+/// surface is seen, instrument i of the scene (from 0) is i + 1, the eye's parts from 1000; the
+/// Gel bit is added where the gel in front of the surface is more opaque than the threshold.
+enum class LabelId : std::uint16_t {
+    None = 0,
+    FirstInstrument = 1,
+    Retina = 1000,
+    Sclera = 1001,
+    Iris = 1002,
+    Lens = 1003,
+    Gel = 0x8000,
+};
+inline std::uint16_t instrumentLabel(std::size_t instrument) {
+    return std::uint16_t(std::size_t(LabelId::FirstInstrument) + instrument);
+}
 
 /// Meshes owned together with the instances that point into them.
 struct EyeMeshes {

@@ -157,7 +157,11 @@ render::Lights SceneRenderer::lights(const std::vector<PoseKey>& poses) const {
 
 render::Image SceneRenderer::renderFrame(const openvdb::FloatGrid* density,
                                          const std::vector<PoseKey>& poses, double timeS,
-                                         bool linear, StereoView view) {
+                                         bool linear, StereoView view,
+                                         render::PixelLabels* labels) {
+    const std::optional<WideAngleLens> wideAngle = lens(timeS);
+    if (labels && wideAngle)
+        throw ValueError("labels need a perspective camera (the wide-angle lens has no K)");
     std::vector<render::MeshInstance> instances = mMeshes.eye;
     for (std::size_t i = 0;
          mInstrumentsVisible && i < mScene.instruments.size() && i < poses.size(); ++i) {
@@ -170,6 +174,7 @@ render::Image SceneRenderer::renderFrame(const openvdb::FloatGrid* density,
         m.material.shininess = 48;
         // The light pipe carries the lamp at its tip: it does not shadow its own light.
         m.material.castsShadow = mInstrumentShadows && t.castsShadow && !t.lamp;
+        m.labelId = instrumentLabel(i);
         instances.push_back(m);
     }
     render::Lights frameLights = lights(poses);
@@ -180,9 +185,9 @@ render::Image SceneRenderer::renderFrame(const openvdb::FloatGrid* density,
     render::VolumeData volume;
     if (density) volume = volumeFromGrid(*density);
     mRenderer->setVolume(volume.empty() ? nullptr : &volume);
-    render::Image image = linear ? mRenderer->renderLinear(camera(timeS, view), frameLights)
-                                 : mRenderer->render(camera(timeS, view), frameLights);
-    if (const auto l = lens(timeS)) return throughLens(image, *l);
+    render::Image image = linear ? mRenderer->renderLinear(camera(timeS, view), frameLights, labels)
+                                 : mRenderer->render(camera(timeS, view), frameLights, labels);
+    if (wideAngle) return throughLens(image, *wideAngle);
     return image;
 }
 

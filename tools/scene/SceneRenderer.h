@@ -23,10 +23,12 @@ public:
 
     /// Renders the gel `density` (may be null: meshes only) with the instruments at `poses`
     /// through the camera or one of its stereo views: 8-bit sRGB RGBA, or linear float RGBA
-    /// when `linear` (for EXR files).
+    /// when `linear` (for EXR files); and its labels (render::PixelLabels, ids as LabelId) when
+    /// `labels` is given. Throws ValueError for labels through the wide-angle lens.
     render::Image renderFrame(const openvdb::FloatGrid* density, const std::vector<PoseKey>& poses,
                               double timeS, bool linear = false,
-                              StereoView view = StereoView::Centre);
+                              StereoView view = StereoView::Centre,
+                              render::PixelLabels* labels = nullptr);
     const render::FrameStats& lastFrameStats() const { return mRenderer->lastFrameStats(); }
 
     /// The camera of a frame. For the wide-angle viewing system, the pinhole that renders the
