@@ -35,6 +35,19 @@ void MaterialTextures::load(const GlFunctions& gl, const std::vector<MeshInstanc
             mImages.emplace(image.get(), std::make_pair(image, upload(gl, rgba)));
         }
     }
+    // Textures no instance uses any more are freed (a scene whose fundus changes between
+    // frames would otherwise keep every one of them).
+    for (auto it = mImages.begin(); it != mImages.end();) {
+        bool used = false;
+        for (const MeshInstance& inst : instances)
+            used = used || inst.material.textureImage.get() == it->first;
+        if (used) {
+            ++it;
+        } else {
+            gl.DeleteTextures(1, &it->second.second);
+            it = mImages.erase(it);
+        }
+    }
 }
 
 GLuint MaterialTextures::of(const SurfaceMaterial& m) const {

@@ -14,7 +14,8 @@ namespace vitreo::render::impl {
 class MaterialTextures {
 public:
     /// Uploads the texture images of `instances` not loaded yet (sRGB, bottom row first as GL
-    /// expects). Throws InputError for an image whose size does not match its pixels.
+    /// expects) and frees those they no longer use. Throws InputError for an image whose size
+    /// does not match its pixels.
     void load(const GlFunctions& gl, const std::vector<MeshInstance>& instances);
     /// The texture of a loaded material (0: none).
     GLuint of(const SurfaceMaterial& m) const;

@@ -23,6 +23,9 @@ std::span<const Command> commands() {
         Command{"shadow-study",
                 "sweep scene parameters and measure the shadow depth cue in the renders",
                 runShadowStudy},
+        Command{"dataset",
+                "render a seeded randomised dataset of labelled frames (COCO annotations)",
+                runDataset},
     };
     return table;
 }

@@ -20,6 +20,7 @@ std::span<const Command> commands();
 
 // One declaration per command file.
 int runRender(const Args& args);
+int runDataset(const Args& args);
 int runSimulate(const Args& args);
 int runRenderVdb(const Args& args);
 int runDiff(const Args& args);

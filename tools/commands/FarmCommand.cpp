@@ -1,10 +1,11 @@
-// `vitreo farm SCENE --slurm -o DIR`: runs a sequence (or a shadow-study sweep) on a Slurm
-// cluster instead of a scheduler of our own. Three jobs:
+// `vitreo farm SCENE --slurm -o DIR`: runs a sequence (or a shadow-study sweep, or a dataset)
+// on a Slurm cluster instead of a scheduler of our own. Three jobs:
 //   1. simulate once into DIR/cache (shared storage),
 //   2. a job array whose tasks each render a block of frames from the cache
-//      (for a sweep: a block of configurations),
+//      (for a sweep: a block of configurations; for a dataset: of frames, without step 1),
 //   3. a job depending on the array that checks the sequence is complete and writes
-//      DIR/summary.json (for a sweep: merges the rows into study.csv and the plots).
+//      DIR/summary.json (for a sweep: merges the rows into study.csv and the plots; for a
+//      dataset: writes dataset.json and annotations.json).
 // Every task writes only complete files (temporary name, then rename), so a failed or
 // preempted task can simply run again; the frames are byte-identical to a one-machine run.
 #include <unistd.h>
@@ -23,6 +24,7 @@
 #include "tools/scene/FrameCache.h"
 #include "tools/scene/SceneInputs.h"
 #include "tools/scene/SceneJson.h"
+#include "tools/labels/DatasetParams.h"
 #include "tools/studies/ShadowStudy.h"
 
 namespace vitreo {
@@ -167,6 +169,44 @@ std::vector<Job> sweepJobs(const ArgParser& p, const FarmSetup& f) {
     return jobs;
 }
 
+// A dataset: one array task per block of frames (as vitreo dataset's workers); the final job
+// writes dataset.json and annotations.json (and renders any frame a failed task left).
+std::vector<Job> datasetJobs(const ArgParser& p, const FarmSetup& f) {
+    std::vector<std::string> dataset{f.exe, "dataset", f.scenePath.string()};
+    std::vector<Vary> varies;
+    for (const std::string& v : p.getAll("--vary")) {
+        dataset.insert(dataset.end(), {"--vary", v});
+        varies.push_back(parseVary(v));
+    }
+    const int frames = int(p.getInt("-n", 1, 1000000));
+    const long seed = p.getInt("--seed", 0, 9007199254740991L);
+    dataset.insert(dataset.end(), {"-n", std::to_string(frames), "--seed", std::to_string(seed)});
+    dataset.insert(dataset.end(), f.sizeArgs.begin(), f.sizeArgs.end());
+    dataset.insert(dataset.end(), {"-o", f.dir.string(), "--quiet"});
+    // Every frame drawn and checked here, as the command itself does before it renders.
+    const StudySetup setup = makeStudySetup(f.scene);
+    int width = f.scene.render.width, height = f.scene.render.height;
+    if (p.has("--size")) std::tie(width, height) = ArgParser::toSize(p.get("--size"), "--size");
+    for (int i = 0; i < frames; ++i)
+        drawDatasetFrame(setup, varies, std::uint64_t(seed), i, width, height);
+    const int n = std::min(f.tasks, frames);
+    std::ostringstream lists;
+    for (int t = 0; t < n; ++t) {
+        std::string list;
+        for (int i = t; i < frames; i += n) list += (list.empty() ? "" : ",") + std::to_string(i);
+        lists << " " << list;
+    }
+    std::ostringstream array;
+    array << header("vitreo-dataset", f.dir, f.partition, true) << "LISTS=(" << lists.str()
+          << " )\n"
+          << shellJoin(dataset) << " --internal-worker-frames "
+          << "\"${LISTS[$SLURM_ARRAY_TASK_ID]}\"\n";
+    std::ostringstream merge;
+    merge << header("vitreo-dataset-merge", f.dir, f.partition, false) << shellJoin(dataset)
+          << "\n";
+    return {{"dataset", array.str(), n}, {"merge", merge.str(), std::nullopt, "afterany"}};
+}
+
 // A sequence: simulate once, render blocks of frames from the cache, check the result.
 std::vector<Job> sequenceJobs(const ArgParser& p, const FarmSetup& f) {
     std::vector<Job> jobs;
@@ -216,6 +256,12 @@ int runFarm(const Args& args) {
         .option({"--sweep"}, "NAME=FROM:TO:STEP",
                 "run a shadow-study sweep instead of the sequence (as vitreo shadow-study)",
                 std::nullopt, true)
+        .flag({"--dataset"},
+              "render a randomised dataset instead (as vitreo dataset, with --vary, -n, --seed)")
+        .option({"--vary"}, "NAME=DIST", "with --dataset: a parameter's distribution",
+                std::nullopt, true)
+        .option({"-n"}, "N", "with --dataset: the number of frames", "100")
+        .option({"--seed"}, "S", "with --dataset: the draws' seed", "1")
         .option({"--size"}, "WxH", "image size (default: the scene's)")
         .option({"--frames"}, "0:B", "frames 0 to B only (default: all)")
         .option({"-o", "--output"}, "DIR", "output folder on shared storage")
@@ -244,7 +290,14 @@ int runFarm(const Args& args) {
     }
     const bool dryRun = p.has("--dry-run");
 
-    const std::vector<Job> jobs = p.has("--sweep") ? sweepJobs(p, f) : sequenceJobs(p, f);
+    if (p.has("--dataset") && p.has("--sweep"))
+        throw UsageError("vitreo farm: --dataset and --sweep are two different runs; give one");
+    for (const char* o : {"--vary", "-n", "--seed"})
+        if (!p.has("--dataset") && p.has(o))
+            throw UsageError(std::string("vitreo farm: ") + o + " needs --dataset");
+    const std::vector<Job> jobs = p.has("--dataset") ? datasetJobs(p, f)
+                                  : p.has("--sweep") ? sweepJobs(p, f)
+                                                     : sequenceJobs(p, f);
 
     if (dryRun) {
         for (const Job& j : jobs) {

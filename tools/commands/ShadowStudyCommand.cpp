@@ -7,11 +7,6 @@
 // writing DIR/renders/config_NNNN.png and then DIR/rows/config_NNNN.json atomically. A rerun
 // keeps the rows that match the study and renders only the rest; then the parent merges the
 // rows into DIR/study.csv, DIR/study.png, DIR/contact_sheet.png and DIR/summary.json.
-#include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -28,6 +23,7 @@
 #include "core/Error.h"
 #include "core/Hash.h"
 #include "tools/commands/Commands.h"
+#include "tools/commands/WorkerProcesses.h"
 #include "tools/common/AtomicFile.h"
 #include "tools/common/Cli.h"
 #include "tools/common/MemoryBudget.h"
@@ -40,8 +36,6 @@
 #include "tools/scene/Vitrectomy.h"
 #include "tools/scene/VitreousField.h"
 #include "tools/studies/ShadowStudy.h"
-
-extern char** environ;
 
 namespace vitreo {
 
@@ -195,80 +189,12 @@ void renderConfigs(const StudySetup& setup, StudyRendering& rendering,
     }
 }
 
-// Starts `count` workers over `todo` (round robin): this program again, with the hidden option
-// naming each worker's configurations.
-std::vector<pid_t> startWorkers(const Args& args, const std::vector<StudyConfig>& todo, int count) {
-    std::vector<pid_t> pids;
-    for (int w = 0; w < count; ++w) {
-        std::string list;
-        for (std::size_t i = std::size_t(w); i < todo.size(); i += std::size_t(count))
-            list += (list.empty() ? "" : ",") + std::to_string(todo[i].index);
-        std::vector<std::string> argv{"vitreo", "shadow-study"};
-        argv.insert(argv.end(), args.begin(), args.end());
-        argv.push_back(kWorkerOption);
-        argv.push_back(list);
-        std::vector<char*> cargv;
-        for (std::string& a : argv) cargv.push_back(a.data());
-        cargv.push_back(nullptr);
-        pid_t pid = 0;
-        const int rc = posix_spawn(&pid, "/proc/self/exe", nullptr, nullptr, cargv.data(), environ);
-        if (rc != 0) {
-            for (pid_t p : pids) kill(p, SIGTERM);
-            throw IoError("shadow-study: cannot start a worker process: " +
-                          std::string(std::strerror(rc)));
-        }
-        pids.push_back(pid);
-    }
-    return pids;
-}
-
-// Collects the workers that have exited into `status` (exit code, 128 + signal); returns how
-// many still run.
-std::size_t reapWorkers(const std::vector<pid_t>& pids, std::vector<int>& status) {
-    std::size_t running = 0;
-    for (std::size_t i = 0; i < pids.size(); ++i) {
-        if (status[i] != -1) continue;
-        int st = 0;
-        if (waitpid(pids[i], &st, WNOHANG) == pids[i])
-            status[i] = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
-        else
-            ++running;
-    }
-    return running;
-}
-
 int rowsWritten(const std::vector<StudyConfig>& todo, const StudyOptions& o) {
     int done = 0;
     std::error_code ec;
     for (const StudyConfig& c : todo)
         done += fs::exists(o.outDir / "rows" / configName(c.index, "json"), ec) ? 1 : 0;
     return done;
-}
-
-// Starts `count` workers over `todo` and waits for them, showing progress.
-void runWorkers(const Args& args, const std::vector<StudyConfig>& todo, int count,
-                const StudyOptions& o) {
-    const std::vector<pid_t> pids = startWorkers(args, todo, count);
-    Progress progress("shadow-study", int(todo.size()), o.quiet);
-    std::vector<int> status(pids.size(), -1);
-    std::size_t running = pids.size();
-    int lastDone = -1;
-    while (running > 0) {
-        running = reapWorkers(pids, status);
-        if (interrupted()) {
-            for (std::size_t i = 0; i < pids.size(); ++i)
-                if (status[i] == -1) kill(pids[i], SIGTERM);
-        }
-        const int done = rowsWritten(todo, o);
-        if (done != lastDone) progress.step(done), lastDone = done;
-        if (running > 0) std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    }
-    progress.finish();
-    if (interrupted()) return;
-    for (std::size_t i = 0; i < pids.size(); ++i)
-        if (status[i] != 0)
-            throw IoError("shadow-study: worker " + std::to_string(i) + " failed (exit status " +
-                          std::to_string(status[i]) + "); rerun to finish the missing rows");
 }
 
 // --- Outputs -------------------------------------------------------------------------------------
@@ -538,27 +464,10 @@ int runAsWorker(const StudyPlan& plan, const std::string& list) {
     prepareOutputFolder(o.outDir / "rows");
     prepareOutputFolder(o.outDir / "renders");
     std::vector<StudyConfig> todo;
-    std::stringstream in(list);
-    for (std::string item; std::getline(in, item, ',');) {
-        const long i = ArgParser::toInt(item, kWorkerOption, 0, long(plan.configs.size()) - 1);
+    for (int i : parseWorkerList(list, kWorkerOption, int(plan.configs.size())))
         todo.push_back(plan.configs[std::size_t(i)]);
-    }
     renderConfigs(plan.setup, rendering, todo, o);
     return interrupted() ? 130 : 0;
-}
-
-// The hidden worker option is taken out before parsing (its list returned); the rest, in
-// `args`, is passed on to workers.
-std::optional<std::string> takeWorkerOption(const Args& allArgs, Args& args) {
-    std::optional<std::string> workerList;
-    for (std::size_t i = 0; i < allArgs.size(); ++i) {
-        if (allArgs[i] == kWorkerOption && i + 1 < allArgs.size()) {
-            workerList = allArgs[++i];
-        } else {
-            args.push_back(allArgs[i]);
-        }
-    }
-    return workerList;
 }
 
 // The rows of every configuration, all rendered by now.
@@ -577,7 +486,7 @@ std::vector<StudyRow> readRows(const std::vector<StudyConfig>& configs, const St
 
 int runShadowStudy(const Args& allArgs) {
     Args args;
-    const std::optional<std::string> workerList = takeWorkerOption(allArgs, args);
+    const std::optional<std::string> workerList = takeWorkerOption(allArgs, kWorkerOption, args);
     StudyPlan plan;
     if (!parseStudy(args, plan)) return 0;
     const StudySetup& setup = plan.setup;
@@ -607,7 +516,10 @@ int runShadowStudy(const Args& allArgs) {
         renderConfigs(setup, *rendering, todo, o);
     } else if (workers > 1) {
         rendering.reset();  // each worker makes its own
-        runWorkers(args, todo, workers, o);
+        std::vector<int> items;
+        for (const StudyConfig& c : todo) items.push_back(c.index);
+        runWorkers("shadow-study", args, kWorkerOption, items, workers,
+                   [&] { return rowsWritten(todo, o); }, o.quiet);
     }
     if (interrupted()) {
         std::cerr << "vitreo shadow-study: interrupted; the rows written are complete, rerun to "

@@ -34,6 +34,12 @@ SceneRenderer::SceneRenderer(const Scene& scene, render::GlBackend backend, int 
     mRenderer->setMeshes(mMeshes.eye);  // the fundus photograph was decoded with the meshes
 }
 
+void SceneRenderer::updateEye() {
+    mMeshes = buildEyeMeshes(mScene);
+    updateGelOptics();  // the globe's extinction
+    mRenderer->setMeshes(mMeshes.eye);
+}
+
 void SceneRenderer::updateGelOptics() {
     const VitreousSpec& v = mScene.vitreous;
     // Extinction sigma_t = extinction_per_mm * density (Beer-Lambert); a share `albedo` of it

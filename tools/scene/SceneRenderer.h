@@ -43,6 +43,9 @@ public:
     render::Renderer& renderer() { return *mRenderer; }
     /// The mesh of instrument `i` in its object frame (tip at the origin, shaft along +z).
     const render::Mesh& instrumentMesh(std::size_t i) const { return *mMeshes.instruments.at(i); }
+    /// Rebuilds the eye's meshes from the scene, for callers that change its eye between frames
+    /// (a dataset's fundus seed and pigmentation).
+    void updateEye();
     /// Re-reads the gel's optics (/vitreous/optics) from the scene, for callers that change
     /// them between frames (shadow-study's density sweep).
     void updateGelOptics();
