@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The farm test (ctest -R farm): starts a real one-node Slurm cluster on localhost (Debian's
 # slurm-wlm and munge, installed here when missing), runs a small scene and a small
-# shadow-study sweep through `vitreo farm --slurm`, compares the outputs with a local run, and
+# shadow-study sweep and a small dataset through `vitreo farm --slurm`, compares the outputs with a local run, and
 # shuts the cluster down. Exit 77 (skip) only where Slurm cannot be installed or started;
 # with VITREO_FARM_REQUIRED=1 (CI) that is a failure instead.
 #   farm_test.sh VITREO_EXE SOURCE_DIR WORK_DIR
@@ -127,4 +127,15 @@ wait_jobs $jobs
 cmp "$work/local-study/study.csv" "$work/farm-study/study.csv" ||
   { echo "FAILED: study.csv differs"; cat "$work"/farm-study/slurm/logs/*; exit 1; }
 echo "farm test: sweep: study.csv byte-identical to the local run"
+
+# 3. A dataset: one array task per block of frames, then the merge writes dataset.json and
+# annotations.json; every file but the timings byte-identical to a local run.
+vary=(--vary tip_height=uniform:0:4 --vary lamp_angle=normal:25:5 --vary gauge=choice:23,25,27
+      --vary density=uniform:0:2 -n 100 --seed 9 --size 96x72)
+jobs=$("$vitreo" farm "$study" --slurm --dataset --tasks 2 "${vary[@]}" -o "$work/farm-dataset" | tee /dev/stderr | ids)
+wait_jobs $jobs
+"$vitreo" dataset "$study" "${vary[@]}" -o "$work/local-dataset" --quiet
+diff -r -x timings -x summary.json -x slurm -x .cache "$work/local-dataset" "$work/farm-dataset" ||
+  { echo "FAILED: the farm's dataset differs"; cat "$work"/farm-dataset/slurm/logs/*; exit 1; }
+echo "farm test: dataset: $(ls "$work"/farm-dataset/images | wc -l) frames and their labels byte-identical to the local run"
 echo "farm test: PASSED"

@@ -19,6 +19,9 @@ vitreo_tools_suite(vitreo_tests_studies vitreo_studies studies/ShadowStudyTest.c
                    studies/Deform2dTest.cpp)
 vitreo_tools_suite(vitreo_tests_labels vitreo_labels labels/FrameLabelsTest.cpp)
 target_link_libraries(vitreo_tests_labels PRIVATE OpenEXR::OpenEXR)
+# Datasets of 100 frames rendered twice and once more resumed (label slow).
+vitreo_tools_suite(vitreo_tests_dataset vitreo_common labels/DatasetTest.cpp LABELS slow)
+target_link_libraries(vitreo_tests_dataset PRIVATE nlohmann_json::nlohmann_json)
 vitreo_tools_suite(vitreo_tests_commands vitreo_commands commands/RenderCommandTest.cpp
                    commands/HostileInputTest.cpp
                    commands/GoldenTest.cpp)
@@ -34,7 +37,8 @@ vitreo_tools_suite(vitreo_tests_picture vitreo_studies studies/DefaultScenePictu
 # Comparisons with reference implementations installed from PyPI (tests/reference/): labelled
 # `reference`, since their first run needs the network.
 vitreo_tools_suite(vitreo_tests_reference vitreo_imaging imaging/FlipReferenceTest.cpp
-                   reference/MitsubaReferenceTest.cpp LABELS reference)
+                   reference/MitsubaReferenceTest.cpp labels/CocoReferenceTest.cpp
+                   LABELS reference)
 target_link_libraries(vitreo_tests_reference PRIVATE nlohmann_json::nlohmann_json vitreo_render
                                                      OpenVDB::openvdb)
 vitreo_unity(vitreo_tests_commands)

@@ -186,12 +186,12 @@ void renderFrames(const DatasetPlan& plan, const std::vector<int>& todo,
         const nlohmann::json labels =
             frameLabelsJson(work, poses, index, 0.0, views, params, plan.labels);
         // Timings apart from the labels: they differ from run to run, the labels may not.
-        writeTextAtomically(plan.outDir / "timings" / (stem + ".json"),
-                            nlohmann::json{{"frame_ms", msSince(t0)},
-                                           {"render_ms", renderMs},
-                                           {"label_ms", labelMs}}
-                                    .dump() +
-                                "\n");
+        writeTextAtomically(
+            plan.outDir / "timings" / (stem + ".json"),
+            nlohmann::json{
+                {"frame_ms", msSince(t0)}, {"render_ms", renderMs}, {"label_ms", labelMs}}
+                    .dump() +
+                "\n");
         writeTextAtomically(labelsFile(plan, index), labels.dump(1) + "\n");  // last: done
         if (finished) finished(index);
     }
@@ -254,7 +254,8 @@ void writeDatasetFiles(const DatasetPlan& plan, double wallS, int rendered) {
     // The masks as read back: COCO's instances come from the files a user gets.
     nlohmann::json info = about;
     info["description"] = "vitreo dataset";
-    writeTextAtomically(plan.outDir / "annotations.json", cocoAnnotations(coco, info).dump() + "\n");
+    writeTextAtomically(plan.outDir / "annotations.json",
+                        cocoAnnotations(coco, info).dump() + "\n");
     double total = 0;
     for (double ms : frameMs) total += ms;
     writeTextAtomically(plan.outDir / "summary.json",
@@ -276,13 +277,15 @@ void writeDatasetFiles(const DatasetPlan& plan, double wallS, int rendered) {
 int runDataset(const Args& allArgs) {
     using namespace dataset_command;
     Args args;
-    const std::optional<std::string> workerList = takeWorkerOption(allArgs, kFrameWorkerOption, args);
+    const std::optional<std::string> workerList =
+        takeWorkerOption(allArgs, kFrameWorkerOption, args);
     DatasetPlan plan;
     if (!parseDataset(args, plan)) return 0;
     installInterruptHandler();
     if (workerList) {
         prepareFolders(plan);
-        renderFrames(plan, parseWorkerList(*workerList, kFrameWorkerOption, int(plan.frames.size())));
+        renderFrames(plan,
+                     parseWorkerList(*workerList, kFrameWorkerOption, int(plan.frames.size())));
         return interrupted() ? 130 : 0;
     }
     // The GL context and the scene's files are tried before anything is written.
@@ -296,10 +299,9 @@ int runDataset(const Args& allArgs) {
         if (!frameDone(plan, f.index)) todo.push_back(f.index);
     if (!plan.quiet)
         std::cerr << "vitreo dataset: " << plan.sceneFile.string() << ", " << plan.frames.size()
-                  << " frames (" << plan.frames.size() - todo.size() << " done) at "
-                  << plan.width << "x" << plan.height << ", seed " << plan.seed << ", "
-                  << plan.jobs << " job" << (plan.jobs > 1 ? "s" : "") << " -> "
-                  << plan.outDir.string() << "/\n";
+                  << " frames (" << plan.frames.size() - todo.size() << " done) at " << plan.width
+                  << "x" << plan.height << ", seed " << plan.seed << ", " << plan.jobs << " job"
+                  << (plan.jobs > 1 ? "s" : "") << " -> " << plan.outDir.string() << "/\n";
     const auto t0 = SteadyClock::now();
     const int workers = std::min<int>(plan.jobs, int(todo.size()));
     auto done = [&] {

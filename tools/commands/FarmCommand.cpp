@@ -21,10 +21,10 @@
 #include "tools/common/AtomicFile.h"
 #include "tools/common/Cli.h"
 #include "tools/common/ShellQuote.h"
+#include "tools/labels/DatasetParams.h"
 #include "tools/scene/FrameCache.h"
 #include "tools/scene/SceneInputs.h"
 #include "tools/scene/SceneJson.h"
-#include "tools/labels/DatasetParams.h"
 #include "tools/studies/ShadowStudy.h"
 
 namespace vitreo {
@@ -258,8 +258,8 @@ int runFarm(const Args& args) {
                 std::nullopt, true)
         .flag({"--dataset"},
               "render a randomised dataset instead (as vitreo dataset, with --vary, -n, --seed)")
-        .option({"--vary"}, "NAME=DIST", "with --dataset: a parameter's distribution",
-                std::nullopt, true)
+        .option({"--vary"}, "NAME=DIST", "with --dataset: a parameter's distribution", std::nullopt,
+                true)
         .option({"-n"}, "N", "with --dataset: the number of frames", "100")
         .option({"--seed"}, "S", "with --dataset: the draws' seed", "1")
         .option({"--size"}, "WxH", "image size (default: the scene's)")

@@ -518,8 +518,9 @@ int runShadowStudy(const Args& allArgs) {
         rendering.reset();  // each worker makes its own
         std::vector<int> items;
         for (const StudyConfig& c : todo) items.push_back(c.index);
-        runWorkers("shadow-study", args, kWorkerOption, items, workers,
-                   [&] { return rowsWritten(todo, o); }, o.quiet);
+        runWorkers(
+            "shadow-study", args, kWorkerOption, items, workers,
+            [&] { return rowsWritten(todo, o); }, o.quiet);
     }
     if (interrupted()) {
         std::cerr << "vitreo shadow-study: interrupted; the rows written are complete, rerun to "

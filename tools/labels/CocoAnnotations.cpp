@@ -112,10 +112,7 @@ nlohmann::json cocoAnnotations(const std::vector<CocoFrame>& frames, const nlohm
                         {"supercategory", "instrument"},
                         {"keypoints", {"tip", "shadow_tip"}},
                         {"skeleton", {{1, 2}}}});
-    return {{"info", info},
-            {"images", images},
-            {"annotations", annotations},
-            {"categories", cats}};
+    return {{"info", info}, {"images", images}, {"annotations", annotations}, {"categories", cats}};
 }
 
 }  // namespace vitreo

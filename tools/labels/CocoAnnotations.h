@@ -29,7 +29,6 @@ struct CocoFrame {
 /// category_id = the instrument's mask id, bbox [x, y, w, h], area, segmentation {size,
 /// counts}, iscrowd 0, keypoints [tip u, v, vis, shadow tip u, v, vis] with vis 2 seen, 1 in
 /// the image but hidden, 0 not labelled; num_keypoints) and "categories" (one per instrument).
-nlohmann::json cocoAnnotations(const std::vector<CocoFrame>& frames,
-                               const nlohmann::json& info);
+nlohmann::json cocoAnnotations(const std::vector<CocoFrame>& frames, const nlohmann::json& info);
 
 }  // namespace vitreo

@@ -21,12 +21,35 @@ std::string formatG(double v) {
 constexpr int kMaxOpacities = 20;
 
 std::vector<DatasetParamInfo> makeTable() {
-    // The study's parameters keep their names and units; their bounds here only catch typing
-    // errors, validateConfig checks the geometry.
+    // The study's parameters keep their names and units; these bounds catch typing errors,
+    // validateConfig checks the geometry.
     std::vector<DatasetParamInfo> t;
     for (const StudyParamInfo& s : studyParams()) {
-        const bool gauge = s.param == StudyParam::Gauge;
-        t.push_back({s.name, s.unit, gauge ? 18.0 : 0.0, gauge ? 30.0 : 180.0, gauge, s.help});
+        double lo = 0, hi = 0;
+        switch (s.param) {
+            case StudyParam::TipHeight:
+                lo = 0, hi = 20;
+                break;
+            case StudyParam::LampDistance:
+                lo = 0.5, hi = 20;
+                break;
+            case StudyParam::LampAngle:
+                lo = 0, hi = 89;
+                break;
+            case StudyParam::ConeAngle:
+                lo = 1, hi = 170;
+                break;
+            case StudyParam::SourceSize:
+                lo = 0, hi = 5;
+                break;
+            case StudyParam::Gauge:
+                lo = 18, hi = 30;
+                break;
+            case StudyParam::Density:
+                lo = 0, hi = 20;
+                break;
+        }
+        t.push_back({s.name, s.unit, lo, hi, s.param == StudyParam::Gauge, s.help});
     }
     t.push_back({"tip_x", "mm", -8, 8, false,
                  "the vitrector's foot on the retina, right (+x) of the posterior pole"});
@@ -91,15 +114,16 @@ const std::vector<DatasetParamInfo>& datasetParams() {
 
 std::string datasetParamNames() {
     std::string s;
-    for (const DatasetParamInfo& p : datasetParams()) s += (s.empty() ? "" : ", ") + std::string(p.name);
+    for (const DatasetParamInfo& p : datasetParams())
+        s += (s.empty() ? "" : ", ") + std::string(p.name);
     return s;
 }
 
 Vary parseVary(const std::string& text) {
     const std::size_t eq = text.find('=');
     if (eq == std::string::npos || eq == 0)
-        throw UsageError("--vary '" + text + "': expected NAME=DIST (names: " +
-                         datasetParamNames() + ")");
+        throw UsageError("--vary '" + text +
+                         "': expected NAME=DIST (names: " + datasetParamNames() + ")");
     Vary v{text.substr(0, eq), text, {}};
     if (!findParam(v.name))
         throw UsageError("--vary '" + text + "': unknown parameter '" + v.name +

@@ -54,7 +54,8 @@ Distribution parseDistribution(const std::string& text, const std::string& what)
         if (d.choices.empty()) throw UsageError(what + ": '" + text + "': no choices");
         return d;
     }
-    if (kind != "uniform" && kind != "normal") throw UsageError(what + ": '" + text + "': " + forms);
+    if (kind != "uniform" && kind != "normal")
+        throw UsageError(what + ": '" + text + "': " + forms);
     const std::vector<double> ab = numbers(rest, ':', what, text);
     if (ab.size() != 2)
         throw UsageError(what + ": '" + text + "': expected two numbers after '" + kind + ":'");

@@ -150,7 +150,8 @@ nlohmann::json frameLabelsJson(const Scene& scene, const std::vector<PoseKey>& p
     } else {
         out["lamp"] = nullptr;
     }
-    nlohmann::json params{{"file", scene.file.filename().string()}, {"frame", frame}, {"time_s", timeS}};
+    nlohmann::json params{
+        {"file", scene.file.filename().string()}, {"frame", frame}, {"time_s", timeS}};
     for (const auto& [key, value] : parameters.items()) params[key] = value;
     out["scene"] = params;
     out["mask_ids"] = {{"background", int(LabelId::None)},
