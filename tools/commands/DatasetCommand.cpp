@@ -176,23 +176,29 @@ void renderFrames(const DatasetPlan& plan, const std::vector<int>& todo,
         const double renderMs = msSince(t0);
         const double labelMs = renderer.lastFrameStats().labelMs;
         const std::string stem = frameStem(index);
+        auto t1 = SteadyClock::now();
         writeImage(plan.outDir / "images" / (stem + ".png"), image);
+        const double imageWriteMs = msSince(t1);
+        t1 = SteadyClock::now();
         writeLabelImages(plan.outDir / "labels", stem, pixels, plan.labels);
         nlohmann::json params = toJson(frame);
         params["dataset_key"] = plan.key;
         params["seed"] = plan.seed;
         const std::vector<LabelledView> views{
             {"", renderer.camera(0.0), plan.width, plan.height, std::move(pixels)}};
-        const nlohmann::json labels =
-            frameLabelsJson(work, poses, index, 0.0, views, params, plan.labels);
+        const std::string labels =
+            frameLabelsJson(work, poses, index, 0.0, views, params, plan.labels).dump(1) + "\n";
+        const double labelWriteMs = msSince(t1);
         // Timings apart from the labels: they differ from run to run, the labels may not.
-        writeTextAtomically(
-            plan.outDir / "timings" / (stem + ".json"),
-            nlohmann::json{
-                {"frame_ms", msSince(t0)}, {"render_ms", renderMs}, {"label_ms", labelMs}}
-                    .dump() +
-                "\n");
-        writeTextAtomically(labelsFile(plan, index), labels.dump(1) + "\n");  // last: done
+        writeTextAtomically(plan.outDir / "timings" / (stem + ".json"),
+                            nlohmann::json{{"frame_ms", msSince(t0)},
+                                           {"render_ms", renderMs},
+                                           {"label_ms", labelMs},
+                                           {"image_write_ms", imageWriteMs},
+                                           {"label_write_ms", labelWriteMs}}
+                                    .dump() +
+                                "\n");
+        writeTextAtomically(labelsFile(plan, index), labels);  // last: done
         if (finished) finished(index);
     }
 }
@@ -215,7 +221,7 @@ double median(std::vector<double> v) {
 void writeDatasetFiles(const DatasetPlan& plan, double wallS, int rendered) {
     nlohmann::json frames = nlohmann::json::array();
     std::vector<CocoFrame> coco;
-    std::vector<double> frameMs, renderMs, labelMs;
+    std::vector<double> frameMs, renderMs, labelMs, labelWriteMs;
     for (const DatasetFrame& f : plan.frames) {
         const std::string stem = frameStem(f.index);
         const fs::path maskFile = plan.outDir / "labels" / (stem + "_mask.png");
@@ -236,6 +242,7 @@ void writeDatasetFiles(const DatasetPlan& plan, double wallS, int rendered) {
             const nlohmann::json t = nlohmann::json::parse(readFileText(timing));
             frameMs.push_back(t["frame_ms"]), renderMs.push_back(t["render_ms"]);
             labelMs.push_back(t["label_ms"]);
+            labelWriteMs.push_back(t.value("label_write_ms", 0.0));
         }
     }
     nlohmann::json varies = nlohmann::json::array();
@@ -256,20 +263,29 @@ void writeDatasetFiles(const DatasetPlan& plan, double wallS, int rendered) {
     info["description"] = "vitreo dataset";
     writeTextAtomically(plan.outDir / "annotations.json",
                         cocoAnnotations(coco, info).dump() + "\n");
-    double total = 0;
+    double total = 0, render = 0, label = 0, labelWrite = 0;
     for (double ms : frameMs) total += ms;
-    writeTextAtomically(plan.outDir / "summary.json",
-                        nlohmann::json{{"frames", plan.frames.size()},
-                                       {"rendered_now", rendered},
-                                       {"jobs", plan.jobs},
-                                       {"wall_s", wallS},
-                                       {"frames_per_s", rendered > 0 ? rendered / wallS : 0.0},
-                                       {"median_frame_ms", median(frameMs)},
-                                       {"median_render_ms", median(renderMs)},
-                                       {"median_label_ms", median(labelMs)},
-                                       {"frame_ms_total", total}}
-                                .dump(2) +
-                            "\n");
+    for (double ms : renderMs) render += ms;
+    for (double ms : labelMs) label += ms;
+    for (double ms : labelWriteMs) labelWrite += ms;
+    writeTextAtomically(
+        plan.outDir / "summary.json",
+        nlohmann::json{
+            {"frames", plan.frames.size()},
+            {"rendered_now", rendered},
+            {"jobs", plan.jobs},
+            {"wall_s", wallS},
+            {"frames_per_s", rendered > 0 ? rendered / wallS : 0.0},
+            {"median_frame_ms", median(frameMs)},
+            {"median_render_ms", median(renderMs)},
+            {"median_label_ms", median(labelMs)},
+            {"median_label_write_ms", median(labelWriteMs)},
+            // The label pass against the rest of the render.
+            {"label_share_of_render", render > label ? label / (render - label) : 0.0},
+            {"label_write_share_of_render", render > label ? labelWrite / (render - label) : 0.0},
+            {"frame_ms_total", total}}
+                .dump(2) +
+            "\n");
 }
 
 }  // namespace dataset_command
