@@ -157,10 +157,22 @@ float meshVisibility(int i, vec3 p, vec3 n, bool soft) {
         // found within a few per cent. llvmpipe runs an if's body for every pixel of a group
         // whatever the condition, but leaves a loop once no pixel's count goes on: the trip
         // count is 0 where no blocker was found, so lit groups skip the filter.
+        // Each tap stands for a point of the disc; its ray from p crosses a blocker at depth dT
+        // at the offset k R (dQ - dT) / (dT dQ) times the point's place on the disc. The filter
+        // places the taps for the mean blocker depth; a tap that lands on a blocker at another
+        // depth (a shaft rising toward the lamp) is moved to where its ray crosses that depth
+        // and tested there, one step of the fixed point.
         float lit = 0.0;
         int taps = deepest > 0.0 ? 32 : 0;
-        for (int s = 0; s < taps; ++s)
-            lit += textureLod(uShadowCompare[i], vec3(uv + vogelDisc(s, 32) * filterUv, ref), 0.0);
+        float mean = k * R * (dQ - dB) / (dB * dQ);
+        for (int s = 0; s < taps; ++s) {
+            vec2 disc = vogelDisc(s, 32);
+            float z = textureLod(uShadowDepth[i], uv + disc * filterUv, 0.0).r;
+            float dT = z < ref ? max(z * uShadowFar[i], 1e-3) : dB;
+            float tapUv = clamp(filterUv * (k * R * (dQ - dT) / (dT * dQ)) / mean,
+                                uShadowTexel[i], 0.1);
+            lit += textureLod(uShadowCompare[i], vec3(uv + disc * tapUv, ref), 0.0);
+        }
         return lit / 32.0;
     }
     if (!soft) return textureLod(uShadowCompare[i], vec3(uv, ref), 0.0);

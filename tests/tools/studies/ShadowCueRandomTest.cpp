@@ -4,14 +4,15 @@
 // density. Measured and predicted follow one definition (tools/studies/ShadowMeasurement.h),
 // so they must agree: the gap within 2 px or 0.05 mm wherever the measurement completes (at
 // least 28 of the 30; the others are printed with what it missed), the foot-to-shadow distance
-// within 0.05 mm or 2 px. Penumbrae wider than 3 px are compared with the disc's exact width:
-// on this seed all hold 20 %, the widest error close to it (PCSS estimates the blockers' depth
-// from a few taps), so the test requires 85 % of them and prints each.
+// within 0.05 mm or 2 px, and every penumbra wider than 3 px within 20 % of the disc's exact
+// width (on this seed the widest error is 15 %: PCSS reads one depth per shadow-map texel).
+// VITREO_CUE_SEED=N draws another 30 configurations.
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <random>
 
@@ -63,7 +64,8 @@ Scene sceneOf(const Draw& d) {
 }
 
 TEST(ShadowCueRandom, MeasuredAgreesWithPredictedOnThirtyRandomConfigurations) {
-    std::mt19937 rng(20261224u);
+    const char* seedText = std::getenv("VITREO_CUE_SEED");
+    std::mt19937 rng(seedText ? unsigned(std::atol(seedText)) : 20261224u);
     auto uniform = [&](double a, double b) {
         return a + (b - a) * (double(rng() >> 8) / double(1u << 24));
     };
@@ -150,7 +152,7 @@ TEST(ShadowCueRandom, MeasuredAgreesWithPredictedOnThirtyRandomConfigurations) {
         "%d penumbrae over 3 px, %d within 20 %%, worst %.1f %%\n",
         tested, drawn, complete, worstGapPx, penumbraChecked, penumbraWithin, 100 * worstPenumbra);
     EXPECT_GE(complete, kConfigs - 2);
-    EXPECT_GE(penumbraWithin, 0.85 * penumbraChecked);
+    EXPECT_EQ(penumbraWithin, penumbraChecked);
 }
 
 // The camera looks in through the globe's opening: the wall hides what lies behind it.
