@@ -320,9 +320,12 @@ int runDataset(const Args& allArgs) {
                   << (plan.jobs > 1 ? "s" : "") << " -> " << plan.outDir.string() << "/\n";
     const auto t0 = SteadyClock::now();
     const int workers = std::min<int>(plan.jobs, int(todo.size()));
+    // Progress counts the frames' labels as they appear (each written last, atomically); the
+    // check that they are this dataset's comes once, after the workers.
     auto done = [&] {
         int d = 0;
-        for (int i : todo) d += frameDone(plan, i) ? 1 : 0;
+        std::error_code ec;
+        for (int i : todo) d += fs::exists(labelsFile(plan, i), ec) ? 1 : 0;
         return d;
     };
     if (workers == 1) {

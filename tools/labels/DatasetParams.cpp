@@ -1,6 +1,7 @@
 // The dataset's parameters: the table, the draws and their application to the study scene.
 #include "tools/labels/DatasetParams.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -55,6 +56,10 @@ std::vector<DatasetParamInfo> makeTable() {
                  "the vitrector's foot on the retina, right (+x) of the posterior pole"});
     t.push_back({"tip_y", "mm", -8, 8, false,
                  "the vitrector's foot on the retina, up (+y) from the posterior pole"});
+    t.push_back({"vitrector_turn", "deg", -90, 90, false,
+                 "the vitrector's trocar turned about the eye's axis (its shaft's direction)"});
+    t.push_back({"lamp_turn", "deg", -90, 90, false,
+                 "the light pipe turned about the eye's axis (its aim and side)"});
     t.push_back({"lamp_flux", "lm", 0, 200, false, "the light pipe's flux"});
     t.push_back({"lamp_red", "", 0, 1, false, "the lamp's colour, red (relative)"});
     t.push_back({"lamp_green", "", 0, 1, false, "the lamp's colour, green (relative)"});
@@ -76,6 +81,13 @@ const DatasetParamInfo* findParam(const std::string& name) {
 // along the retina's normal there, its shaft from the trocar, and the study's checks hold there.
 StudySetup movedSetup(const StudySetup& setup, const std::map<std::string, double>& v) {
     StudySetup moved = setup;
+    const Eigen::AngleAxisd lampTurn(v.at("lamp_turn") * M_PI / 180.0, Eigen::Vector3d::UnitZ());
+    moved.lampAim = lampTurn * setup.lampAim;
+    moved.lampSide = lampTurn * setup.lampSide;
+    std::optional<Eigen::Vector3d>& port = moved.scene.instruments[setup.vitrector].portMm;
+    if (port)
+        port = Eigen::AngleAxisd(v.at("vitrector_turn") * M_PI / 180.0, Eigen::Vector3d::UnitZ()) *
+               *port;
     const double R = setup.retinaRadiusMm, x = v.at("tip_x"), y = v.at("tip_y");
     const double z2 = R * R - x * x - y * y;
     if (z2 <= 0) return moved;
@@ -139,6 +151,8 @@ std::map<std::string, double> defaultDatasetValues(const StudySetup& setup) {
     v["tip_x"] = setup.pole.x();
     v["tip_y"] = setup.pole.y();
     const LampSpec& lamp = *scene.instruments[setup.lightPipe].lamp;
+    v["vitrector_turn"] = 0;
+    v["lamp_turn"] = 0;
     v["lamp_flux"] = lamp.fluxLm;
     v["lamp_red"] = lamp.color.x();
     v["lamp_green"] = lamp.color.y();

@@ -16,11 +16,12 @@ namespace dataset_test {
 namespace fs = std::filesystem;
 
 const std::vector<std::string> kVary{
-    "--vary", "tip_height=uniform:0:4",     "--vary", "lamp_angle=normal:25:5",
-    "--vary", "gauge=choice:23,25,27",      "--vary", "tip_x=uniform:-1:1",
-    "--vary", "lamp_flux=uniform:15:40",    "--vary", "lamp_blue=uniform:0.6:1",
-    "--vary", "density=uniform:0:2",        "--vary", "opacities=choice:0,0,0,0,2",
-    "--vary", "source_size=uniform:0.2:0.8"};
+    "--vary", "tip_height=uniform:0:4",      "--vary", "lamp_angle=normal:25:5",
+    "--vary", "gauge=choice:23,25,27",       "--vary", "tip_x=uniform:-1:1",
+    "--vary", "lamp_flux=uniform:15:40",     "--vary", "lamp_blue=uniform:0.6:1",
+    "--vary", "density=uniform:0:2",         "--vary", "opacities=choice:0,0,0,0,2",
+    "--vary", "source_size=uniform:0.2:0.8", "--vary", "vitrector_turn=uniform:-20:20",
+    "--vary", "lamp_turn=uniform:-15:15"};
 
 test::RunResult makeDataset(const fs::path& dir, int frames, int seed, int jobs) {
     std::vector<std::string> args{"dataset",
