@@ -1,7 +1,8 @@
 // What `vitreo dataset --vary NAME=DIST` may vary: the shadow study's parameters
 // (tools/studies/StudyParams.h) and, beyond them, the vitrector's place over the retina and the
-// turn of its trocar, the light pipe's turn, the lamp's flux and colour, the fundus's seed and pigmentation and the number of dense gel
-// opacities. One frame's values, drawn, checked and applied to the study scene.
+// turn of its trocar, the light pipe's turn, the lamp's flux and colour, the fundus's seed and
+// pigmentation and the number of dense gel opacities. One frame's values, drawn, checked and
+// applied to the study scene.
 #pragma once
 
 #include <map>
