@@ -85,8 +85,8 @@ bool parseDataset(const Args& args, DatasetPlan& plan) {
                 "DIR/annotations.json (COCO: boxes, RLE masks, tip keypoints).");
     p.positional("SCENE", "study scene (default: scenes/shadow_study.json)", false)
         .option({"--vary"}, "NAME=DIST",
-                "draw a parameter per frame: uniform:A:B, normal:MEAN:SD or choice:V1,V2,...; "
-                "repeat for\nmore (parameters not varied keep the scene's values)",
+                "draw a parameter per frame: uniform:A:B, normal:MEAN:SD or choice:V1,V2,..."
+                " (others keep the scene's values)",
                 std::nullopt, true)
         .option({"-n", "--frames"}, "N", "number of frames", "100")
         .option({"--seed"}, "S", "the draws' seed (same seed, same dataset)", "1")
