@@ -40,7 +40,7 @@ namespace fs = std::filesystem;
 namespace dataset_command {
 
 constexpr const char* kFrameWorkerOption = "--internal-worker-frames";
-constexpr int kMaxFrames = 1000000;
+constexpr int kMaxFrames = 100000;  // each frame's draw is held until the end (about 1.5 KB)
 
 std::string frameStem(int index) {
     char buf[32];

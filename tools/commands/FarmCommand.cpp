@@ -178,7 +178,7 @@ std::vector<Job> datasetJobs(const ArgParser& p, const FarmSetup& f) {
         dataset.insert(dataset.end(), {"--vary", v});
         varies.push_back(parseVary(v));
     }
-    const int frames = int(p.getInt("-n", 1, 1000000));
+    const int frames = int(p.getInt("-n", 1, 100000));
     const long seed = p.getInt("--seed", 0, 9007199254740991L);
     dataset.insert(dataset.end(), {"-n", std::to_string(frames), "--seed", std::to_string(seed)});
     dataset.insert(dataset.end(), f.sizeArgs.begin(), f.sizeArgs.end());
