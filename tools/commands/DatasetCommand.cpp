@@ -203,11 +203,13 @@ void renderFrames(const DatasetPlan& plan, const std::vector<int>& todo,
     }
 }
 
-void prepareFolders(const DatasetPlan& plan) {
+// The output folders; `clean` also removes temporaries a killed run left (only the parent:
+// workers run beside each other, and one's temporaries are another's files in progress).
+void prepareFolders(const DatasetPlan& plan, bool clean) {
     for (const char* sub : {"", "images", "labels", "timings"}) {
         const fs::path d = *sub ? plan.outDir / sub : plan.outDir;
         prepareOutputFolder(d);
-        removeStaleTemporaries(d);
+        if (clean) removeStaleTemporaries(d);
     }
 }
 
@@ -299,7 +301,7 @@ int runDataset(const Args& allArgs) {
     if (!parseDataset(args, plan)) return 0;
     installInterruptHandler();
     if (workerList) {
-        prepareFolders(plan);
+        prepareFolders(plan, false);
         renderFrames(plan,
                      parseWorkerList(*workerList, kFrameWorkerOption, int(plan.frames.size())));
         return interrupted() ? 130 : 0;
@@ -309,7 +311,7 @@ int runDataset(const Args& allArgs) {
         Scene probe = plan.setup.scene;
         SceneRenderer renderer(probe, plan.backend, plan.width, plan.height);
     }
-    prepareFolders(plan);
+    prepareFolders(plan, true);
     std::vector<int> todo;
     for (const DatasetFrame& f : plan.frames)
         if (!frameDone(plan, f.index)) todo.push_back(f.index);
