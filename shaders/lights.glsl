@@ -120,10 +120,11 @@ float meshVisibility(int i, vec3 p, vec3 n, bool soft) {
         // of p's uv. Blockers outside that cone (a shaft rising toward the lamp, seen within
         // the wide search) would pull the mean depth toward the lamp and widen the penumbra.
         // Where the search's taps are too sparse to land in a narrow cone (a blocker close to
-        // p), the blocker nearest p stands in: its cone is the narrowest.
+        // p), the blocker nearest p stands in: its cone is the narrowest. 32 taps: with 16, a
+        // thin shaft between them was missed often enough to widen a penumbra by a quarter.
         float deepest = 0.0;
-        for (int s = 0; s < 16; ++s) {
-            vec2 o = vogelDisc(s, 16) * searchUv;
+        for (int s = 0; s < 32; ++s) {
+            vec2 o = vogelDisc(s, 32) * searchUv;
             float z = textureLod(uShadowDepth[i], uv + o, 0.0).r;
             float dT = max(z * uShadowFar[i], 1e-3);
             if (z < ref) {

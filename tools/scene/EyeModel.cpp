@@ -32,14 +32,17 @@ constexpr int kFundusTexels = 2048;
 constexpr int kWallPatches = 2048;
 constexpr int kPatchTexelRadius = 4;
 
-// A sphere of `radius` around the origin, normals inward or outward, without the triangles
-// whose centroid `keep` rejects.
+// A sphere of `radius` around the origin from the polar angle acos(frontCos) (1: the whole
+// sphere) to its back, normals inward or outward, without the triangles whose centroid `keep`
+// rejects. The first ring lies exactly on the front edge, so that the mesh's opening is the one
+// eyeWallHides tests against (a centroid test alone would leave half a ring beyond it).
 render::Mesh sphereShell(float radius, bool inward,
-                         const std::function<bool(Eigen::Vector3f)>& keep, int segments = 96,
-                         int rings = 64) {
+                         const std::function<bool(Eigen::Vector3f)>& keep, float frontCos = 1.0f,
+                         int segments = 96, int rings = 64) {
     render::Mesh m;
+    const float front = std::acos(frontCos);
     for (int r = 0; r <= rings; ++r) {
-        const float theta = kPi * float(r) / float(rings);  // from +z
+        const float theta = front + (kPi - front) * float(r) / float(rings);  // from +z
         for (int s = 0; s <= segments; ++s) {
             const float phi = 2 * kPi * float(s) / float(segments);
             const Eigen::Vector3f n(std::sin(theta) * std::cos(phi),
@@ -218,7 +221,7 @@ EyeMeshes buildEyeMeshes(const Scene& scene) {
         retina.textureImage = readFundusPhotograph(scene);
         retina.poleMaxAngleRad = float(eye.fundusImageFieldDeg * M_PI / 360.0);
     }
-    add(sphereShell(retinaRadius, true, keep(retinaRadius)), retina, LabelId::Retina);
+    add(sphereShell(retinaRadius, true, keep(retinaRadius), kShellFront), retina, LabelId::Retina);
     {
         const RetinaAlbedo albedo{retina, fundusRgb(*retina.textureImage)};
         const auto covered = keep(retinaRadius);
@@ -232,7 +235,7 @@ EyeMeshes buildEyeMeshes(const Scene& scene) {
     sclera.baseColor = {0.85f, 0.83f, 0.78f};
     sclera.specular = 0.1f;
     sclera.castsShadow = false;
-    add(sphereShell(globeRadius, false, keep(globeRadius)), sclera, LabelId::Sclera);
+    add(sphereShell(globeRadius, false, keep(globeRadius), kShellFront), sclera, LabelId::Sclera);
 
     const float irisZ = globeRadius - 3.6f;  // lens front, 3.6 mm behind the corneal apex
     if (eye.iris) {
@@ -247,7 +250,7 @@ EyeMeshes buildEyeMeshes(const Scene& scene) {
     if (eye.lens) {
         // Schematic lens: 9.5 mm wide, 4 mm thick, between 3.6 and 7.2 mm behind the apex.
         render::Mesh lens = sphereShell(
-            1.0f, false, [](Eigen::Vector3f) { return true; }, 48, 24);
+            1.0f, false, [](Eigen::Vector3f) { return true; }, 1.0f, 48, 24);
         for (Eigen::Vector3f& p : lens.positions)
             p = p.cwiseProduct(Eigen::Vector3f(4.75f, 4.75f, 1.8f));
         for (Eigen::Vector3f& n : lens.normals)
