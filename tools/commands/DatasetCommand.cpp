@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <functional>
 #include <iostream>
+#include <memory>
 #include <nlohmann/json.hpp>
 
 #include "core/Error.h"
@@ -145,13 +146,25 @@ bool parseDataset(const Args& args, DatasetPlan& plan) {
     return true;
 }
 
+// What rendering frames needs, made once: everything that can fail on bad input (the meshes,
+// the fundus, the gel, the GL context) fails while it is made.
+struct DatasetRendering {
+    explicit DatasetRendering(const DatasetPlan& plan)
+        : work(plan.setup.scene),
+          renderer(work, plan.backend, plan.width, plan.height),
+          restGel(buildVitreous(plan.setup.scene)) {}
+    Scene work;  // the renderer reads each frame's scene through this reference
+    SceneRenderer renderer;
+    VitreousGrids restGel;  // the gel without opacities
+};
+
 // Renders `todo` in this process with one GL context: the eye rebuilt when the fundus
 // changes, the gel when the opacities do.
-void renderFrames(const DatasetPlan& plan, const std::vector<int>& todo,
-                  const std::function<void(int)>& finished = {}) {
-    Scene work = plan.setup.scene;
-    SceneRenderer renderer(work, plan.backend, plan.width, plan.height);
-    const VitreousGrids restGel = buildVitreous(plan.setup.scene);
+void renderFrames(const DatasetPlan& plan, DatasetRendering& rendering,
+                  const std::vector<int>& todo, const std::function<void(int)>& finished = {}) {
+    Scene& work = rendering.work;
+    SceneRenderer& renderer = rendering.renderer;
+    const VitreousGrids& restGel = rendering.restGel;
     std::pair<std::uint32_t, double> fundus{work.eye.fundusSeed, work.eye.pigmentation};
     for (int index : todo) {
         if (interrupted()) return;
@@ -211,12 +224,6 @@ void prepareFolders(const DatasetPlan& plan, bool clean) {
         prepareOutputFolder(d);
         if (clean) removeStaleTemporaries(d);
     }
-}
-
-double median(std::vector<double> v) {
-    if (v.empty()) return 0;
-    std::sort(v.begin(), v.end());
-    return v[v.size() / 2];
 }
 
 // dataset.json, annotations.json and summary.json from the frames' files.
@@ -301,16 +308,13 @@ int runDataset(const Args& allArgs) {
     if (!parseDataset(args, plan)) return 0;
     installInterruptHandler();
     if (workerList) {
+        DatasetRendering rendering(plan);
         prepareFolders(plan, false);
-        renderFrames(plan,
+        renderFrames(plan, rendering,
                      parseWorkerList(*workerList, kFrameWorkerOption, int(plan.frames.size())));
         return interrupted() ? 130 : 0;
     }
-    // The GL context and the scene's files are tried before anything is written.
-    {
-        Scene probe = plan.setup.scene;
-        SceneRenderer renderer(probe, plan.backend, plan.width, plan.height);
-    }
+    auto rendering = std::make_unique<DatasetRendering>(plan);  // before anything is written
     prepareFolders(plan, true);
     std::vector<int> todo;
     for (const DatasetFrame& f : plan.frames)
@@ -333,9 +337,10 @@ int runDataset(const Args& allArgs) {
     if (workers == 1) {
         Progress progress("dataset", int(todo.size()), plan.quiet);
         int count = 0;
-        renderFrames(plan, todo, [&](int) { progress.step(++count); });
+        renderFrames(plan, *rendering, todo, [&](int) { progress.step(++count); });
         progress.finish();
     } else if (workers > 1) {
+        rendering.reset();  // each worker makes its own
         runWorkers("dataset", args, kFrameWorkerOption, todo, workers, done, plan.quiet);
     }
     if (interrupted()) {

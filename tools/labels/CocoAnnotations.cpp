@@ -1,6 +1,8 @@
 // Run-length encoding and the COCO document.
 #include "tools/labels/CocoAnnotations.h"
 
+#include "tools/scene/EyeModel.h"
+
 #include <algorithm>
 #include <cstdint>
 #include <map>
@@ -68,6 +70,8 @@ nlohmann::json cocoAnnotations(const std::vector<CocoFrame>& frames, const nlohm
     nlohmann::json images = nlohmann::json::array(), annotations = nlohmann::json::array();
     std::map<int, std::string> categories;
     int annotationId = 1;
+    // The mask's surface id, without the gel's bit.
+    const auto surfaceBits = std::uint16_t(~std::uint16_t(LabelId::Gel));
     for (const CocoFrame& f : frames) {
         const int w = f.mask.cols, h = f.mask.rows;
         images.push_back(
@@ -81,7 +85,7 @@ nlohmann::json cocoAnnotations(const std::vector<CocoFrame>& frames, const nlohm
                 const auto* m = f.mask.ptr<std::uint16_t>(y);
                 auto* b = binary.ptr<std::uint8_t>(y);
                 for (int x = 0; x < w; ++x)
-                    if ((m[x] & 0x7fff) == id) {
+                    if ((m[x] & surfaceBits) == id) {
                         b[x] = 1;
                         ++area;
                         minX = std::min(minX, x), maxX = std::max(maxX, x);

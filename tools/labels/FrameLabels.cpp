@@ -62,12 +62,12 @@ SeenPoint see(const LabelledView& view, const Eigen::Vector3d& world, std::uint1
     return s;
 }
 
-// One view's value, or the views' values by name.
+// One view's value, or the views' values by name; `value` takes the view's index.
 template <typename F>
 nlohmann::json perView(const std::vector<LabelledView>& views, F value) {
-    if (views.size() == 1 && views[0].name.empty()) return value(views[0]);
+    if (views.size() == 1 && views[0].name.empty()) return value(std::size_t(0));
     nlohmann::json out = nlohmann::json::object();
-    for (const LabelledView& v : views) out[v.name] = value(v);
+    for (std::size_t v = 0; v < views.size(); ++v) out[views[v].name] = value(v);
     return out;
 }
 
@@ -114,29 +114,27 @@ nlohmann::json frameLabelsJson(const Scene& scene, const std::vector<PoseKey>& p
                          {"tip_mm", toJson(tip)},
                          {"direction", toJson(poses[i].direction.normalized())},
                          {"tip_to_retina_mm", retinaR - tip.norm()}};
-        t["tip_px"] = perView(
-            views, [&](const LabelledView& v) { return toJson(see(v, tip, id, settings).px); });
-        t["tip_depth_mm"] = perView(
-            views, [&](const LabelledView& v) { return see(v, tip, id, settings).depthMm; });
-        t["tip_visible"] = perView(
-            views, [&](const LabelledView& v) { return see(v, tip, id, settings).visible; });
+        std::vector<SeenPoint> tips;
+        for (const LabelledView& v : views) tips.push_back(see(v, tip, id, settings));
+        t["tip_px"] = perView(views, [&](std::size_t v) { return toJson(tips[v].px); });
+        t["tip_depth_mm"] = perView(views, [&](std::size_t v) { return tips[v].depthMm; });
+        t["tip_visible"] = perView(views, [&](std::size_t v) { return tips[v].visible; });
         // The shadow of the tip: where the lamp's ray through it meets the retina. None for
         // the lamp's own instrument, an instrument that casts none, or without a lamp.
         std::optional<Eigen::Vector3d> shadow;
         if (lampOf && *lampOf != i && spec.castsShadow)
             shadow = rayExitSphere(poses[*lampOf].tipMm, tip, retinaR);
         if (shadow) {
+            std::vector<SeenPoint> seen;
+            for (const LabelledView& v : views)
+                seen.push_back(see(v, *shadow, std::uint16_t(LabelId::Retina), settings));
             t["shadow_tip_mm"] = toJson(*shadow);
-            t["shadow_tip_px"] = perView(views, [&](const LabelledView& v) {
-                return toJson(see(v, *shadow, std::uint16_t(LabelId::Retina), settings).px);
-            });
-            t["shadow_visible"] = perView(views, [&](const LabelledView& v) {
-                return see(v, *shadow, std::uint16_t(LabelId::Retina), settings).visible;
-            });
+            t["shadow_tip_px"] = perView(views, [&](std::size_t v) { return toJson(seen[v].px); });
+            t["shadow_visible"] = perView(views, [&](std::size_t v) { return seen[v].visible; });
         } else {
             t["shadow_tip_mm"] = nullptr;
             t["shadow_tip_px"] = nullptr;
-            t["shadow_visible"] = perView(views, [](const LabelledView&) { return false; });
+            t["shadow_visible"] = perView(views, [](std::size_t) { return false; });
         }
         instruments.push_back(t);
     }

@@ -93,13 +93,6 @@ std::pair<double, double> meanDisplacement(const core::Lattice& lattice, int cel
     return {cell * all / double(n), cell * shape / double(n)};
 }
 
-double median(std::vector<double> v) {
-    if (v.empty()) return 0;
-    std::sort(v.begin(), v.end());
-    const size_t m = v.size() / 2;
-    return v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
-}
-
 }  // namespace
 
 // One simulated mode (classic or enhanced) with its own lattice.
