@@ -153,8 +153,9 @@ void renderConfigs(const StudySetup& setup, StudyRendering& rendering,
         const ShadowPredictor predictor(setup, work, mesh, projector);
         row.predicted = predictor.predict();
         row.mmPerPx = row.predicted.mmPerPx;
-        row.measured = measureShadow(images, CueGeometry{projector, setup.retinaRadiusMm,
-                                                         row.predicted.apexPx, apex, &work.eye});
+        row.measured =
+            measureShadow(images, CueGeometry{projector, setup.retinaRadiusMm, row.predicted.apexPx,
+                                              apex, &work.eye, row.predicted.apexShadowPx});
         row.penumbraPxFormula = std::isfinite(row.predicted.penumbraPx)
                                     ? predictor.penumbraFormulaPx(row.predicted.penumbraEdgePx)
                                     : std::nan("");
@@ -169,9 +170,10 @@ void renderConfigs(const StudySetup& setup, StudyRendering& rendering,
                                          renderer.lens(0.0));
                 const ShadowPredictor eyePredictor(setup, work, mesh, eye);
                 predicted[v] = eyePredictor.predict();
-                measured[v] = measureShadow(
-                    renderImages(views[v]),
-                    CueGeometry{eye, setup.retinaRadiusMm, predicted[v].apexPx, apex, &work.eye});
+                measured[v] =
+                    measureShadow(renderImages(views[v]),
+                                  CueGeometry{eye, setup.retinaRadiusMm, predicted[v].apexPx, apex,
+                                              &work.eye, predicted[v].apexShadowPx});
             }
             const double nan = std::nan("");
             const bool ok = measured[0].ok && measured[1].ok;

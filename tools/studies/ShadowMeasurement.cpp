@@ -20,6 +20,10 @@ namespace {
 
 constexpr float kNaNf = std::numeric_limits<float>::quiet_NaN();
 
+// The shadow's centre line near its end is taken from its pixels within this of the end: about
+// the shaft shadow's width, and within the part of the shadow that the tip region casts.
+constexpr double kCentreLineMm = 1.0;
+
 // Linear luminance (Rec. 709) of an sRGB RGBA image, CV_32F.
 cv::Mat luminance(const cv::Mat& rgba) {
     cv::Mat y(rgba.size(), CV_32F);
@@ -85,6 +89,29 @@ Eigen::Vector2d endOf(const std::vector<Eigen::Vector2d>& pixels, const Eigen::V
     return sum / std::max(n, 1);
 }
 
+// The shadow's end along -dir: where its centre line (the line along dir through `centre`) leaves
+// it, as the mean of the pixels within 1 px of the end of a band 3 px wide about that line. The
+// end face of the shaft's shadow is as wide as the shadow, and dir is estimated from the pixels:
+// tilted 2 degrees against dir, a face's pixels within 1 px of the extreme would be whichever
+// corner sticks out, not its middle. A round end gives its apex; an end that the silhouette cuts
+// (the shadow coming out from behind the shaft) gives the cut on the centre line, touching it.
+Eigen::Vector2d shadowEndOf(const std::vector<Eigen::Vector2d>& pixels, const Eigen::Vector2d& dir,
+                            const Eigen::Vector2d& centre) {
+    const Eigen::Vector2d across(-dir.y(), dir.x());
+    const double side = centre.dot(across);
+    constexpr double kHalfBand = 1.5;
+    double bandEnd = std::numeric_limits<double>::infinity();
+    for (const Eigen::Vector2d& p : pixels)
+        if (std::abs(p.dot(across) - side) <= kHalfBand) bandEnd = std::min(bandEnd, p.dot(dir));
+    if (!std::isfinite(bandEnd)) return endOf(pixels, dir);
+    double along = 0;
+    int n = 0;
+    for (const Eigen::Vector2d& p : pixels)
+        if (std::abs(p.dot(across) - side) <= kHalfBand && p.dot(dir) < bandEnd + 1.0)
+            along += p.dot(dir), ++n;
+    return along / n * dir + side * across;
+}
+
 // The tip is the end of the silhouette away from the image border (the shaft enters there),
 // along the silhouette's axis near that end.
 Eigen::Vector2d tipOfSilhouette(const Blob& sil, int w, int h, double nearRadiusPx) {
@@ -100,14 +127,14 @@ Eigen::Vector2d tipOfSilhouette(const Blob& sil, int w, int h, double nearRadius
     return endOf(sil.pixels, local);
 }
 
-// The shadow's tip, and its axis pointing into the shadow: the end of its axis nearer the
-// instrument's tip, refined on the axis of the shadow's part near it (the shaft's shadow bends
-// far from the tip).
-void tipOfShadow(const Blob& sh, const Eigen::Vector2d& tipEnd, double mmPerPx,
+// The shadow's tip, and its axis pointing into the shadow: the end of its axis nearer `towards`
+// (where the apex's shadow falls, or else the instrument's tip), refined on the axis of the
+// shadow's part near it (the shaft's shadow bends far from the tip) and its centre line there.
+void tipOfShadow(const Blob& sh, const Eigen::Vector2d& towards, double mmPerPx,
                  Eigen::Vector2d& tip, Eigen::Vector2d& axis) {
     tip = extreme(sh.pixels, sh.axis);
     const Eigen::Vector2d other = extreme(sh.pixels, -sh.axis);
-    if ((other - tipEnd).norm() < (tip - tipEnd).norm()) tip = other;
+    if ((other - towards).norm() < (tip - towards).norm()) tip = other;
     axis = localAxis(sh.pixels, tip, 2.5 / mmPerPx, sh.axis);
     Eigen::Vector2d centroid(0, 0);
     int nNear = 0;
@@ -115,7 +142,17 @@ void tipOfShadow(const Blob& sh, const Eigen::Vector2d& tipEnd, double mmPerPx,
         if ((p - tip).norm() <= 2.5 / mmPerPx) centroid += p, ++nNear;
     centroid /= std::max(nNear, 1);
     if ((centroid - tip).dot(axis) < 0) axis = -axis;  // into the shadow
-    tip = endOf(sh.pixels, axis);
+    // The centre line near the end: the centroid of the shadow within 1 mm of its end, taken
+    // again about the end it gives (from a corner of a wide end face, the first is off to that
+    // side). Only the shadow's first millimetre counts, which the tip region alone casts.
+    for (int pass = 0; pass < 3; ++pass) {
+        Eigen::Vector2d near(0, 0);
+        int n = 0;
+        for (const auto& p : sh.pixels)
+            if ((p - tip).norm() <= kCentreLineMm / mmPerPx) near += p, ++n;
+        if (n == 0) break;
+        tip = shadowEndOf(sh.pixels, axis, near / n);
+    }
 }
 
 // Penumbra: the profile of the lamp's visibility across the shadow a little behind its tip, its
@@ -127,22 +164,35 @@ bool measurePenumbra(const cv::Mat& visibility, const cv::Mat& sil, const Eigen:
     cv::Mat vSeen = visibility.clone();
     vSeen.setTo(kNaNf, sil);
     Eigen::Vector2d across(-shAxis.y(), shAxis.x());
-    const Eigen::Vector2d c0 = shTip + behindMm / mmPerPx * shAxis;
-    if ((c0 - tipEnd).dot(across) < 0) across = -across;
+    if ((shTip + behindMm / mmPerPx * shAxis - tipEnd).dot(across) < 0) across = -across;
     const double halfLength = 1.5 / mmPerPx;
-    std::vector<double> t, prof;
-    for (double s = -halfLength; s <= halfLength; s += 0.1) {
-        t.push_back(s);
-        prof.push_back(sample(vSeen, c0 + s * across));
+    // Five sections 0.1 mm apart about behindMm, and the one of median width: a single section
+    // can cross a lump of the floor (gel glowing in front of the shadow) that the next does not.
+    struct Section {
+        Eigen::Vector2d c0;
+        ShadowEdge edge;
+    };
+    std::vector<Section> sections;
+    for (const double offsetMm : {-0.2, -0.1, 0.0, 0.1, 0.2}) {
+        const Eigen::Vector2d c0 = shTip + (behindMm + offsetMm) / mmPerPx * shAxis;
+        std::vector<double> t, prof;
+        for (double s = -halfLength; s <= halfLength; s += 0.1) {
+            t.push_back(s);
+            prof.push_back(sample(vSeen, c0 + s * across));
+        }
+        const ShadowEdge e = outerEdge(t, prof);
+        if (!std::isnan(e.width)) sections.push_back({c0, e});
     }
-    const ShadowEdge e = outerEdge(t, prof);
-    if (std::isnan(e.width)) return false;
-    m.sectionCentre = c0 + e.tMin * across;
+    if (sections.size() < 3) return false;
+    std::sort(sections.begin(), sections.end(),
+              [](const Section& a, const Section& b) { return a.edge.width < b.edge.width; });
+    const Section& mid = sections[sections.size() / 2];
+    m.sectionCentre = mid.c0 + mid.edge.tMin * across;
     m.sectionOutward = across;
     m.sectionHalfLengthPx = halfLength;
-    m.edge10 = c0 + e.t10 * across;
-    m.edge90 = c0 + e.t90 * across;
-    m.penumbraPx = e.width;
+    m.edge10 = mid.c0 + mid.edge.t10 * across;
+    m.edge90 = mid.c0 + mid.edge.t90 * across;
+    m.penumbraPx = mid.edge.width;
     return true;
 }
 
@@ -204,7 +254,9 @@ ShadowMeasurement readCue(const cv::Mat& silhouette, const cv::Mat& lampVisibili
     const Blob shBlob = blobOf(shadowLabels, shLabel);
     m.shadowPixels = int(shBlob.pixels.size());
     Eigen::Vector2d shTip, shAxis;
-    tipOfShadow(shBlob, tipEnd, mmPerPx, shTip, shAxis);
+    const bool hinted =
+        std::isfinite(where.apexShadowPx.x()) && std::isfinite(where.apexShadowPx.y());
+    tipOfShadow(shBlob, hinted ? where.apexShadowPx : tipEnd, mmPerPx, shTip, shAxis);
 
     // The gap: from the shadow's tip to the nearest pixel of the silhouette. Pixel centres of
     // touching regions are 1 px apart, so the gap between their outlines is the distance - 1.

@@ -4,10 +4,11 @@
 // geometry, the silhouette and the lamp's visibility, and reads them with the same readCue, so
 // that measured and predicted follow one definition:
 //   shadow tip   the end of the shadow (the lamp less than half visible, outside the
-//                silhouettes) nearer the instrument's tip (the end of its silhouette away from
-//                the image border): the mean of its pixels within 1 px of its extreme along the
-//                shadow's own axis near it; where the shaft hides the shadow's tip, where the
-//                shadow comes out from behind it;
+//                silhouettes) nearer where the lamp's centre casts the apex (or, unknown, the
+//                instrument's tip: the end of its silhouette away from the image border), where
+//                the shadow's centre line near that end (through its pixels' centroid within
+//                1 mm of the end, along its axis there) leaves it; where the shaft hides the
+//                shadow's tip, where the shadow comes out from behind it;
 //   tip          the silhouette's pixel nearest the shadow's tip (the tip itself, unless the
 //                shaft lies closer to the shadow);
 //   gap          the image distance between their outlines (px: centre distance - 1, so 0 when
@@ -15,11 +16,13 @@
 //                seen through the two pixels (for an oblique camera this includes the raised
 //                tip's parallax); foot_to_shadow_mm on the retina from the tip's foot (the
 //                retina point closest to the apex) to the point seen through the shadow's tip;
-//   penumbra     the 10-90 % width of the visibility across the shadow's outer edge, 1 mm
-//                behind its tip, between the profile's local floor and ceiling at the edge.
+//   penumbra     the 10-90 % width of the visibility across the shadow's outer edge, between
+//                the profile's local floor and ceiling at the edge: the median over five
+//                sections 0.8-1.2 mm behind the shadow's tip.
 #pragma once
 
 #include <Eigen/Core>
+#include <limits>
 #include <opencv2/core.hpp>
 #include <string>
 
@@ -71,6 +74,11 @@ struct CueGeometry {
     Eigen::Vector2d nearPx;    // a pixel near the tip: tells its silhouette from others'
     Eigen::Vector3d tipWorld;  // the tip's apex
     const EyeSpec* eye;        // its wall hides retina pixels from the camera (null: none)
+    // Where the lamp's centre casts the apex (NaN: unknown): tells the shadow's tip end from its
+    // other end where the view cuts the shadow short (the eye's wall, the lamp's cone, the
+    // image's border), which can leave a piece nearly as close to the instrument's tip.
+    Eigen::Vector2d apexShadowPx =
+        Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
 };
 
 /// Reads the cue from a silhouette mask and a lamp-visibility image (NaN: not seen) by the

@@ -157,9 +157,9 @@ void ShadowPredictor::readPredictedCue(ShadowPrediction& p) const {
                 vis.at<float>(r, c) = float(visibility(q));
             }
         }
-    const ShadowMeasurement cue =
-        readCue(sil, vis,
-                CueGeometry{mProjector, mSetup.retinaRadiusMm, p.apexPx, mApex, &mSetup.scene.eye});
+    const ShadowMeasurement cue = readCue(sil, vis,
+                                          CueGeometry{mProjector, mSetup.retinaRadiusMm, p.apexPx,
+                                                      mApex, &mSetup.scene.eye, p.apexShadowPx});
     if (cue.silhouettePixels == 0 || cue.shadowPixels == 0) {
         p.gapPx = p.gapMm = p.footToShadowMm = p.penumbraPx = kNaN;
         return;

@@ -188,10 +188,24 @@ void validateConfig(const StudySetup& setup, const StudyConfig& config, int widt
     if (eyeWallHides(scene.eye, cam.positionMm, *shadow))
         fail(StudyParam::TipHeight,
              "puts the tip's shadow behind the eye's wall, out of the camera's view");
-    const double offAxis =
-        std::acos(std::clamp((*shadow - lamp.tipMm).normalized().dot(lamp.direction), -1.0, 1.0));
-    if (offAxis > 0.5 * cone * kDeg * 0.9)
+    auto inCone = [&](const Eigen::Vector3d& p) {
+        const double offAxis =
+            std::acos(std::clamp((p - lamp.tipMm).normalized().dot(lamp.direction), -1.0, 1.0));
+        return offAxis <= 0.5 * cone * kDeg * 0.9;
+    };
+    if (!inCone(*shadow))
         fail(StudyParam::ConeAngle, "leaves the tip's shadow outside the lamp's cone");
+    // The cue is read along the shadow's first millimetre and a half (its tip, and the
+    // penumbra's section 1 mm behind it): where the view cuts the shaft's shadow off just past the
+    // apex's, the piece left is the tip's own shadow with no end to tell from the cut.
+    const Eigen::Vector3d up = -posesAt(scene, 0.0)[setup.vitrector].direction.normalized();
+    for (const double back : {0.5, 1.0, 1.5}) {
+        const auto s = rayExitSphere(lamp.tipMm, apex + back * up, R);
+        if (!s || !inView(*s) || eyeWallHides(scene.eye, cam.positionMm, *s) || !inCone(*s))
+            fail(StudyParam::TipHeight,
+                 "leaves the shadow of the shaft's first 1.5 mm behind the eye's wall, out of the "
+                 "camera's view or outside the lamp's cone");
+    }
 }
 
 }  // namespace vitreo

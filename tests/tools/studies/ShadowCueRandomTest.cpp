@@ -2,11 +2,12 @@
 // the study's example never shows: 30 seeded random draws of the eye's radius, the lamp's
 // position and angle, the instrument's angle and height, the camera's obliqueness and the gel's
 // density. Measured and predicted follow one definition (tools/studies/ShadowMeasurement.h),
-// so they must agree: the gap within 2 px or 0.05 mm wherever the measurement completes (at
-// least 28 of the 30; the others are printed with what it missed), the foot-to-shadow distance
-// within 0.05 mm or 2 px, and every penumbra wider than 3 px within 20 % of the disc's exact
-// width (on this seed the widest error is 15 %: PCSS reads one depth per shadow-map texel).
-// VITREO_CUE_SEED=N draws another 30 configurations.
+// so they must agree: the gap within 2 px or 0.05 mm and the foot-to-shadow distance within
+// 0.05 mm or 2 px on every configuration, and every penumbra wider than 3 px within 20 % of
+// the disc's exact width where the profile has a lit side (at least 28 of the 30; the others
+// are printed with what they missed). On this seed the widest penumbra error is 16.5 %: PCSS
+// reads one depth per shadow-map texel, and gel in the shaft's shadow dims the lit side seen
+// through it. VITREO_CUE_SEED=N draws another 30 configurations.
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
@@ -14,6 +15,9 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <limits>
+#include <opencv2/core/persistence.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <random>
 
 #include "core/Error.h"
@@ -28,6 +32,7 @@ namespace vitreo {
 namespace {
 
 constexpr int kWidth = 320, kHeight = 240, kConfigs = 30;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 struct Draw {
     double globeMm, cameraTiltDeg, cameraAzimuthDeg, portTurnDeg, lampTurnDeg;
@@ -69,7 +74,7 @@ TEST(ShadowCueRandom, MeasuredAgreesWithPredictedOnThirtyRandomConfigurations) {
     auto uniform = [&](double a, double b) {
         return a + (b - a) * (double(rng() >> 8) / double(1u << 24));
     };
-    int tested = 0, drawn = 0, complete = 0, penumbraChecked = 0, penumbraWithin = 0;
+    int tested = 0, drawn = 0, gapsRead = 0, complete = 0, penumbraChecked = 0, penumbraWithin = 0;
     double worstGapPx = 0, worstPenumbra = 0;
     while (tested < kConfigs) {
         ASSERT_LT(++drawn, 400) << "too few drawn configurations are valid";
@@ -112,9 +117,26 @@ TEST(ShadowCueRandom, MeasuredAgreesWithPredictedOnThirtyRandomConfigurations) {
         const ShadowPredictor predictor(setup, work, renderer.instrumentMesh(setup.vitrector),
                                         projector);
         const ShadowPrediction p = predictor.predict();
-        const ShadowMeasurement m =
-            measureShadow(images, CueGeometry{projector, setup.retinaRadiusMm, p.apexPx,
-                                              poses[setup.vitrector].tipMm, &work.eye});
+        const ShadowMeasurement m = measureShadow(
+            images, CueGeometry{projector, setup.retinaRadiusMm, p.apexPx,
+                                poses[setup.vitrector].tipMm, &work.eye, p.apexShadowPx});
+        if (const char* dump = std::getenv("VITREO_CUE_DUMP"); dump && std::atoi(dump) == tested) {
+            const cv::Mat vm = lampVisibility(images, 0.1);
+            cv::Mat vp(kHeight, kWidth, CV_32F);
+            for (int r = 0; r < kHeight; ++r)
+                for (int c = 0; c < kWidth; ++c)
+                    vp.at<float>(r, c) = predictor.inSilhouette({c + 0.5, r + 0.5})
+                                             ? -1.f
+                                             : float(predictor.visibility({c + 0.5, r + 0.5}));
+            cv::FileStorage fs("/tmp/cue_dump.yml", cv::FileStorage::WRITE);
+            fs << "vm" << vm << "vp" << vp;
+            fs << "mtip" << cv::Mat(cv::Vec2d(m.shadowTipPx.x(), m.shadowTipPx.y())) << "ptip"
+               << cv::Mat(cv::Vec2d(p.shadowTipPx.x(), p.shadowTipPx.y()));
+            fs << "mtipend" << cv::Mat(cv::Vec2d(m.tipPx.x(), m.tipPx.y())) << "ptipend"
+               << cv::Mat(cv::Vec2d(p.tipPx.x(), p.tipPx.y()));
+            cv::imwrite("/tmp/cue_full.png", images.full);
+            cv::imwrite("/tmp/cue_nosh.png", images.noShadow);
+        }
         char trace[256];
         std::snprintf(
             trace, sizeof trace,
@@ -127,15 +149,19 @@ TEST(ShadowCueRandom, MeasuredAgreesWithPredictedOnThirtyRandomConfigurations) {
         SCOPED_TRACE(trace);
         ++tested;
         ASSERT_TRUE(std::isfinite(p.gapPx)) << "no predicted shadow";
-        if (!m.ok) {
-            std::printf("%s\n  incomplete: %s\n", trace, m.failure.c_str());
+        // The gap is read once the tip and the shadow are found; the penumbra needs an edge
+        // with a lit side as well.
+        const bool gapRead = m.silhouettePixels > 0 && m.shadowPixels > 0;
+        if (!gapRead) {
+            std::printf("%s\n  no gap: %s\n", trace, m.failure.c_str());
             continue;
         }
-        ++complete;
+        ++gapsRead;
         const double gapTolPx = std::max(2.0, 0.05 / p.mmPerPx);
         EXPECT_NEAR(m.gapPx, p.gapPx, gapTolPx);
         EXPECT_NEAR(m.footToShadowMm, p.footToShadowMm, std::max(0.05, 2.0 * p.mmPerPx));
         worstGapPx = std::max(worstGapPx, std::abs(m.gapPx - p.gapPx));
+        complete += m.ok ? 1 : 0;
         if (m.ok && p.penumbraPx > 3.0) {
             ++penumbraChecked;
             penumbraWithin += std::abs(m.penumbraPx - p.penumbraPx) <= 0.2 * p.penumbraPx ? 1 : 0;
@@ -143,14 +169,16 @@ TEST(ShadowCueRandom, MeasuredAgreesWithPredictedOnThirtyRandomConfigurations) {
         }
         std::printf(
             "%s\n  gap %.2f / %.2f px, foot to shadow %.3f / %.3f mm, penumbra %.2f / "
-            "%.2f px (measured / predicted) %s\n",
-            trace, m.gapPx, p.gapPx, m.footToShadowMm, p.footToShadowMm, m.penumbraPx, p.penumbraPx,
-            m.failure.c_str());
+            "%.2f px (measured / predicted)%s%s\n",
+            trace, m.gapPx, p.gapPx, m.footToShadowMm, p.footToShadowMm, m.ok ? m.penumbraPx : kNaN,
+            p.penumbraPx, m.ok ? "" : ": ", m.failure.c_str());
     }
     std::printf(
-        "%d configurations (%d drawn), %d measured completely: worst gap error %.2f px; "
-        "%d penumbrae over 3 px, %d within 20 %%, worst %.1f %%\n",
-        tested, drawn, complete, worstGapPx, penumbraChecked, penumbraWithin, 100 * worstPenumbra);
+        "%d configurations (%d drawn), gap read on %d, measured completely on %d: worst gap "
+        "error %.2f px; %d penumbrae over 3 px, %d within 20 %%, worst %.1f %%\n",
+        tested, drawn, gapsRead, complete, worstGapPx, penumbraChecked, penumbraWithin,
+        100 * worstPenumbra);
+    EXPECT_EQ(gapsRead, kConfigs);
     EXPECT_GE(complete, kConfigs - 2);
     EXPECT_EQ(penumbraWithin, penumbraChecked);
 }
