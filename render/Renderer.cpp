@@ -202,6 +202,7 @@ Image Renderer::renderFrame(const Camera& camera, const Lights& lights, bool lin
                   s.meshes,
                   impl::gpuLights(lights)};
     f.aspect = float(s.settings.width) / float(s.settings.height);
+    f.labels = labels != nullptr;
     f.clipFromWorld = camera.clipFromWorld(f.aspect);
     f.worldFromClip = f.clipFromWorld.inverse();
     if (!f.worldFromClip.allFinite()) throw ValueError("camera: degenerate projection");

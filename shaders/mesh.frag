@@ -27,6 +27,11 @@ uniform int uAmbientCoaxial;
 uniform vec3 uInterreflection;  // irradiance from every direction (render/Interreflection.h)
 
 layout(location = 0) out vec4 outColor;
+#ifdef VISIBILITY_OUT
+// The first light's visibility past the shadow casters, for the label pass (a frame rendered
+// with labels): the value that shades the surface, so the labels' shadow is the rendered one.
+layout(location = 1) out vec4 outVisibility;
+#endif
 
 vec3 gelTransmittance(int i, vec3 p) {
     if (uHasVolume == 0) return vec3(1.0);
@@ -46,12 +51,18 @@ vec2 uvAboutPole(vec3 objectPos) {
     return vec2(0.5) + 0.5 * (rho / uPoleMaxAngle) * dir;
 }
 
-vec3 lightContribution(int i, vec3 n, vec3 v, vec3 albedo) {
+// `visibility0`: the first light's visibility, where VISIBILITY_OUT computed it already.
+vec3 lightContribution(int i, vec3 n, vec3 v, vec3 albedo, float visibility0) {
     vec3 l;
     vec3 e = lightIncident(i, vWorld, l);
     float nl = dot(n, l);
     if (nl <= 0.0 || max(e.r, max(e.g, e.b)) <= 0.0) return vec3(0.0);
-    vec3 lit = e * meshVisibility(i, vWorld, n, true) * gelTransmittance(i, vWorld);
+#ifdef VISIBILITY_OUT
+    float visibility = i == 0 ? visibility0 : meshVisibility(i, vWorld, n, true);
+#else
+    float visibility = meshVisibility(i, vWorld, n, true);
+#endif
+    vec3 lit = e * visibility * gelTransmittance(i, vWorld);
     vec3 h = normalize(l + v);
     float spec = uSpecular * (uShininess + 8.0) * (0.125 * INV_PI) * pow(max(dot(n, h), 0.0), uShininess);
     return lit * nl * (albedo * INV_PI + vec3(spec));
@@ -75,9 +86,15 @@ void main() {
     vec3 color = uAmbientCoaxial != 0 ? albedo * INV_PI * uAmbient * max(dot(n, v), 0.0)
                                       : albedo * uAmbient;
     color += albedo * INV_PI * uInterreflection;
+    float visibility0 = 1.0;
+#ifdef VISIBILITY_OUT
+    // Once for the shading and the label pass.
+    if (uLightCount > 0) visibility0 = meshVisibility(0, vWorld, n, true);
+    outVisibility = vec4(visibility0, 0.0, 0.0, 1.0);
+#endif
     // Constant light indices: see lightvolume.comp.
-    if (uLightCount > 0) color += lightContribution(0, n, v, albedo);
-    if (uLightCount > 1) color += lightContribution(1, n, v, albedo);
-    if (uLightCount > 2) color += lightContribution(2, n, v, albedo);
+    if (uLightCount > 0) color += lightContribution(0, n, v, albedo, visibility0);
+    if (uLightCount > 1) color += lightContribution(1, n, v, albedo, visibility0);
+    if (uLightCount > 2) color += lightContribution(2, n, v, albedo, visibility0);
     outColor = vec4(color, 1.0);
 }

@@ -33,6 +33,8 @@ struct Frame {
     Eigen::Matrix4f clipFromWorld = Eigen::Matrix4f::Identity();
     Eigen::Matrix4f worldFromClip = Eigen::Matrix4f::Identity();
     Eigen::Matrix4f indexFromWorld = Eigen::Matrix4f::Identity();  // identity without a gel
+    // The label pass follows: the mesh pass also writes the first light's visibility.
+    bool labels = false;
 };
 
 }  // namespace vitreo::render::impl

@@ -46,8 +46,10 @@ FrameTargets createFrameTargets(const GlFunctions& gl, const RenderSettings& rs)
     t.opaqueColor = makeTexture2D(gl, GL_RGBA32F, w, h, GL_RGBA, GL_FLOAT, GL_NEAREST);
     t.opaqueDepth =
         makeTexture2D(gl, GL_DEPTH_COMPONENT32F, w, h, GL_DEPTH_COMPONENT, GL_FLOAT, GL_NEAREST);
-    t.opaqueFbo =
-        makeFbo(gl, {{GL_COLOR_ATTACHMENT0, t.opaqueColor}, {GL_DEPTH_ATTACHMENT, t.opaqueDepth}});
+    t.opaqueVisibility = makeTexture2D(gl, GL_R32F, w, h, GL_RED, GL_FLOAT, GL_NEAREST);
+    t.opaqueFbo = makeFbo(gl, {{GL_COLOR_ATTACHMENT0, t.opaqueColor},
+                               {GL_COLOR_ATTACHMENT1, t.opaqueVisibility},
+                               {GL_DEPTH_ATTACHMENT, t.opaqueDepth}});
     t.volumeColor = makeTexture2D(gl, GL_RGBA32F, w, h, GL_RGBA, GL_FLOAT, GL_NEAREST);
     t.volumeSamples = makeTexture2D(gl, GL_RG32F, w, h, GL_RG, GL_FLOAT, GL_NEAREST);
     t.volumeFbo = makeFbo(
@@ -72,8 +74,9 @@ FrameTargets createFrameTargets(const GlFunctions& gl, const RenderSettings& rs)
 }
 
 void destroyFrameTargets(const GlFunctions& gl, FrameTargets& t) {
-    GLuint tex[] = {t.opaqueColor, t.opaqueDepth, t.volumeColor, t.volumeSamples, t.encodeColor,
-                    t.labelColor,  t.labelDepth,  t.dummy3d,     t.dummyDepth,    t.dummy2d};
+    GLuint tex[] = {t.opaqueColor,   t.opaqueDepth, t.opaqueVisibility, t.volumeColor,
+                    t.volumeSamples, t.encodeColor, t.labelColor,       t.labelDepth,
+                    t.dummy3d,       t.dummyDepth,  t.dummy2d};
     gl.DeleteTextures(sizeof tex / sizeof tex[0], tex);
     gl.DeleteTextures(kMaxLights, t.shadowDepth);
     GLuint fbo[] = {t.opaqueFbo, t.volumeFbo, t.encodeFbo, t.labelFbo};

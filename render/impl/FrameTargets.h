@@ -14,7 +14,8 @@ namespace vitreo::render::impl {
 
 struct FrameTargets {
     GLuint emptyVao = 0;  // the full-screen triangle's (vertices come from gl_VertexID)
-    GLuint opaqueFbo = 0, opaqueColor = 0, opaqueDepth = 0;
+    // opaqueVisibility: the first light's visibility on the first surface (the label pass's).
+    GLuint opaqueFbo = 0, opaqueColor = 0, opaqueDepth = 0, opaqueVisibility = 0;
     // volumeSamples: the samples taken and the gel's own transmittance, per pixel.
     GLuint volumeFbo = 0, volumeColor = 0, volumeSamples = 0;
     GLuint labelFbo = 0, labelColor = 0, labelDepth = 0;  // Renderer::labels

@@ -5,7 +5,6 @@
 #include <opencv2/core.hpp>
 
 #include "render/impl/GlObjects.h"
-#include "render/impl/LightingInputs.h"
 
 namespace vitreo::render::impl {
 
@@ -22,11 +21,9 @@ PixelLabels renderLabels(const Frame& f) {
     gl.DepthFunc(GL_LESS);
     gl.DepthMask(GL_TRUE);
     gl.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-    bindLightingTextures(f);
     ShaderProgram& p = *f.programs.labels;
-    setLightingUniforms(p, f);
+    p.use();
     p.set("uClipFromWorld", f.clipFromWorld);
-    p.set("uEye", f.camera.eye);
     p.set("uCameraFromWorld", Eigen::Matrix4f(f.camera.worldFromCamera().inverse().matrix()));
     for (const MeshDraw& d : f.meshes) {
         p.set("uWorldFromObject", Eigen::Matrix4f(d.worldFromObject.matrix()));
@@ -41,6 +38,11 @@ PixelLabels renderLabels(const Frame& f) {
     gl.ReadBuffer(GL_COLOR_ATTACHMENT0);
     gl.PixelStorei(GL_PACK_ALIGNMENT, 1);
     gl.ReadPixels(0, 0, rs.width, rs.height, GL_RGBA, GL_FLOAT, raw.data);
+    // The visibility the mesh pass shaded the same first surfaces with.
+    cv::Mat visibility(rs.height, rs.width, CV_32FC1);
+    gl.BindFramebuffer(GL_READ_FRAMEBUFFER, t.opaqueFbo);
+    gl.ReadBuffer(GL_COLOR_ATTACHMENT1);
+    gl.ReadPixels(0, 0, rs.width, rs.height, GL_RED, GL_FLOAT, visibility.data);
     cv::Mat gelT(rs.height, rs.width, CV_32FC1, cv::Scalar(1.0f));
     if (f.volume.present) {
         gl.BindFramebuffer(GL_READ_FRAMEBUFFER, t.volumeFbo);
@@ -59,6 +61,7 @@ PixelLabels renderLabels(const Frame& f) {
         const int glRow = rs.height - 1 - y;  // GL's first row is the bottom
         const cv::Vec4f* in = raw.ptr<cv::Vec4f>(glRow);
         const float* g = gelT.ptr<float>(glRow);
+        const float* v = visibility.ptr<float>(glRow);
         auto* id = out.id.ptr<std::uint16_t>(y);
         float* vis = out.visibility.ptr<float>(y);
         float* depth = out.depthMm.ptr<float>(y);
@@ -66,7 +69,7 @@ PixelLabels renderLabels(const Frame& f) {
         for (int x = 0; x < rs.width; ++x) {
             const bool drawn = in[x][3] > 0.5f;
             id[x] = drawn ? std::uint16_t(in[x][0] + 0.5f) : 0;
-            vis[x] = drawn ? in[x][1] : 0.0f;
+            vis[x] = drawn ? v[x] : 0.0f;
             depth[x] = drawn ? in[x][2] : std::numeric_limits<float>::infinity();
             gel[x] = 1.0f - g[x];
         }

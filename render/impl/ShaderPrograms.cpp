@@ -11,6 +11,10 @@ namespace vitreo::render::impl {
 
 namespace {
 
+std::string commonDefines() {
+    return "#define MAX_LIGHTS " + std::to_string(kMaxLights) + "\n";
+}
+
 using Stages = std::vector<std::pair<GLenum, std::string>>;
 
 void bindSamplerUnits(ShaderProgram& p) {
@@ -34,7 +38,7 @@ void bindSamplerUnits(ShaderProgram& p) {
 }  // namespace
 
 ShaderPrograms::ShaderPrograms(const GlFunctions& gl) {
-    const std::string defines = "#define MAX_LIGHTS " + std::to_string(kMaxLights) + "\n";
+    const std::string defines = commonDefines();
     mesh = std::make_unique<ShaderProgram>(
         gl, Stages{{GL_VERTEX_SHADER, "mesh.vert"}, {GL_FRAGMENT_SHADER, "mesh.frag"}}, defines);
     labels = std::make_unique<ShaderProgram>(
@@ -58,6 +62,16 @@ ShaderPrograms::ShaderPrograms(const GlFunctions& gl) {
     for (ShaderProgram* p : {mesh.get(), labels.get(), volume.get(), volumeHighlight.get(),
                              encode.get(), lightVolume.get(), inScatter.get()})
         bindSamplerUnits(*p);
+}
+
+ShaderProgram& ShaderPrograms::meshWithVisibility(const GlFunctions& gl) {
+    if (!mMeshWithVisibility) {
+        mMeshWithVisibility = std::make_unique<ShaderProgram>(
+            gl, Stages{{GL_VERTEX_SHADER, "mesh.vert"}, {GL_FRAGMENT_SHADER, "mesh.frag"}},
+            commonDefines() + "#define VISIBILITY_OUT 1\n");
+        bindSamplerUnits(*mMeshWithVisibility);
+    }
+    return *mMeshWithVisibility;
 }
 
 }  // namespace vitreo::render::impl
