@@ -16,8 +16,6 @@
 #include <cstdlib>
 #include <filesystem>
 #include <limits>
-#include <opencv2/core/persistence.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <random>
 
 #include "core/Error.h"
@@ -120,23 +118,6 @@ TEST(ShadowCueRandom, MeasuredAgreesWithPredictedOnThirtyRandomConfigurations) {
         const ShadowMeasurement m = measureShadow(
             images, CueGeometry{projector, setup.retinaRadiusMm, p.apexPx,
                                 poses[setup.vitrector].tipMm, &work.eye, p.apexShadowPx});
-        if (const char* dump = std::getenv("VITREO_CUE_DUMP"); dump && std::atoi(dump) == tested) {
-            const cv::Mat vm = lampVisibility(images, 0.1);
-            cv::Mat vp(kHeight, kWidth, CV_32F);
-            for (int r = 0; r < kHeight; ++r)
-                for (int c = 0; c < kWidth; ++c)
-                    vp.at<float>(r, c) = predictor.inSilhouette({c + 0.5, r + 0.5})
-                                             ? -1.f
-                                             : float(predictor.visibility({c + 0.5, r + 0.5}));
-            cv::FileStorage fs("/tmp/cue_dump.yml", cv::FileStorage::WRITE);
-            fs << "vm" << vm << "vp" << vp;
-            fs << "mtip" << cv::Mat(cv::Vec2d(m.shadowTipPx.x(), m.shadowTipPx.y())) << "ptip"
-               << cv::Mat(cv::Vec2d(p.shadowTipPx.x(), p.shadowTipPx.y()));
-            fs << "mtipend" << cv::Mat(cv::Vec2d(m.tipPx.x(), m.tipPx.y())) << "ptipend"
-               << cv::Mat(cv::Vec2d(p.tipPx.x(), p.tipPx.y()));
-            cv::imwrite("/tmp/cue_full.png", images.full);
-            cv::imwrite("/tmp/cue_nosh.png", images.noShadow);
-        }
         char trace[256];
         std::snprintf(
             trace, sizeof trace,
