@@ -99,16 +99,15 @@ Eigen::Vector2d shadowEndOf(const std::vector<Eigen::Vector2d>& pixels, const Ei
                             const Eigen::Vector2d& centre) {
     const Eigen::Vector2d across(-dir.y(), dir.x());
     const double side = centre.dot(across);
-    constexpr double kHalfBand = 1.5;
+    auto inBand = [&](const Eigen::Vector2d& p) { return std::abs(p.dot(across) - side) <= 1.5; };
     double bandEnd = std::numeric_limits<double>::infinity();
     for (const Eigen::Vector2d& p : pixels)
-        if (std::abs(p.dot(across) - side) <= kHalfBand) bandEnd = std::min(bandEnd, p.dot(dir));
+        if (inBand(p)) bandEnd = std::min(bandEnd, p.dot(dir));
     if (!std::isfinite(bandEnd)) return endOf(pixels, dir);
     double along = 0;
     int n = 0;
     for (const Eigen::Vector2d& p : pixels)
-        if (std::abs(p.dot(across) - side) <= kHalfBand && p.dot(dir) < bandEnd + 1.0)
-            along += p.dot(dir), ++n;
+        if (inBand(p) && p.dot(dir) < bandEnd + 1.0) along += p.dot(dir), ++n;
     return along / n * dir + side * across;
 }
 
@@ -136,22 +135,16 @@ void tipOfShadow(const Blob& sh, const Eigen::Vector2d& towards, double mmPerPx,
     const Eigen::Vector2d other = extreme(sh.pixels, -sh.axis);
     if ((other - towards).norm() < (tip - towards).norm()) tip = other;
     axis = localAxis(sh.pixels, tip, 2.5 / mmPerPx, sh.axis);
-    Eigen::Vector2d centroid(0, 0);
-    int nNear = 0;
-    for (const auto& p : sh.pixels)
-        if ((p - tip).norm() <= 2.5 / mmPerPx) centroid += p, ++nNear;
-    centroid /= std::max(nNear, 1);
+    // The tip is one of the pixels, so the centroid exists.
+    const Eigen::Vector2d centroid = *centroidWithin(sh.pixels, tip, 2.5 / mmPerPx);
     if ((centroid - tip).dot(axis) < 0) axis = -axis;  // into the shadow
     // The centre line near the end: the centroid of the shadow within 1 mm of its end, taken
     // again about the end it gives (from a corner of a wide end face, the first is off to that
     // side). Only the shadow's first millimetre counts, which the tip region alone casts.
     for (int pass = 0; pass < 3; ++pass) {
-        Eigen::Vector2d near(0, 0);
-        int n = 0;
-        for (const auto& p : sh.pixels)
-            if ((p - tip).norm() <= kCentreLineMm / mmPerPx) near += p, ++n;
-        if (n == 0) break;
-        tip = shadowEndOf(sh.pixels, axis, near / n);
+        const auto near = centroidWithin(sh.pixels, tip, kCentreLineMm / mmPerPx);
+        if (!near) break;
+        tip = shadowEndOf(sh.pixels, axis, *near);
     }
 }
 

@@ -57,6 +57,16 @@ Eigen::Vector2d localAxis(const std::vector<Eigen::Vector2d>& pts, const Eigen::
     return eig.eigenvectors().col(1).normalized();
 }
 
+std::optional<Eigen::Vector2d> centroidWithin(const std::vector<Eigen::Vector2d>& pts,
+                                              const Eigen::Vector2d& centre, double radius) {
+    Eigen::Vector2d sum(0, 0);
+    int n = 0;
+    for (const auto& p : pts)
+        if ((p - centre).norm() <= radius) sum += p, ++n;
+    if (n == 0) return std::nullopt;
+    return sum / n;
+}
+
 Eigen::Vector2d extreme(const std::vector<Eigen::Vector2d>& pts, const Eigen::Vector2d& dir) {
     Eigen::Vector2d best = pts.front();
     for (const auto& p : pts)

@@ -4,6 +4,7 @@
 
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
+#include <optional>
 #include <vector>
 
 namespace vitreo::shadow_impl {
@@ -23,6 +24,10 @@ Blob blobOf(const cv::Mat& labels, int label);
 /// The principal axis of the points within `radius` of `centre`; `fallback` for fewer than 5.
 Eigen::Vector2d localAxis(const std::vector<Eigen::Vector2d>& pts, const Eigen::Vector2d& centre,
                           double radius, const Eigen::Vector2d& fallback);
+
+/// The centroid of the points within `radius` of `centre`; nullopt where there are none.
+std::optional<Eigen::Vector2d> centroidWithin(const std::vector<Eigen::Vector2d>& pts,
+                                              const Eigen::Vector2d& centre, double radius);
 
 /// The extreme point of `pts` along -dir (the end the direction points away from).
 Eigen::Vector2d extreme(const std::vector<Eigen::Vector2d>& pts, const Eigen::Vector2d& dir);
