@@ -35,7 +35,8 @@ struct SpotLight {
     float falloff = 0.2f;        // Cone: share of the half angle over which it fades to 0
     float intensity = 100.0f;    // I0, on the axis
     Eigen::Vector3f colour{1.0f, 1.0f, 1.0f};
-    /// Radius of the emitting disc (mm): soft shadow edges grow with it (PCSS).
+    /// Radius of the emitting disc (mm): soft shadow edges grow with it (RenderSettings::
+    /// areaLightSamples).
     float sourceRadiusMm = 0.25f;
     bool castsShadows = true;
 };

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <sstream>
+#include <string>
 
 #include "render/Error.h"
 #include "render/impl/Frame.h"
@@ -37,6 +38,9 @@ void validate(const RenderSettings& rs) {
         throw ValueError("step sizes must be positive and finite");
     if (rs.shadowMapSize < 16 || rs.shadowMapSize > 8192)
         throw ValueError("shadow map size must be in [16, 8192]");
+    if (rs.areaLightSamples < 0 || rs.areaLightSamples > impl::kMaxAreaSamples)
+        throw ValueError("area light samples must be in [0, " +
+                         std::to_string(impl::kMaxAreaSamples) + "]");
     if (rs.lightVolumeMaxDim < 4 || rs.occupancyBlock < 1)
         throw ValueError("light volume resolution must be >= 4 and occupancy block >= 1");
 }
@@ -52,7 +56,8 @@ std::vector<double> shadowMapKey(const std::vector<impl::GpuLight>& lights,
         for (Eigen::Index i = 0; i < m.size(); ++i) k.push_back(double(m.data()[i]));
     };
     for (const impl::GpuLight& l : lights) {
-        k.insert(k.end(), {double(l.type), double(l.wantsShadow), double(l.tanHalfFov)});
+        k.insert(k.end(), {double(l.type), double(l.wantsShadow), double(l.tanHalfFov),
+                           double(l.sourceRadius)});
         put(l.position);
         put(l.direction);
     }
@@ -225,6 +230,10 @@ Image Renderer::renderFrame(const Camera& camera, const Lights& lights, bool lin
     // Invalid until the passes have run.
     s.shadowKey.clear();
     s.lightKey.clear();
+    for (std::size_t i = 0; i < f.lights.size(); ++i)
+        if (impl::wantsAreaShadow(f.lights[i], s.settings))
+            impl::ensureAreaShadowMaps(s.gl, s.targets, int(i), s.settings.areaLightSamples,
+                                       s.settings);
     auto t0 = Clock::now();
     impl::renderShadowMaps(f, drawShadows);
     s.stats.shadowMapMs = msSince(t0);

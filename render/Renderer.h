@@ -32,6 +32,10 @@ struct RenderSettings {
     /// this (each light volume voxel then covers 1, 2, ... grid voxels).
     int lightVolumeMaxDim = 64;
     int shadowMapSize = 1024;
+    /// A spot with a source radius casts its soft shadow on the meshes as the mean of the hard
+    /// shadows from this many points spread over its disc (each a shadow map of
+    /// shadowMapSize^2 at 16 bits), 1..64; 0 for a hard shadow softened over 1.5 texels.
+    int areaLightSamples = 32;
     /// Edge of the blocks of the empty-space-skipping occupancy grid, in voxels.
     int occupancyBlock = 8;
     /// Rays stop once every channel's transmittance falls below this.
@@ -58,7 +62,7 @@ struct FrameStats {
 struct PixelLabels {
     cv::Mat id;          ///< CV_16UC1: MeshInstance::labelId of the first opaque surface
     cv::Mat visibility;  ///< CV_32FC1: the first light's visibility there past the shadow
-                         ///< casters, the lookup that shades it (PCSS); 1 without lights
+                         ///< casters, the lookup that shades it; 1 without lights
     cv::Mat depthMm;     ///< CV_32FC1: that surface's depth along the camera's view axis
     cv::Mat gelOpacity;  ///< CV_32FC1: 1 - the gel's transmittance (mean of R, G, B) in front
 };

@@ -27,9 +27,16 @@ uniform vec3 uShadowOrigin[MAX_LIGHTS];    // directional: a point on the depth-
 uniform float uShadowFar[MAX_LIGHTS];      // depth range stored as depth / far
 uniform float uShadowTanHalfFov[MAX_LIGHTS];  // spot: tan(half fov); directional: half width
 uniform float uShadowTexel[MAX_LIGHTS];    // 1 / shadow map size
-uniform float uShadowNearest[MAX_LIGHTS];  // spot: distance to the nearest caster's bounds (mm)
 uniform sampler2D uShadowDepth[MAX_LIGHTS];       // nearest, raw linear depth / far
 uniform sampler2DShadow uShadowCompare[MAX_LIGHTS];  // bilinear depth comparison
+// A spot's disc: uAreaSamples[i] points of it (radius uLightSourceRadius[i] times uAreaDisc,
+// in the light's x and y), a shadow map from each (render/impl/ShadowPass.h), 0 for none.
+uniform mat4 uShadowLightFromWorld[MAX_LIGHTS];
+uniform int uAreaSamples[MAX_LIGHTS];
+uniform float uAreaTexel[MAX_LIGHTS];  // 1 / their size
+uniform vec2 uAreaDisc[MAX_AREA_SAMPLES];
+uniform sampler2DArrayShadow uAreaShadow[MAX_LIGHTS];  // bilinear depth comparison, per layer
+uniform sampler2D uAreaTiles[MAX_LIGHTS];  // nearest caster within reach (shadowtiles.comp)
 
 // Henyey-Greenstein phase function, normalised over the sphere (1 / 4 pi at g = 0); cosTheta
 // between the light's direction of travel and the scattered direction.
@@ -81,9 +88,9 @@ vec2 vogelDisc(int k, int n) {
     return r * vec2(cos(a), sin(a));
 }
 
-// Fraction of light i reaching p past the shadow-casting meshes. `soft`: PCSS with the
-// penumbra of a disc source of radius R: w = R (dReceiver - dBlocker) / dBlocker (similar
-// triangles), measured in shadow-map uv; otherwise a small PCF. n = 0 for points in the gel.
+// Fraction of light i reaching p past the shadow-casting meshes. `soft`: a spot's disc by its
+// points' shadow maps, else a small PCF; otherwise the centre's hard shadow (bilinear). n = 0
+// for points in the gel.
 float meshVisibility(int i, vec3 p, vec3 n, bool soft) {
     if (uLightShadowed[i] == 0) return 1.0;
     float dR = lightDepth(i, p);
@@ -108,73 +115,32 @@ float meshVisibility(int i, vec3 p, vec3 n, bool soft) {
     // uv per mm of lateral offset at distance d: k / d (spot), k (directional).
     float k = 0.5 / uShadowTanHalfFov[i];
     float filterUv = 1.5 * uShadowTexel[i];
-    if (soft && uLightType[i] == LIGHT_SPOT && uLightSourceRadius[i] > 0.0) {
+    if (soft && uAreaSamples[i] > 0) {
+        // The disc's visibility from p: the mean over its points of each one's hard shadow,
+        // looked up in that point's map (the centre's view shifted by the point's offset o in
+        // the light's x and y: uv from (x - o) / -z, depth |(x - o, z)|), with the bias above
+        // for those maps' texels.
+        // Stratified over the disc, the mean converges to the area light's visibility, so the
+        // penumbra's width and profile follow the geometry (umbra, penumbra, a blocker that
+        // rises towards the lamp) with no estimate of the blocker's depth.
+        // No caster within reach of p's tile: the whole disc is seen, and the loop (a trip
+        // count of 0 for a group of pixels, which llvmpipe then skips) takes no lookups.
+        ivec2 tiles = textureSize(uAreaTiles[i], 0);
+        float nearest = texelFetch(uAreaTiles[i], min(ivec2(uv * vec2(tiles)), tiles - 1), 0).r;
+        vec3 lv = (uShadowLightFromWorld[i] * vec4(p, 1.0)).xyz;
         float R = uLightSourceRadius[i];
-        // Blockers as near the lamp as the nearest caster shadow p through the widest cone.
-        float dNear = clamp(uShadowNearest[i], 0.1 * dQ, 0.9 * dQ);
-        float searchUv = min(k * R * (dQ - dNear) / (dNear * dQ), 0.1);
-        float sum = 0.0;
-        int count = 0;
-        // A texel counts as a blocker only where it hides part of the disc from p: at depth
-        // dB and uv offset o, the rays from p to the disc pass within k R (dQ - dB) / (dB dQ)
-        // of p's uv. Blockers outside that cone (a shaft rising toward the lamp, seen within
-        // the wide search) would pull the mean depth toward the lamp and widen the penumbra.
-        // Where the search's taps are too sparse to land in a narrow cone (a blocker close to
-        // p), the blocker nearest p stands in: its cone is the narrowest. 32 taps: with 16, a
-        // thin shaft between them was missed often enough to widen a penumbra by a quarter.
-        float deepest = 0.0;
-        for (int s = 0; s < 32; ++s) {
-            vec2 o = vogelDisc(s, 32) * searchUv;
-            float z = textureLod(uShadowDepth[i], uv + o, 0.0).r;
-            float dT = max(z * uShadowFar[i], 1e-3);
-            if (z < ref) {
-                deepest = max(deepest, z);
-                if (length(o) <= k * R * (dQ - dT) / (dT * dQ)) {
-                    sum += z;
-                    ++count;
-                }
-            }
-        }
-        if (deepest == 0.0) return 1.0;
-        float dB = max((count > 0 ? sum / float(count) : deepest) * uShadowFar[i], 1e-3);
-        // The wide search's taps are sparse where the cone is narrow: search again, more densely,
-        // within the cone at the first estimate's depth (the blockers that matter lie there).
-        float coneUv = min(k * R * (dQ - dB) / (dB * dQ), searchUv);
-        sum = 0.0;
-        count = 0;
-        int coneTaps = deepest > 0.0 ? 32 : 0;  // a loop that lit groups of pixels leave at once
-        for (int s = 0; s < coneTaps; ++s) {
-            vec2 o = vogelDisc(s, 32) * coneUv;
-            float z = textureLod(uShadowDepth[i], uv + o, 0.0).r;
-            float dT = max(z * uShadowFar[i], 1e-3);
-            if (z < ref && length(o) <= k * R * (dQ - dT) / (dT * dQ)) {
-                sum += z;
-                ++count;
-            }
-        }
-        if (count > 0) dB = max(sum / float(count) * uShadowFar[i], 1e-3);
-        filterUv = clamp(k * R * (dQ - dB) / (dB * dQ), uShadowTexel[i], 0.1);
-        // 32 taps: the profile across an edge rises in steps of 1/32, so its 10-90 % width is
-        // found within a few per cent. llvmpipe runs an if's body for every pixel of a group
-        // whatever the condition, but leaves a loop once no pixel's count goes on: the trip
-        // count is 0 where no blocker was found, so lit groups skip the filter.
-        // Each tap stands for a point of the disc; its ray from p crosses a blocker at depth dT
-        // at the offset k R (dQ - dT) / (dT dQ) times the point's place on the disc. The filter
-        // places the taps for the mean blocker depth; a tap that lands on a blocker at another
-        // depth (a shaft rising toward the lamp) is moved to where its ray crosses that depth
-        // and tested there, one step of the fixed point.
+        float areaBias =
+            2.0 * dR * uShadowTanHalfFov[i] * uAreaTexel[i] * (1.0 + 1.5 * tanIncidence) + 1e-3;
         float lit = 0.0;
-        int taps = deepest > 0.0 ? 32 : 0;
-        float mean = k * R * (dQ - dB) / (dB * dQ);
-        for (int s = 0; s < taps; ++s) {
-            vec2 disc = vogelDisc(s, 32);
-            float z = textureLod(uShadowDepth[i], uv + disc * filterUv, 0.0).r;
-            float dT = z < ref ? max(z * uShadowFar[i], 1e-3) : dB;
-            float tapUv = clamp(filterUv * (k * R * (dQ - dT) / (dT * dQ)) / mean,
-                                uShadowTexel[i], 0.1);
-            lit += textureLod(uShadowCompare[i], vec3(uv + disc * tapUv, ref), 0.0);
+        int points = nearest < ref ? uAreaSamples[i] : 0;
+        for (int s = 0; s < points; ++s) {
+            vec2 xy = lv.xy - R * uAreaDisc[s];
+            vec2 uvS = 0.5 + k * xy / -lv.z;
+            float refS = (sqrt(dot(xy, xy) + lv.z * lv.z) - areaBias) / uShadowFar[i];
+            // Zero gradients: level 0, with no implicit derivatives in the loop.
+            lit += textureGrad(uAreaShadow[i], vec4(uvS, float(s), refS), vec2(0.0), vec2(0.0));
         }
-        return lit / 32.0;
+        return points > 0 ? lit / float(points) : 1.0;
     }
     if (!soft) return textureLod(uShadowCompare[i], vec3(uv, ref), 0.0);
     float lit = 0.0;

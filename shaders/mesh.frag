@@ -1,8 +1,9 @@
 #version 450 core
 #include "lights.glsl"
 #include "volume_common.glsl"
-// Opaque meshes under the lamps, with PCSS shadows from the shadow map and dimmed by the gel's
-// transmittance towards each lamp (from the light volume). The BRDF is Lambert plus a
+// Opaque meshes under the lamps, with soft shadows from the shadow maps of points of each
+// lamp's disc (lights.glsl), dimmed by the gel's transmittance towards each lamp (from the
+// light volume). The BRDF is Lambert plus a
 // normalised Blinn-Phong lobe, f = albedo / pi + ks (n + 8) / (8 pi) (n.h)^n (Akenine-Moller,
 // Haines and Hoffman, Real-Time Rendering, 3rd ed., section 7.6): reflected radiance
 // L = f E (n.l) for irradiance E, energy-conserving for albedo + ks <= 1.

@@ -1,5 +1,5 @@
 #version 450 core
-// Stores linear light-space depth / far, so PCSS can average blocker distances directly.
+// Stores linear light-space depth / far: the distance from the lamp (or a point of its disc).
 in vec3 vWorld;
 uniform int uType;  // 0 spot, 1 directional
 uniform vec3 uLightPos;

@@ -1,6 +1,8 @@
 // Allocation of the renderer's framebuffers, shadow maps, samplers and placeholder textures.
 #include "render/impl/FrameTargets.h"
 
+#include <algorithm>
+
 #include "render/Renderer.h"
 #include "render/impl/GlObjects.h"
 
@@ -35,6 +37,10 @@ void createPlaceholders(const GlFunctions& gl, FrameTargets& t) {
     t.dummy2d = makeTexture2D(gl, GL_RGBA8, 1, 1, GL_RGBA, GL_UNSIGNED_BYTE, GL_NEAREST);
     const unsigned char white[4] = {255, 255, 255, 255};
     gl.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, 1, 1, 0, GL_RGBA, GL_UNSIGNED_BYTE, white);
+    gl.GenTextures(1, &t.dummyDepthArray);
+    gl.BindTexture(GL_TEXTURE_2D_ARRAY, t.dummyDepthArray);
+    gl.TexImage3D(GL_TEXTURE_2D_ARRAY, 0, GL_DEPTH_COMPONENT32F, 1, 1, 1, 0, GL_DEPTH_COMPONENT,
+                  GL_FLOAT, &farDepth);
 }
 
 }  // namespace
@@ -67,20 +73,43 @@ FrameTargets createFrameTargets(const GlFunctions& gl, const RenderSettings& rs)
                           GL_DEPTH_COMPONENT, GL_FLOAT, GL_NEAREST);
         t.shadowFbo[i] = makeFbo(gl, {{GL_DEPTH_ATTACHMENT, t.shadowDepth[i]}});
     }
+    gl.GenFramebuffers(1, &t.areaShadowFbo);
     gl.BindFramebuffer(GL_FRAMEBUFFER, 0);
     createSamplers(gl, t);
     createPlaceholders(gl, t);
     return t;
 }
 
+void ensureAreaShadowMaps(const GlFunctions& gl, FrameTargets& t, int slot, int layers,
+                          const RenderSettings& rs) {
+    if (t.areaShadow[slot] != 0 && t.areaShadowLayers[slot] == layers) return;
+    if (t.areaShadow[slot] == 0) gl.GenTextures(1, &t.areaShadow[slot]);
+    gl.BindTexture(GL_TEXTURE_2D_ARRAY, t.areaShadow[slot]);
+    // 16 bits of depth / far: steps of far / 65535, under a micrometre for an eye, far below
+    // the lookups' bias (shaders/lights.glsl); half the memory of 32-bit floats.
+    t.areaShadowSize = std::min(rs.shadowMapSize, kMaxAreaShadowSize);
+    gl.TexImage3D(GL_TEXTURE_2D_ARRAY, 0, GL_DEPTH_COMPONENT16, t.areaShadowSize, t.areaShadowSize,
+                  layers, 0, GL_DEPTH_COMPONENT, GL_UNSIGNED_SHORT, nullptr);
+    gl.TexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+    gl.TexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    gl.TexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+    gl.TexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    t.areaShadowLayers[slot] = layers;
+    const int tiles = (rs.shadowMapSize + kShadowTile - 1) / kShadowTile;
+    if (t.areaTiles[slot] == 0)
+        t.areaTiles[slot] = makeTexture2D(gl, GL_R32F, tiles, tiles, GL_RED, GL_FLOAT, GL_NEAREST);
+}
+
 void destroyFrameTargets(const GlFunctions& gl, FrameTargets& t) {
     GLuint tex[] = {t.opaqueColor,   t.opaqueDepth, t.opaqueVisibility, t.volumeColor,
                     t.volumeSamples, t.encodeColor, t.labelColor,       t.labelDepth,
-                    t.dummy3d,       t.dummyDepth,  t.dummy2d};
+                    t.dummy3d,       t.dummyDepth,  t.dummy2d,          t.dummyDepthArray};
     gl.DeleteTextures(sizeof tex / sizeof tex[0], tex);
     gl.DeleteTextures(kMaxLights, t.shadowDepth);
-    GLuint fbo[] = {t.opaqueFbo, t.volumeFbo, t.encodeFbo, t.labelFbo};
-    gl.DeleteFramebuffers(4, fbo);
+    gl.DeleteTextures(kMaxLights, t.areaShadow);
+    gl.DeleteTextures(kMaxLights, t.areaTiles);
+    GLuint fbo[] = {t.opaqueFbo, t.volumeFbo, t.encodeFbo, t.labelFbo, t.areaShadowFbo};
+    gl.DeleteFramebuffers(5, fbo);
     gl.DeleteFramebuffers(kMaxLights, t.shadowFbo);
     GLuint samplers[] = {t.samplerRaw, t.samplerCompare};
     gl.DeleteSamplers(2, samplers);

@@ -21,13 +21,26 @@ struct FrameTargets {
     GLuint labelFbo = 0, labelColor = 0, labelDepth = 0;  // Renderer::labels
     GLuint encodeFbo = 0, encodeColor = 0;
     GLuint shadowFbo[kMaxLights] = {}, shadowDepth[kMaxLights] = {};
+    // A spot's soft shadow: one depth map per point of its disc, as the layers of a 2D array
+    // texture (made for the slots that need one, ensureAreaShadowMaps); drawn through one
+    // framebuffer, a layer at a time.
+    GLuint areaShadow[kMaxLights] = {}, areaShadowFbo = 0;
+    int areaShadowLayers[kMaxLights] = {}, areaShadowSize = 0;
+    // Per tile of a spot's centre map, the nearest caster within the soft shadow's reach
+    // (R32F; render/impl/ShadowPass.cpp).
+    GLuint areaTiles[kMaxLights] = {};
     GLuint samplerRaw = 0, samplerCompare = 0;
-    GLuint dummy3d = 0, dummyDepth = 0, dummy2d = 0;
+    GLuint dummy3d = 0, dummyDepth = 0, dummy2d = 0, dummyDepthArray = 0;
 };
 
 /// Allocates the targets for settings.width x settings.height frames and shadow maps of
 /// settings.shadowMapSize. Throws GlError when a framebuffer is incomplete.
 FrameTargets createFrameTargets(const GlFunctions& gl, const RenderSettings& settings);
+
+/// Makes light slot `slot`'s array of `layers` shadow maps (settings.shadowMapSize square up
+/// to kMaxAreaShadowSize, 16-bit linear depth) unless it has one of that many layers already.
+void ensureAreaShadowMaps(const GlFunctions& gl, FrameTargets& targets, int slot, int layers,
+                          const RenderSettings& settings);
 
 void destroyFrameTargets(const GlFunctions& gl, FrameTargets& targets);
 

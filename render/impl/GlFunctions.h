@@ -41,11 +41,13 @@ using PFNGLDRAWARRAYSPROC = void(APIENTRYP)(GLenum mode, GLint first, GLsizei co
     X(PFNGLTEXIMAGE2DPROC, TexImage2D)                           \
     X(PFNGLTEXIMAGE3DPROC, TexImage3D)                           \
     X(PFNGLTEXSUBIMAGE3DPROC, TexSubImage3D)                     \
+    X(PFNGLGETTEXTUREIMAGEPROC, GetTextureImage)                 \
     X(PFNGLBINDIMAGETEXTUREPROC, BindImageTexture)               \
     X(PFNGLGENFRAMEBUFFERSPROC, GenFramebuffers)                 \
     X(PFNGLDELETEFRAMEBUFFERSPROC, DeleteFramebuffers)           \
     X(PFNGLBINDFRAMEBUFFERPROC, BindFramebuffer)                 \
     X(PFNGLFRAMEBUFFERTEXTURE2DPROC, FramebufferTexture2D)       \
+    X(PFNGLFRAMEBUFFERTEXTURELAYERPROC, FramebufferTextureLayer) \
     X(PFNGLCHECKFRAMEBUFFERSTATUSPROC, CheckFramebufferStatus)   \
     X(PFNGLDRAWBUFFERSPROC, DrawBuffers)                         \
     X(PFNGLREADBUFFERPROC, ReadBuffer)                           \
@@ -77,6 +79,7 @@ using PFNGLDRAWARRAYSPROC = void(APIENTRYP)(GLenum mode, GLint first, GLsizei co
     X(PFNGLUNIFORM1IPROC, Uniform1i)                             \
     X(PFNGLUNIFORM1FPROC, Uniform1f)                             \
     X(PFNGLUNIFORM2FPROC, Uniform2f)                             \
+    X(PFNGLUNIFORM2FVPROC, Uniform2fv)                           \
     X(PFNGLUNIFORM3FPROC, Uniform3f)                             \
     X(PFNGLUNIFORM3IPROC, Uniform3i)                             \
     X(PFNGLUNIFORM4FPROC, Uniform4f)                             \

@@ -53,7 +53,7 @@ GpuLight spotLight(const SpotLight& l) {
     }
     g.sourceRadius = l.sourceRadiusMm;
     g.wantsShadow = l.castsShadows;
-    // The shadow frustum: the beam with a margin (PCSS taps reach past its edge), short of
+    // The shadow frustum: the beam with a margin (the disc's points see past its edge), short of
     // the 90 degrees where a perspective projection breaks down (light beyond it is unshadowed).
     g.tanHalfFov = std::tan(std::min(reach * 1.1f + 0.02f, 1.45f));
     return g;

@@ -21,9 +21,12 @@ struct GpuLight {
     Eigen::Matrix4f shadowClipFromWorld = Eigen::Matrix4f::Identity();
     Eigen::Vector3f shadowOrigin = Eigen::Vector3f::Zero();
     float shadowFar = 1, tanHalfFov = 1;
-    /// Spot: distance from the lamp to the nearest shadow caster's bounds (mm), which sets how
-    /// far the soft shadow's blocker search reaches.
-    float nearestCaster = 0;
+    /// The shadow map's view (the light looks down its -z) and projection.
+    Eigen::Matrix4f shadowLightFromWorld = Eigen::Matrix4f::Identity();
+    Eigen::Matrix4f shadowClipFromLight = Eigen::Matrix4f::Identity();
+    /// Points of the spot's disc with a shadow map each (its soft shadow); 0: none, the
+    /// shadow is the centre's map softened over a texel and a half.
+    int areaSamples = 0;
 };
 
 /// The spots, then the directional lights. Throws ValueError for too many lights, a NaN or

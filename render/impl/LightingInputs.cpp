@@ -4,8 +4,10 @@
 #include <algorithm>
 #include <numbers>
 #include <string>
+#include <vector>
 
 #include "render/impl/GlObjects.h"
+#include "render/impl/ShadowPass.h"
 
 namespace vitreo::render::impl {
 
@@ -24,6 +26,12 @@ void bindLightingTextures(const Frame& f) {
         gl.BindSampler(kUnitShadowCompare + i, t.samplerCompare);
         bindTexture(gl, kUnitLightVolume + i, GL_TEXTURE_3D,
                     v.present ? v.lightVolume[i] : t.dummy3d);
+        const bool area = sh && f.lights[i].areaSamples > 0;
+        bindTexture(gl, kUnitAreaShadow + i, GL_TEXTURE_2D_ARRAY,
+                    area ? t.areaShadow[i] : t.dummyDepthArray);
+        gl.BindSampler(kUnitAreaShadow + i, t.samplerCompare);
+        bindTexture(gl, kUnitAreaTiles + i, GL_TEXTURE_2D, area ? t.areaTiles[i] : t.dummyDepth);
+        gl.BindSampler(kUnitAreaTiles + i, t.samplerRaw);
     }
     bindTexture(gl, kUnitInScatter, GL_TEXTURE_3D, v.present ? v.inScatter : t.dummy3d);
     bindTexture(gl, kUnitHighlight, GL_TEXTURE_3D, v.present ? v.highlight : t.dummy3d);
@@ -35,6 +43,7 @@ void setLightingUniforms(ShaderProgram& p, const Frame& f) {
     const GpuVolume& v = f.volume;
     p.use();
     p.set("uLightCount", int(f.lights.size()));
+    int areaSamples = 0;
     for (std::size_t i = 0; i < f.lights.size(); ++i) {
         const GpuLight& l = f.lights[i];
         const std::string k = "[" + std::to_string(i) + "]";
@@ -52,8 +61,15 @@ void setLightingUniforms(ShaderProgram& p, const Frame& f) {
         p.set("uShadowOrigin" + k, l.shadowOrigin);
         p.set("uShadowFar" + k, l.shadowFar);
         p.set("uShadowTanHalfFov" + k, l.tanHalfFov);
-        p.set("uShadowNearest" + k, l.nearestCaster);
         p.set("uShadowTexel" + k, 1.0f / float(rs.shadowMapSize));
+        p.set("uShadowLightFromWorld" + k, l.shadowLightFromWorld);
+        p.set("uAreaSamples" + k, l.areaSamples);
+        p.set("uAreaTexel" + k, 1.0f / float(std::max(f.targets.areaShadowSize, 1)));
+        areaSamples = std::max(areaSamples, l.areaSamples);
+    }
+    if (areaSamples > 0) {
+        const std::vector<Eigen::Vector2f> disc = areaLightDisc(areaSamples);
+        f.gl.Uniform2fv(p.location("uAreaDisc"), areaSamples, disc[0].data());
     }
     p.set("uHasVolume", v.present ? 1 : 0);
     p.set("uDims", v.dims.cast<float>().eval());

@@ -1,5 +1,6 @@
 // Pass 3: the opaque meshes into the opaque colour and depth targets (shaders/mesh.frag:
-// Blinn-Phong under the lamps with PCSS shadows, dimmed by the gel towards each lamp).
+// Blinn-Phong under the lamps with soft shadows from the lamps' discs, dimmed by the gel towards
+// each lamp).
 #pragma once
 
 #include "render/impl/Frame.h"

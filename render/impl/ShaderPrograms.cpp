@@ -12,7 +12,8 @@ namespace vitreo::render::impl {
 namespace {
 
 std::string commonDefines() {
-    return "#define MAX_LIGHTS " + std::to_string(kMaxLights) + "\n";
+    return "#define MAX_LIGHTS " + std::to_string(kMaxLights) + "\n#define MAX_AREA_SAMPLES " +
+           std::to_string(kMaxAreaSamples) + "\n#define TILE " + std::to_string(kShadowTile) + "\n";
 }
 
 using Stages = std::vector<std::pair<GLenum, std::string>>;
@@ -32,6 +33,8 @@ void bindSamplerUnits(ShaderProgram& p) {
         p.set("uShadowDepth" + k, kUnitShadowDepth + i);
         p.set("uShadowCompare" + k, kUnitShadowCompare + i);
         p.set("uLightVolume" + k, kUnitLightVolume + i);
+        p.set("uAreaShadow" + k, kUnitAreaShadow + i);
+        p.set("uAreaTiles" + k, kUnitAreaTiles + i);
     }
 }
 
@@ -59,6 +62,8 @@ ShaderPrograms::ShaderPrograms(const GlFunctions& gl) {
         gl, Stages{{GL_COMPUTE_SHADER, "lightvolume.comp"}}, defines);
     inScatter =
         std::make_unique<ShaderProgram>(gl, Stages{{GL_COMPUTE_SHADER, "inscatter.comp"}}, defines);
+    shadowTiles = std::make_unique<ShaderProgram>(
+        gl, Stages{{GL_COMPUTE_SHADER, "shadowtiles.comp"}}, defines);
     for (ShaderProgram* p : {mesh.get(), labels.get(), volume.get(), volumeHighlight.get(),
                              encode.get(), lightVolume.get(), inScatter.get()})
         bindSamplerUnits(*p);

@@ -20,6 +20,7 @@ struct ShaderPrograms {
     std::unique_ptr<ShaderProgram> encode;       // fullscreen.vert + encode.frag
     std::unique_ptr<ShaderProgram> lightVolume;  // lightvolume.comp
     std::unique_ptr<ShaderProgram> inScatter;    // inscatter.comp
+    std::unique_ptr<ShaderProgram> shadowTiles;  // shadowtiles.comp
 
     /// mesh.vert + mesh.frag that also writes the first light's visibility (the label pass's),
     /// compiled on first use: most renders never ask for labels.

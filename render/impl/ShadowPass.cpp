@@ -3,6 +3,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
+
+#include "render/impl/GlObjects.h"
 
 namespace vitreo::render::impl {
 
@@ -85,20 +88,24 @@ void fitShadowFrustum(GpuLight& l, const Eigen::AlignedBox3f& bounds) {
         l.shadowFar = 2.0f * r;
         l.tanHalfFov = r;
     }
+    l.shadowLightFromWorld = lightFromWorld;
+    l.shadowClipFromLight = clipFromLight;
     l.shadowClipFromWorld = clipFromLight * lightFromWorld;
 }
 
-void drawShadowMap(const Frame& f, const GpuLight& l, GLuint fbo) {
+// The casters' depth from `lampMm` through `clipFromWorld` into the bound framebuffer, `size`
+// texels square.
+void drawShadowMap(const Frame& f, const GpuLight& l, const Eigen::Matrix4f& clipFromWorld,
+                   const Eigen::Vector3f& lampMm, int size) {
     const GlFunctions& gl = f.gl;
-    gl.BindFramebuffer(GL_FRAMEBUFFER, fbo);
-    gl.Viewport(0, 0, f.settings.shadowMapSize, f.settings.shadowMapSize);
+    gl.Viewport(0, 0, size, size);
     gl.ClearDepth(1.0);
     gl.Clear(GL_DEPTH_BUFFER_BIT);
     ShaderProgram& p = *f.programs.shadow;
     p.use();
-    p.set("uClipFromWorld", l.shadowClipFromWorld);
+    p.set("uClipFromWorld", clipFromWorld);
     p.set("uType", l.type);
-    p.set("uLightPos", l.position);
+    p.set("uLightPos", lampMm);
     p.set("uDirToLight", l.direction);
     p.set("uOrigin", l.shadowOrigin);
     p.set("uFar", l.shadowFar);
@@ -110,18 +117,91 @@ void drawShadowMap(const Frame& f, const GpuLight& l, GLuint fbo) {
     }
 }
 
-// Distance from `p` to the nearest bounds of a shadow-casting mesh (infinite without one).
-float nearestCasterMm(const Frame& f, const Eigen::Vector3f& p) {
-    float nearest = INFINITY;
-    for (const MeshDraw& m : f.meshes) {
-        if (!m.material.castsShadow || m.mesh->bounds.isEmpty()) continue;
-        const Eigen::AlignedBox3f world = worldBox(m.mesh->bounds, m.worldFromObject);
-        nearest = std::min(nearest, std::sqrt(world.squaredExteriorDistance(p)));
+// One map per point of the spot's disc, each seen from that point with the centre's
+// orientation and projection: the point's offset is a shift in the light's own x and y.
+void drawAreaShadowMaps(const Frame& f, const GpuLight& l, int slot) {
+    const GlFunctions& gl = f.gl;
+    const std::vector<Eigen::Vector2f> disc = areaLightDisc(l.areaSamples);
+    const Eigen::Matrix3f worldFromLight = l.shadowLightFromWorld.block<3, 3>(0, 0).transpose();
+    gl.BindFramebuffer(GL_FRAMEBUFFER, f.targets.areaShadowFbo);
+    gl.DrawBuffers(0, nullptr);
+    for (int s = 0; s < l.areaSamples; ++s) {
+        const Eigen::Vector3f offset(l.sourceRadius * disc[s].x(), l.sourceRadius * disc[s].y(),
+                                     0.0f);
+        Eigen::Matrix4f pointFromLight = Eigen::Matrix4f::Identity();
+        pointFromLight.block<3, 1>(0, 3) = -offset;
+        gl.FramebufferTextureLayer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, f.targets.areaShadow[slot],
+                                   0, s);
+        drawShadowMap(f, l, l.shadowClipFromLight * pointFromLight * l.shadowLightFromWorld,
+                      l.position + worldFromLight * offset, f.targets.areaShadowSize);
     }
-    return nearest;
+}
+
+// The tiles of where the soft shadow can fall. A caster at depth dB (along the light's axis)
+// hides part of the disc from p (at depth dQ) only where, seen from the disc's centre, it lies
+// within R (dQ - dB) / (dB dQ) < R / dB of p's direction (similar triangles, in tan units; k =
+// 1 / (2 tan(half fov)) times that in the map's uv). So each tile's nearest caster (from
+// shaders/shadowtiles.comp; its axial depth at least its distance times the cosine at the
+// tile's outer corner) is spread over the tiles within that reach, plus one for the bilinear
+// lookups' neighbours; a tile left at 1 sees no caster.
+void reduceShadowTiles(const Frame& f, const GpuLight& l, int slot) {
+    const GlFunctions& gl = f.gl;
+    const FrameTargets& t = f.targets;
+    const int size = f.settings.shadowMapSize;
+    const int n = (size + kShadowTile - 1) / kShadowTile;
+    ShaderProgram& p = *f.programs.shadowTiles;
+    p.use();
+    bindTexture(gl, kUnitShadowDepth + slot, GL_TEXTURE_2D, t.shadowDepth[slot]);
+    gl.BindSampler(kUnitShadowDepth + slot, t.samplerRaw);
+    p.set("uDepth", kUnitShadowDepth + slot);
+    gl.BindImageTexture(0, t.areaTiles[slot], 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_R32F);
+    gl.DispatchCompute((n + 7) / 8, (n + 7) / 8, 1);
+    gl.MemoryBarrier(GL_TEXTURE_UPDATE_BARRIER_BIT);
+    std::vector<float> nearest(std::size_t(n) * n), spread(nearest.size(), 1.0f);
+    gl.GetTextureImage(t.areaTiles[slot], 0, GL_RED, GL_FLOAT, GLsizei(nearest.size() * 4),
+                       nearest.data());
+    const float k = 0.5f / l.tanHalfFov, tilesPerUv = float(size) / float(kShadowTile);
+    for (int y = 0; y < n; ++y)
+        for (int x = 0; x < n; ++x) {
+            const float z = nearest[std::size_t(y) * n + x];
+            if (z >= 1.0f) continue;
+            // tan of the tile's outer corner from the axis, along x and y.
+            const float tx = std::max(std::abs(float(x) / tilesPerUv - 0.5f),
+                                      std::abs(float(x + 1) / tilesPerUv - 0.5f)) /
+                             k;
+            const float ty = std::max(std::abs(float(y) / tilesPerUv - 0.5f),
+                                      std::abs(float(y + 1) / tilesPerUv - 0.5f)) /
+                             k;
+            const float axialMm = z * l.shadowFar / std::sqrt(1.0f + tx * tx + ty * ty);
+            const float reachTiles =
+                axialMm > 1e-6f ? k * l.sourceRadius / axialMm * tilesPerUv + 1.0f : float(n);
+            const int r = int(std::min(std::ceil(reachTiles), float(n)));
+            for (int v = std::max(0, y - r); v <= std::min(n - 1, y + r); ++v)
+                for (int u = std::max(0, x - r); u <= std::min(n - 1, x + r); ++u) {
+                    float& out = spread[std::size_t(v) * n + u];
+                    out = std::min(out, z);
+                }
+        }
+    gl.BindTexture(GL_TEXTURE_2D, t.areaTiles[slot]);
+    gl.TexImage2D(GL_TEXTURE_2D, 0, GL_R32F, n, n, 0, GL_RED, GL_FLOAT, spread.data());
 }
 
 }  // namespace
+
+bool wantsAreaShadow(const GpuLight& l, const RenderSettings& settings) {
+    return l.type == 0 && l.wantsShadow && l.sourceRadius > 0.0f && settings.areaLightSamples > 0;
+}
+
+std::vector<Eigen::Vector2f> areaLightDisc(int n) {
+    // Vogel's spiral: point k at radius sqrt((k + 1/2) / n), turned by the golden angle from the
+    // last, so that every ring of the disc holds its share of the points.
+    std::vector<Eigen::Vector2f> disc;
+    for (int k = 0; k < n; ++k) {
+        const double r = std::sqrt((k + 0.5) / n), a = k * 2.399963229728653;
+        disc.emplace_back(float(r * std::cos(a)), float(r * std::sin(a)));
+    }
+    return disc;
+}
 
 void renderShadowMaps(Frame& f, bool draw) {
     bool anyCaster = false;
@@ -133,9 +213,17 @@ void renderShadowMaps(Frame& f, bool draw) {
     for (std::size_t i = 0; i < f.lights.size(); ++i) {
         GpuLight& l = f.lights[i];
         fitShadowFrustum(l, bounds);
-        l.nearestCaster = nearestCasterMm(f, l.position);
         l.shadowed = l.wantsShadow && anyCaster;
-        if (l.shadowed && draw) drawShadowMap(f, l, f.targets.shadowFbo[i]);
+        l.areaSamples = l.shadowed && wantsAreaShadow(l, f.settings) &&
+                                f.targets.areaShadowLayers[i] == f.settings.areaLightSamples
+                            ? f.settings.areaLightSamples
+                            : 0;
+        if (!l.shadowed || !draw) continue;
+        gl.BindFramebuffer(GL_FRAMEBUFFER, f.targets.shadowFbo[i]);
+        drawShadowMap(f, l, l.shadowClipFromWorld, l.position, f.settings.shadowMapSize);
+        if (l.areaSamples == 0) continue;
+        drawAreaShadowMaps(f, l, int(i));
+        reduceShadowTiles(f, l, int(i));
     }
     gl.Finish();
 }

@@ -14,6 +14,19 @@ constexpr int kUnitDensity = 0, kUnitOccupancy = 1, kUnitInScatter = 2, kUnitHig
               kUnitOpaqueColor = 4, kUnitOpaqueDepth = 5, kUnitLightVolume = 6,
               kUnitShadowDepth = kUnitLightVolume + kMaxLights,
               kUnitShadowCompare = kUnitShadowDepth + kMaxLights,
-              kUnitMaterial = kUnitShadowCompare + kMaxLights, kUnitLinear = kUnitMaterial + 1;
+              kUnitMaterial = kUnitShadowCompare + kMaxLights, kUnitLinear = kUnitMaterial + 1,
+              kUnitAreaShadow = kUnitLinear + 1, kUnitAreaTiles = kUnitAreaShadow + kMaxLights;
+
+/// The most points of a lamp's disc whose shadow maps make its soft shadow
+/// (RenderSettings::areaLightSamples; MAX_AREA_SAMPLES in the shaders).
+constexpr int kMaxAreaSamples = 64;
+
+/// The edge of those maps: the centre's (RenderSettings::shadowMapSize) up to this, so that a
+/// lamp's maps stay within 64 x 2048^2 x 2 bytes (512 MiB; 256 MiB for the default 32 points).
+constexpr int kMaxAreaShadowSize = 2048;
+
+/// Edge in texels of the tiles of a spot's shadow map that say where its soft shadow can fall
+/// (shaders/shadowtiles.comp; TILE in the shaders).
+constexpr int kShadowTile = 16;
 
 }  // namespace vitreo::render::impl

@@ -122,6 +122,17 @@ TEST(BadInput, ZeroSizeImage) {
               std::string::npos);
 }
 
+TEST(BadInput, AreaLightSamplesOutOfRange) {
+    RenderSettings rs;
+    rs.width = 32;
+    rs.height = 24;
+    rs.areaLightSamples = 65;
+    EXPECT_NE(errorOf([&] { Renderer(test::sharedContext(), rs); }).find("area light samples"),
+              std::string::npos);
+    rs.areaLightSamples = -1;
+    EXPECT_THROW(Renderer(test::sharedContext(), rs), ValueError);
+}
+
 TEST(BadInput, NanInALight) {
     RenderSettings rs;
     rs.width = 32;

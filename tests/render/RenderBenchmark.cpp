@@ -41,6 +41,8 @@ void runFrames(benchmark::State& state, int grid, int width, int height, bool co
     if (const char* lv = std::getenv("VITREO_BENCH_LIGHT_RES"))
         rs.lightVolumeMaxDim = std::atoi(lv);
     if (const char* st = std::getenv("VITREO_BENCH_STEP")) rs.stepVoxels = float(std::atof(st));
+    if (const char* a = std::getenv("VITREO_BENCH_AREA_SAMPLES"))
+        rs.areaLightSamples = std::atoi(a);
     if (std::getenv("VITREO_BENCH_NO_SPECULAR")) scene.transfer.specular = 0.0f;
     if (std::getenv("VITREO_BENCH_NO_MESHES")) scene.meshes.clear();
     Renderer r(context(), rs);

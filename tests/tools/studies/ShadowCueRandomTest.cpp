@@ -5,9 +5,10 @@
 // so they must agree: the gap within 2 px or 0.05 mm and the foot-to-shadow distance within
 // 0.05 mm or 2 px on every configuration, and every penumbra wider than 3 px within 20 % of
 // the disc's exact width where the profile has a lit side (at least 28 of the 30; the others
-// are printed with what they missed). On this seed the widest penumbra error is 16.5 %: PCSS
-// reads one depth per shadow-map texel, and gel in the shaft's shadow dims the lit side seen
-// through it. VITREO_CUE_SEED=N draws another 30 configurations.
+// are printed with what they missed). On this seed the widest penumbra error is 11.6 %: the
+// renderer's soft shadow averages 32 points of the disc, the prediction 64 other points, and
+// gel in the shaft's shadow dims the lit side seen through it. VITREO_CUE_SEED=N draws another
+// 30 configurations.
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
