@@ -103,9 +103,8 @@ struct Renderer::State {
     impl::MaterialTextures textures;
     std::vector<impl::MeshDraw> meshes;
     // What the last frame's shadow maps and light volumes were made from (empty: nothing
-    // valid), and the gel's upload count that the light volumes' key includes.
-    std::vector<double> shadowKey, lightKey;
-    std::uint64_t volumeVersion = 0;
+    // valid); what changed in the gel since is GpuVolume's.
+    std::vector<double> shadowKey, lightKey, inScatterKey;
 
     State(GlContext& c, RenderSettings s) : context(c), gl(c.gl()), settings(std::move(s)) {}
 };
@@ -159,7 +158,6 @@ void Renderer::setTransferFunction(const TransferFunction& transfer) {
 void Renderer::setVolume(const VolumeData* volume) {
     State& s = *mState;
     s.context.makeCurrent();
-    ++s.volumeVersion;
     if (!volume || volume->empty()) {
         s.volume.present = false;
         return;
@@ -216,20 +214,37 @@ Image Renderer::renderFrame(const Camera& camera, const Lights& lights, bool lin
     s.context.makeCurrent();
     // Work not done twice: the shadow maps when neither the lights nor the casters moved, the
     // light volumes when the gel and its optics did not change either (a second camera on the
-    // same scene: the stereo microscope's other eye). The in-scatter towards the eye is redone.
+    // same scene: the stereo microscope's other eye), and where only part of the gel changed,
+    // only the light voxels whose rays towards the lamps cross it. The in-scatter towards the
+    // eye is redone.
     std::vector<double> shadowKey = shadowMapKey(f.lights, s.meshes, s.volume);
     const bool drawShadows = s.shadowKey.empty() || shadowKey != s.shadowKey;
     std::vector<double> lightKey = shadowKey;
-    lightKey.push_back(double(s.volumeVersion));
     for (const Eigen::Vector3f& v : {s.transfer.absorption, s.transfer.scattering})
         lightKey.insert(lightKey.end(), {double(v.x()), double(v.y()), double(v.z())});
     lightKey.insert(lightKey.end(),
                     {double(s.transfer.anisotropy), double(s.transfer.similarityTransport),
                      double(s.transfer.densityCutoff), double(s.transfer.shadowGain)});
-    const bool march = s.lightKey.empty() || lightKey != s.lightKey;
+    const impl::LightVolumeWork lightWork =
+        s.lightKey.empty() || lightKey != s.lightKey || s.volume.allChanged
+            ? impl::LightVolumeWork::Full
+        : s.volume.changed.isEmpty() ? impl::LightVolumeWork::Reuse
+                                     : impl::LightVolumeWork::Partial;
+    // The in-scatter towards the eye: the light volumes' work where the eye and the gel's
+    // reflection did not change either, else all of it.
+    std::vector<double> inScatterKey = lightKey;
+    inScatterKey.insert(
+        inScatterKey.end(),
+        {double(camera.eye.x()), double(camera.eye.y()), double(camera.eye.z()),
+         double(s.transfer.specular), double(s.transfer.shininess),
+         double(s.transfer.gradientForFullSurface), double(s.transfer.vdbRenderPhase)});
+    const impl::LightVolumeWork inScatterWork =
+        !s.inScatterKey.empty() && inScatterKey == s.inScatterKey ? lightWork
+                                                                  : impl::LightVolumeWork::Full;
     // Invalid until the passes have run.
     s.shadowKey.clear();
     s.lightKey.clear();
+    s.inScatterKey.clear();
     for (std::size_t i = 0; i < f.lights.size(); ++i)
         if (impl::wantsAreaShadow(f.lights[i], s.settings))
             impl::ensureAreaShadowMaps(s.gl, s.targets, int(i), s.settings.areaLightSamples,
@@ -241,10 +256,13 @@ Image Renderer::renderFrame(const Camera& camera, const Lights& lights, bool lin
     s.shadowKey = std::move(shadowKey);
     impl::bindLightingTextures(f);
     t0 = Clock::now();
-    impl::computeLightVolumes(f, march);
+    impl::computeLightVolumes(f, lightWork, inScatterWork);
+    if (s.volume.present) s.volume.markLightVolumesMade();
     s.stats.lightVolumeMs = msSince(t0);
-    s.stats.lightVolumesReused = !march;
+    s.stats.lightVolumesReused = lightWork == impl::LightVolumeWork::Reuse;
+    s.stats.lightVolumesPartial = lightWork == impl::LightVolumeWork::Partial;
     s.lightKey = std::move(lightKey);
+    s.inScatterKey = std::move(inScatterKey);
     t0 = Clock::now();
     impl::renderMeshes(f);
     s.stats.meshMs = msSince(t0);

@@ -55,6 +55,9 @@ struct FrameStats {
     /// The last frame's shadow maps / light volumes held (the lights, the casters and the gel
     /// were as before), so they were not made again.
     bool shadowMapsReused = false, lightVolumesReused = false;
+    /// Only part of the gel changed (the lights and casters as before), so only the light
+    /// voxels whose rays towards the lamps cross it were made again.
+    bool lightVolumesPartial = false;
 };
 
 /// The ground truth of a frame's pixels, from the geometry it drew (rows top-down, as the

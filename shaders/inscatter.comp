@@ -9,7 +9,7 @@
 // sample instead of evaluating every lamp. S is stored times w = d^2 + R^2 of the first spot
 // lamp (inScatterWeight), which takes out the one factor that varies faster than a light voxel
 // near the fibre: the march divides it out per sample, so the light stays smooth at the tip.
-layout(local_size_x = 4, local_size_y = 4, local_size_z = 4) in;
+layout(local_size_x = 8, local_size_y = 8, local_size_z = 4) in;
 layout(rgba32f, binding = 0) uniform writeonly image3D uOut;
 layout(rgba32f, binding = 1) uniform writeonly image3D uOutHighlight;
 uniform vec3 uEye;
@@ -33,15 +33,12 @@ vec3 scatteredFrom(int i, ivec3 cell, vec3 pWorld, vec3 dir, vec3 n, inout vec3 
     return lit * (uPhaseScale * phaseHG(uAnisotropy, dot(l, dir)));
 }
 
-void main() {
-    ivec3 cell = ivec3(gl_GlobalInvocationID);
-    ivec3 size = imageSize(uOut);
-    if (any(greaterThanEqual(cell, size))) return;
-    vec3 pIdx = (vec3(cell) + 0.5) * (uDims / vec3(size)) - 0.5;
+// The in-scatter and highlight at light voxel `cell` (index-space point pIdx, light voxels of
+// `step` grid voxels).
+void scatterAt(ivec3 cell, vec3 pIdx, vec3 step) {
     vec3 pWorld = (uWorldFromIndex * vec4(pIdx, 1.0)).xyz;
     vec3 dir = normalize(pWorld - uEye);
     // Density gradient over one light voxel (central differences, index space).
-    vec3 step = uDims / vec3(size);
     vec3 g = vec3(densityAt(pIdx + vec3(step.x, 0, 0)) - densityAt(pIdx - vec3(step.x, 0, 0)),
                   densityAt(pIdx + vec3(0, step.y, 0)) - densityAt(pIdx - vec3(0, step.y, 0)),
                   densityAt(pIdx + vec3(0, 0, step.z)) - densityAt(pIdx - vec3(0, 0, step.z))) /
@@ -51,9 +48,41 @@ void main() {
     n = length(n) > 0.0 ? normalize(n) : -dir;
     if (dot(n, -dir) < 0.0) n = -n;
     vec3 sum = vec3(0.0), highlight = vec3(0.0);
-    if (uLightCount > 0) sum += scatteredFrom(0, cell, pWorld, dir, n, highlight);
-    if (uLightCount > 1) sum += scatteredFrom(1, cell, pWorld, dir, n, highlight);
-    if (uLightCount > 2) sum += scatteredFrom(2, cell, pWorld, dir, n, highlight);
+    // LIGHT_COUNT: one program per number of lights (llvmpipe would run a branch on the
+    // count for every invocation).
+#if LIGHT_COUNT > 0
+    sum += scatteredFrom(0, cell, pWorld, dir, n, highlight);
+#endif
+#if LIGHT_COUNT > 1
+    sum += scatteredFrom(1, cell, pWorld, dir, n, highlight);
+#endif
+#if LIGHT_COUNT > 2
+    sum += scatteredFrom(2, cell, pWorld, dir, n, highlight);
+#endif
     imageStore(uOut, cell, vec4(min(sum * inScatterWeight(pWorld), vec3(65000.0)), 1.0));
     imageStore(uOutHighlight, cell, vec4(min(uSpecular * surface * highlight, vec3(65000.0)), 1.0));
+}
+
+void main() {
+    ivec3 cell = ivec3(gl_GlobalInvocationID);
+    ivec3 size = imageSize(uOut);
+    if (any(greaterThanEqual(cell, size))) return;
+    vec3 pIdx = (vec3(cell) + 0.5) * (uDims / vec3(size)) - 0.5;
+    vec3 step = uDims / vec3(size);
+    // Only part of the gel changed, the eye where it was: a voxel whose light volumes kept
+    // their values and whose gradient's stencil misses the change keeps its own. A loop of
+    // 0 or 1 trips: llvmpipe runs an if's body for a whole group of invocations, but skips a
+    // loop that none of them enters.
+    bool remake = uPartial == 0 || (all(greaterThanEqual(pIdx + step, uChangedLo)) &&
+                                    all(lessThanEqual(pIdx - step, uChangedHi)));
+#if LIGHT_COUNT > 0
+    remake = remake || rayToLightMeetsChange(0, pIdx);
+#endif
+#if LIGHT_COUNT > 1
+    remake = remake || rayToLightMeetsChange(1, pIdx);
+#endif
+#if LIGHT_COUNT > 2
+    remake = remake || rayToLightMeetsChange(2, pIdx);
+#endif
+    for (int once = remake ? 1 : 0; once > 0; --once) scatterAt(cell, pIdx, step);
 }

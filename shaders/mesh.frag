@@ -90,12 +90,21 @@ void main() {
     float visibility0 = 1.0;
 #ifdef VISIBILITY_OUT
     // Once for the shading and the label pass.
-    if (uLightCount > 0) visibility0 = meshVisibility(0, vWorld, n, true);
+#if LIGHT_COUNT > 0
+    visibility0 = meshVisibility(0, vWorld, n, true);
+#endif
     outVisibility = vec4(visibility0, 0.0, 0.0, 1.0);
 #endif
-    // Constant light indices: see lightvolume.comp.
-    if (uLightCount > 0) color += lightContribution(0, n, v, albedo, visibility0);
-    if (uLightCount > 1) color += lightContribution(1, n, v, albedo, visibility0);
-    if (uLightCount > 2) color += lightContribution(2, n, v, albedo, visibility0);
+    // Constant light indices (see lightvolume.comp), and one program per number of lights
+    // (LIGHT_COUNT): llvmpipe would run a branch on the count for every fragment.
+#if LIGHT_COUNT > 0
+    color += lightContribution(0, n, v, albedo, visibility0);
+#endif
+#if LIGHT_COUNT > 1
+    color += lightContribution(1, n, v, albedo, visibility0);
+#endif
+#if LIGHT_COUNT > 2
+    color += lightContribution(2, n, v, albedo, visibility0);
+#endif
     outColor = vec4(color, 1.0);
 }

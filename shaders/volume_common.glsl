@@ -58,3 +58,36 @@ float skipEmptyBlock(vec3 o, vec3 invD, vec3 pIdx) {
     vec3 lo = b * uOccBlock - 0.5, hi = lo + uOccBlock;
     return exitT(o, invD, lo, hi);
 }
+
+// Only part of the gel changed since the light volumes were made (render/impl/LightVolumePass.h):
+// the voxels in [uChangedLo, uChangedHi] (index space, with the one voxel that trilinear
+// reads reach); the light volumes' voxels whose rays towards the lamps miss it keep their
+// values.
+uniform int uPartial;
+uniform vec3 uChangedLo;
+uniform vec3 uChangedHi;
+
+// Whether the segment p + t d, t in [0, tEnd], meets the box [lo, hi] (slabs; a zero
+// direction component made tiny, so that no 0 * inf appears).
+bool segmentMeetsBox(vec3 p, vec3 d, float tEnd, vec3 lo, vec3 hi) {
+    vec3 invD = 1.0 / mix(d, vec3(1e-20), lessThan(abs(d), vec3(1e-20)));
+    vec3 t0 = (lo - p) * invD, t1 = (hi - p) * invD;
+    vec3 tMin = min(t0, t1), tMax = max(t0, t1);
+    return max(max(tMin.x, tMin.y), max(tMin.z, 0.0)) <=
+           min(min(tMax.x, tMax.y), min(tMax.z, tEnd));
+}
+
+// Whether the ray from pIdx towards light i (to the lamp, or out of the box for a directional
+// light) meets the changed voxels.
+bool rayToLightMeetsChange(int i, vec3 pIdx) {
+    vec3 dIdx;
+    float tEnd;
+    if (uLightType[i] == LIGHT_DIRECTIONAL) {
+        dIdx = mat3(uIndexFromWorld) * uLightDir[i];
+        tEnd = 1e30;
+    } else {
+        dIdx = (uIndexFromWorld * vec4(uLightPos[i], 1.0)).xyz - pIdx;
+        tEnd = 1.0;
+    }
+    return segmentMeetsBox(pIdx, dIdx, tEnd, uChangedLo, uChangedHi);
+}

@@ -57,6 +57,22 @@ void GpuVolume::upload(const GlFunctions& gl, const VolumeData& volume, int occu
                        int lightVolumeMaxDim) {
     validate(gl, volume);
     const Eigen::Vector3i d = volume.dims;
+    // The voxels that changed, exactly (float against float): the light volumes need making
+    // again only where a ray towards a lamp crosses them (shaders/lightvolume.comp).
+    if (present && dims == d && worldFromIndex.matrix() == volume.worldFromIndex.matrix() &&
+        lastDensity.size() == volume.density.size()) {
+        for (int z = 0; z < d.z(); ++z)
+            for (int y = 0; y < d.y(); ++y) {
+                const std::size_t row = std::size_t(d.x()) * (y + std::size_t(d.y()) * z);
+                const float* now = &volume.density[row];
+                const float* before = &lastDensity[row];
+                for (int x = 0; x < d.x(); ++x)
+                    if (now[x] != before[x]) changed.extend(Eigen::Vector3i(x, y, z));
+            }
+    } else {
+        allChanged = true;
+    }
+    lastDensity = volume.density;
     if (present && dims == d && density) {
         gl.BindTexture(GL_TEXTURE_3D, density);
         gl.PixelStorei(GL_UNPACK_ALIGNMENT, 1);

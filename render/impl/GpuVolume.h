@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <vector>
 
 #include "render/impl/GlFunctions.h"
 #include "render/impl/TextureUnits.h"
@@ -22,6 +23,12 @@ struct GpuVolume {
     Eigen::Vector3i dims = Eigen::Vector3i::Zero(), occupancyDims = Eigen::Vector3i::Ones();
     Eigen::Vector3i lightVolumeDims = Eigen::Vector3i::Zero();
     Eigen::Affine3f worldFromIndex = Eigen::Affine3f::Identity();
+    /// What changed since the light volumes were last made: everything (a new grid, other
+    /// dims or placement), or the voxels in `changed` (index space, inclusive; empty when
+    /// nothing did). The light volumes' pass consumes it (markLightVolumesMade).
+    bool allChanged = true;
+    Eigen::AlignedBox3i changed;
+    std::vector<float> lastDensity;  // the last upload's densities, to find what changed
 
     /// Uploads a non-empty `volume` (in place when its dims are those of the last one), with
     /// occupancy blocks of `occupancyBlock` voxels and light volumes of at most
@@ -30,6 +37,10 @@ struct GpuVolume {
     void upload(const GlFunctions& gl, const VolumeData& volume, int occupancyBlock,
                 int lightVolumeMaxDim);
     void release(const GlFunctions& gl);
+    void markLightVolumesMade() {
+        allChanged = false;
+        changed.setEmpty();
+    }
 };
 
 }  // namespace vitreo::render::impl

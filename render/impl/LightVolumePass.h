@@ -8,9 +8,14 @@
 
 namespace vitreo::render::impl {
 
-/// Fills the light, in-scatter and highlight volumes; nothing without a gel or lights.
-/// Fills the light volumes (when `march`; false: the last frame's still hold) and the
-/// in-scatter volume.
-void computeLightVolumes(const Frame& frame, bool march);
+/// What the light volumes need: nothing (the last frame's hold), the voxels whose rays towards
+/// a lamp cross the gel's changed voxels (GpuVolume::changed; the lights and casters as
+/// before), or every voxel.
+enum class LightVolumeWork { Reuse, Partial, Full };
+
+/// Fills the light volumes as `work` says, then the in-scatter and highlight volumes as
+/// `inScatterWork` says (Partial: the eye and the lights as before, the voxels that the
+/// changed light voxels or the gel's change reach); nothing without a gel or lights.
+void computeLightVolumes(const Frame& frame, LightVolumeWork work, LightVolumeWork inScatterWork);
 
 }  // namespace vitreo::render::impl

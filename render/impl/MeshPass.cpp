@@ -12,7 +12,7 @@ namespace {
 
 void drawMeshes(const Frame& f) {
     const GlFunctions& gl = f.gl;
-    ShaderProgram& p = f.labels ? f.programs.meshWithVisibility(f.gl) : *f.programs.mesh;
+    ShaderProgram& p = f.programs.mesh(f.gl, int(f.lights.size()), f.labels);
     setLightingUniforms(p, f);
     p.set("uClipFromWorld", f.clipFromWorld);
     p.set("uEye", f.camera.eye);

@@ -42,8 +42,6 @@ void bindSamplerUnits(ShaderProgram& p) {
 
 ShaderPrograms::ShaderPrograms(const GlFunctions& gl) {
     const std::string defines = commonDefines();
-    mesh = std::make_unique<ShaderProgram>(
-        gl, Stages{{GL_VERTEX_SHADER, "mesh.vert"}, {GL_FRAGMENT_SHADER, "mesh.frag"}}, defines);
     labels = std::make_unique<ShaderProgram>(
         gl, Stages{{GL_VERTEX_SHADER, "mesh.vert"}, {GL_FRAGMENT_SHADER, "labels.frag"}}, defines);
     shadow = std::make_unique<ShaderProgram>(
@@ -58,25 +56,45 @@ ShaderPrograms::ShaderPrograms(const GlFunctions& gl) {
     encode = std::make_unique<ShaderProgram>(
         gl, Stages{{GL_VERTEX_SHADER, "fullscreen.vert"}, {GL_FRAGMENT_SHADER, "encode.frag"}},
         defines);
-    lightVolume = std::make_unique<ShaderProgram>(
-        gl, Stages{{GL_COMPUTE_SHADER, "lightvolume.comp"}}, defines);
-    inScatter =
-        std::make_unique<ShaderProgram>(gl, Stages{{GL_COMPUTE_SHADER, "inscatter.comp"}}, defines);
     shadowTiles = std::make_unique<ShaderProgram>(
         gl, Stages{{GL_COMPUTE_SHADER, "shadowtiles.comp"}}, defines);
-    for (ShaderProgram* p : {mesh.get(), labels.get(), volume.get(), volumeHighlight.get(),
-                             encode.get(), lightVolume.get(), inScatter.get()})
+    for (ShaderProgram* p : {labels.get(), volume.get(), volumeHighlight.get(), encode.get()})
         bindSamplerUnits(*p);
 }
 
-ShaderProgram& ShaderPrograms::meshWithVisibility(const GlFunctions& gl) {
-    if (!mMeshWithVisibility) {
-        mMeshWithVisibility = std::make_unique<ShaderProgram>(
-            gl, Stages{{GL_VERTEX_SHADER, "mesh.vert"}, {GL_FRAGMENT_SHADER, "mesh.frag"}},
-            commonDefines() + "#define VISIBILITY_OUT 1\n");
-        bindSamplerUnits(*mMeshWithVisibility);
+namespace {
+
+// `slot` compiled with `extra` defines on first use, its samplers bound.
+ShaderProgram& compiled(std::unique_ptr<ShaderProgram>& slot, const GlFunctions& gl,
+                        const Stages& stages, const std::string& extra) {
+    if (!slot) {
+        slot = std::make_unique<ShaderProgram>(gl, stages, commonDefines() + extra);
+        bindSamplerUnits(*slot);
     }
-    return *mMeshWithVisibility;
+    return *slot;
+}
+
+std::string define(const char* name, int value) {
+    return std::string("#define ") + name + " " + std::to_string(value) + "\n";
+}
+
+}  // namespace
+
+ShaderProgram& ShaderPrograms::mesh(const GlFunctions& gl, int lights, bool visibility) {
+    return compiled(
+        mMesh[lights][visibility ? 1 : 0], gl,
+        {{GL_VERTEX_SHADER, "mesh.vert"}, {GL_FRAGMENT_SHADER, "mesh.frag"}},
+        define("LIGHT_COUNT", lights) + (visibility ? define("VISIBILITY_OUT", 1) : std::string()));
+}
+
+ShaderProgram& ShaderPrograms::lightVolume(const GlFunctions& gl, int slot) {
+    return compiled(mLightVolume[slot], gl, {{GL_COMPUTE_SHADER, "lightvolume.comp"}},
+                    define("LIGHT_SLOT", slot));
+}
+
+ShaderProgram& ShaderPrograms::inScatter(const GlFunctions& gl, int lights) {
+    return compiled(mInScatter[lights], gl, {{GL_COMPUTE_SHADER, "inscatter.comp"}},
+                    define("LIGHT_COUNT", lights));
 }
 
 }  // namespace vitreo::render::impl

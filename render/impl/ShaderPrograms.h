@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "render/impl/ShaderProgram.h"
+#include "render/impl/TextureUnits.h"
 
 namespace vitreo::render::impl {
 
@@ -12,22 +13,28 @@ struct ShaderPrograms {
     /// Compiles every program; throws GlError naming the shader file with the driver's log.
     explicit ShaderPrograms(const GlFunctions& gl);
 
-    std::unique_ptr<ShaderProgram> mesh;    // mesh.vert + mesh.frag
     std::unique_ptr<ShaderProgram> labels;  // mesh.vert + labels.frag
     std::unique_ptr<ShaderProgram> shadow;  // shadow.vert + shadow.frag
     /// fullscreen.vert + volume.frag, without and with the gel's gradient highlights.
     std::unique_ptr<ShaderProgram> volume, volumeHighlight;
     std::unique_ptr<ShaderProgram> encode;       // fullscreen.vert + encode.frag
-    std::unique_ptr<ShaderProgram> lightVolume;  // lightvolume.comp
-    std::unique_ptr<ShaderProgram> inScatter;    // inscatter.comp
     std::unique_ptr<ShaderProgram> shadowTiles;  // shadowtiles.comp
 
-    /// mesh.vert + mesh.frag that also writes the first light's visibility (the label pass's),
-    /// compiled on first use: most renders never ask for labels.
-    ShaderProgram& meshWithVisibility(const GlFunctions& gl);
+    // Programs made for one number of lights or one light slot, each compiled on first use
+    // (llvmpipe runs the code behind a branch on a uniform count for every invocation).
+
+    /// mesh.vert + mesh.frag for `lights` lights; `visibility`: also writing the first light's
+    /// visibility (the label pass's; most renders never ask for labels).
+    ShaderProgram& mesh(const GlFunctions& gl, int lights, bool visibility);
+    /// lightvolume.comp for light slot `slot`.
+    ShaderProgram& lightVolume(const GlFunctions& gl, int slot);
+    /// inscatter.comp for `lights` lights.
+    ShaderProgram& inScatter(const GlFunctions& gl, int lights);
 
 private:
-    std::unique_ptr<ShaderProgram> mMeshWithVisibility;
+    std::unique_ptr<ShaderProgram> mMesh[kMaxLights + 1][2];
+    std::unique_ptr<ShaderProgram> mLightVolume[kMaxLights];
+    std::unique_ptr<ShaderProgram> mInScatter[kMaxLights + 1];
 };
 
 }  // namespace vitreo::render::impl

@@ -49,8 +49,8 @@ TEST(Determinism, IdenticalBytesAcrossRuns) {
 }
 
 // A second camera on the same scene keeps the shadow maps and light volumes, and its image is
-// the bytes a fresh renderer makes; moving the lamp redoes both, a new upload of the gel the
-// light volumes alone.
+// the bytes a fresh renderer makes; moving the lamp redoes both; the same gel uploaded again
+// keeps them, a changed gel redoes the light volumes alone.
 TEST(Determinism, KeptLightingEqualsLightingMadeAgain) {
     test::FullScene scene(48);
     Camera other = scene.camera;
@@ -82,7 +82,51 @@ TEST(Determinism, KeptLightingEqualsLightingMadeAgain) {
     r.setVolume(&scene.gel);
     r.render(other, moved);
     EXPECT_TRUE(r.lastFrameStats().shadowMapsReused);
+    EXPECT_TRUE(r.lastFrameStats().lightVolumesReused);
+    VolumeData denser = scene.gel;
+    for (float& v : denser.density) v *= 1.5f;
+    r.setVolume(&denser);
+    r.render(other, moved);
+    EXPECT_TRUE(r.lastFrameStats().shadowMapsReused);
     EXPECT_FALSE(r.lastFrameStats().lightVolumesReused);
+}
+
+// Where only part of the gel changes (a cut, the vitrector's suction) under the same lamp and
+// casters, only the light voxels whose rays towards the lamp cross the change are made again:
+// the frame is the bytes a fresh renderer makes of the changed gel, over a sequence of changes
+// (each between two uploads, or two before one frame), and it differs from the last frame.
+TEST(Determinism, PartlyRemadeLightVolumesEqualLightVolumesMadeAgain) {
+    test::FullScene scene(48);
+    auto bytesEqual = [](const Image& a, const Image& b) {
+        return a.total() == b.total() && std::memcmp(a.data, b.data, a.total() * a.elemSize()) == 0;
+    };
+    Renderer r(test::sharedContext(), smallSettings());
+    scene.load(r);
+    Image last = r.render(scene.camera, scene.lights);
+    VolumeData gel = scene.gel;
+    // Blocks of 6^3 voxels made denser: in the middle, towards the lamp, off to one side.
+    const Eigen::Vector3i corners[] = {{21, 21, 21}, {30, 28, 26}, {8, 30, 20}, {36, 10, 30}};
+    for (int k = 0; k < 4; ++k) {
+        for (int z = 0; z < 6; ++z)
+            for (int y = 0; y < 6; ++y)
+                for (int x = 0; x < 6; ++x) {
+                    const Eigen::Vector3i v = corners[k] + Eigen::Vector3i(x, y, z);
+                    gel.at(v.x(), v.y(), v.z()) += 0.8f;
+                }
+        r.setVolume(&gel);
+        if (k == 2) continue;  // two changes before the next frame
+        const Image partial = r.render(scene.camera, scene.lights);
+        EXPECT_TRUE(r.lastFrameStats().lightVolumesPartial) << k;
+        EXPECT_TRUE(r.lastFrameStats().shadowMapsReused) << k;
+        Renderer fresh(test::sharedContext(), smallSettings());
+        scene.load(fresh);
+        fresh.setVolume(&gel);
+        const Image expected = fresh.render(scene.camera, scene.lights);
+        EXPECT_FALSE(fresh.lastFrameStats().lightVolumesPartial);
+        EXPECT_TRUE(bytesEqual(partial, expected)) << k;
+        EXPECT_FALSE(bytesEqual(partial, last)) << k;
+        last = partial;
+    }
 }
 
 // Run by IdenticalBytesAcrossThreadCounts in a child process (LP_NUM_THREADS must be set

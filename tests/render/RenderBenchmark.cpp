@@ -111,6 +111,43 @@ void VolumeSamples(benchmark::State& state) {
 }
 BENCHMARK(VolumeSamples)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
 
+// The gel changing under a still lamp and still instruments (a cut, suction at the tip): a
+// block of 8^3 voxels at the middle of the 128^3 grid (local, Arg 0) or every voxel (Arg 1)
+// made denser and lighter by turns. Each iteration uploads the gel and renders the frame; a
+// local change makes only the light voxels whose rays towards the lamp cross it again.
+void GelChange(benchmark::State& state) {
+    test::FullScene scene(128);
+    RenderSettings rs;
+    Renderer r(context(), rs);
+    scene.load(r);
+    r.render(scene.camera, scene.lights);
+    VolumeData gel = scene.gel;
+    const bool whole = state.range(0) != 0;
+    double lightMs = 0, frameMs = 0;
+    int frame = 0;
+    for (auto _ : state) {
+        const float f = (frame++ % 2) ? 1.0f / 1.25f : 1.25f;
+        if (whole) {
+            for (float& v : gel.density) v *= f;
+        } else {
+            for (int z = 60; z < 68; ++z)
+                for (int y = 60; y < 68; ++y)
+                    for (int x = 60; x < 68; ++x) gel.at(x, y, z) *= f;
+        }
+        const auto t0 = std::chrono::steady_clock::now();
+        r.setVolume(&gel);
+        Image img = r.render(scene.camera, scene.lights);
+        frameMs += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+                       .count();
+        benchmark::DoNotOptimize(img.data);
+        lightMs += r.lastFrameStats().lightVolumeMs;
+    }
+    const double n = double(state.iterations());
+    state.counters["light_ms"] = lightMs / n;
+    state.counters["upload_and_frame_ms"] = frameMs / n;
+}
+BENCHMARK(GelChange)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(5)->UseRealTime();
+
 // The ceiling: every pixel takes 256 trilinear samples of a 128^3 R16F texture along a
 // fixed ray and sums them; nothing else.
 void BareTextureLoop(benchmark::State& state) {
