@@ -162,7 +162,10 @@ void Renderer::setVolume(const VolumeData* volume) {
         s.volume.present = false;
         return;
     }
-    s.volume.upload(s.gl, *volume, s.settings.occupancyBlock, s.settings.lightVolumeMaxDim);
+    // The march tests a block at the middle of each pair of steps; its samples lie up to a
+    // step from there and read a voxel around them (shaders/volume.frag).
+    const int apron = 1 + int(std::ceil(s.settings.stepVoxels));
+    s.volume.upload(s.gl, *volume, s.settings.occupancyBlock, apron, s.settings.lightVolumeMaxDim);
 }
 
 void Renderer::setMeshes(std::vector<MeshInstance> instances) {

@@ -84,42 +84,54 @@ void main() {
     vec3 L = vec3(0.0);
     float samples = 0.0;
     // Segments end on multiples k dt of the distance from the eye (samples stay put as the
-    // box or the opaque depth moves); the first and last are clipped to the box and the opaque
-    // surface, so their lengths add up exactly. k counts, so rounding cannot stall the loop.
+    // box or the opaque depth moves), two at a time: pair j spans [2j dt, (2j + 2) dt], the
+    // density at the middle of each half, the lamps' light (which the light volumes hold at
+    // most RenderSettings::lightVolumeMaxDim voxels a side, half the density's resolution for
+    // a 128^3 grid, so one fetch per two steps) once, at 2j dt + dt, wherever the march
+    // enters or leaves the pair, so that skipping empty blocks moves no light sample. The
+    // first and last segments are clipped to the box and the opaque surface, so their lengths
+    // add up exactly (a segment clipped to nothing adds nothing); j counts, so rounding cannot
+    // stall the loop. The light's distance weight is divided out at each segment's middle.
     float t = tNear;
-    float k = floor(tNear / dt) + 1.0;
+    float j = floor(tNear / (2.0 * dt));
     while (t < tFar) {
-        float tNext = min(k * dt, tFar);
-        k += 1.0;
-        float h = tNext - t;
-        vec3 pIdx = o + d * (t + 0.5 * h);
-        if (!blockOccupied(pIdx)) {
-            t = max(skipEmptyBlock(o, invD, pIdx), tNext);
-            k = max(k, floor(t / dt) + 1.0);
+        float tMid = (2.0 * j + 1.0) * dt;
+        float tA = clamp(tMid, t, tFar), tB = min(tMid + dt, tFar);
+        j += 1.0;
+        float hA = tA - t, hB = tB - tA;
+        float sA = t + 0.5 * hA, sB = tA + 0.5 * hB;
+        vec3 pA = o + d * sA, pB = o + d * sB, pLight = o + d * tMid;
+        // Both samples lie within a step of the pair's middle, and the occupancy grid's
+        // maximum takes in a step and a voxel around each block (render/Renderer.cpp): below
+        // the cutoff there, neither sample adds anything.
+        if (!blockOccupied(pLight)) {
+            t = max(skipEmptyBlock(o, invD, pLight), tB);
+            j = max(j, floor(t / (2.0 * dt)));
             continue;
         }
-        t = tNext;
-        float rho = densityAt(pIdx);
-        samples += 1.0;
+        t = tB;
+        float rhoA = densityAt(pA), rhoB = densityAt(pB);
+        samples += (hA > 0.0 ? 1.0 : 0.0) + (hB > 0.0 ? 1.0 : 0.0);
         // Under the cutoff a sample adds nothing: a mask, not a branch (llvmpipe would run
         // the rest for the group of pixels anyway).
-        float on = rho >= uCutoff ? 1.0 : 0.0;
-        vec3 dT = exp(-sigmaT * (rho * h * on));
-        vec3 inScatter = ambient;
-        if (uLightCount > 0)
-        {
-            float s = t - 0.5 * h;
-            inScatter += textureLod(uInScatter, texFromIndex(pIdx), 0.0).rgb /
-                         (w0 + s * (w1 + s * w2));
-        }
-        vec3 highlight = vec3(0.0);
+        float onA = rhoA >= uCutoff ? 1.0 : 0.0, onB = rhoB >= uCutoff ? 1.0 : 0.0;
+        vec3 dTA = exp(-sigmaT * (rhoA * hA * onA)), dTB = exp(-sigmaT * (rhoB * hB * onB));
+        vec3 lamps = uLightCount > 0 ? textureLod(uInScatter, texFromIndex(pLight), 0.0).rgb
+                                     : vec3(0.0);
+        vec3 inScatterA = ambient + lamps / (w0 + sA * (w1 + sA * w2));
+        vec3 inScatterB = ambient + lamps / (w0 + sB * (w1 + sB * w2));
+        vec3 highlightA = vec3(0.0), highlightB = vec3(0.0);
 #if GEL_HIGHLIGHTS
         // llvmpipe runs both sides of every branch under a mask, so optional work is compiled
         // in or out rather than skipped at run time.
-        highlight = textureLod(uHighlight, texFromIndex(pIdx), 0.0).rgb * (min(h * voxelsPerMm, 1.0) * on);
+        vec3 highlight = textureLod(uHighlight, texFromIndex(pLight), 0.0).rgb;
+        highlightA = highlight * (min(hA * voxelsPerMm, 1.0) * onA);
+        highlightB = highlight * (min(hB * voxelsPerMm, 1.0) * onB);
 #endif
-        L += T * (albedo * inScatter * (vec3(1.0) - dT) + highlight);
-        T *= dT;
+        L += T * (albedo * inScatterA * (vec3(1.0) - dTA) + highlightA);
+        T *= dTA;
+        L += T * (albedo * inScatterB * (vec3(1.0) - dTB) + highlightB);
+        T *= dTB;
         if (max(T.r, max(T.g, T.b)) < uMinT) break;
     }
     float transmittance = (T.r + T.g + T.b) / 3.0;

@@ -3,7 +3,7 @@
 
 uniform int uHasVolume;
 uniform sampler3D uDensity;    // R16F, trilinear
-uniform sampler3D uOccupancy;  // R32F: max density of a block plus a one-voxel apron
+uniform sampler3D uOccupancy;  // R32F: max density of a block plus an apron (GpuVolume.h)
 uniform vec3 uDims;
 uniform float uOccBlock;  // block edge in voxels
 uniform mat4 uIndexFromWorld;

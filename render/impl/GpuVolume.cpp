@@ -28,23 +28,26 @@ void validate(const GlFunctions& gl, const VolumeData& volume) {
                          " voxels along an axis exceed the GL limit of " + std::to_string(max3d));
 }
 
-// Max density over each block of b^3 voxels plus a one-voxel apron (what trilinear filtering
-// inside the block can reach), so skipping a block below the cutoff is exact.
-std::vector<float> occupancyGrid(const VolumeData& volume, int b, const Eigen::Vector3i& od) {
+// Max density over each block of b^3 voxels plus an apron of `apron` voxels (what trilinear
+// filtering at the march's samples can reach from a point of the block), so skipping a block
+// below the cutoff is exact.
+std::vector<float> occupancyGrid(const VolumeData& volume, int b, int apron,
+                                 const Eigen::Vector3i& od) {
     const Eigen::Vector3i d = volume.dims;
     std::vector<float> occ(std::size_t(od.prod()), 0.0f);
     for (int bz = 0; bz < od.z(); ++bz)
         for (int by = 0; by < od.y(); ++by)
             for (int bx = 0; bx < od.x(); ++bx) {
                 float m = 0.0f;
-                const int z1 = std::min((bz + 1) * b, d.z() - 1),
-                          y1 = std::min((by + 1) * b, d.y() - 1),
-                          x1 = std::min((bx + 1) * b, d.x() - 1);
-                for (int z = std::max(bz * b - 1, 0); z <= z1; ++z)
-                    for (int y = std::max(by * b - 1, 0); y <= y1; ++y) {
+                const int z1 = std::min((bz + 1) * b - 1 + apron, d.z() - 1),
+                          y1 = std::min((by + 1) * b - 1 + apron, d.y() - 1),
+                          x1 = std::min((bx + 1) * b - 1 + apron, d.x() - 1);
+                for (int z = std::max(bz * b - apron, 0); z <= z1; ++z)
+                    for (int y = std::max(by * b - apron, 0); y <= y1; ++y) {
                         const float* row =
                             &volume.density[std::size_t(d.x()) * (y + std::size_t(d.y()) * z)];
-                        for (int x = std::max(bx * b - 1, 0); x <= x1; ++x) m = std::max(m, row[x]);
+                        for (int x = std::max(bx * b - apron, 0); x <= x1; ++x)
+                            m = std::max(m, row[x]);
                     }
                 occ[bx + std::size_t(od.x()) * (by + std::size_t(od.y()) * bz)] = m;
             }
@@ -54,7 +57,7 @@ std::vector<float> occupancyGrid(const VolumeData& volume, int b, const Eigen::V
 }  // namespace
 
 void GpuVolume::upload(const GlFunctions& gl, const VolumeData& volume, int occupancyBlock,
-                       int lightVolumeMaxDim) {
+                       int occupancyApron, int lightVolumeMaxDim) {
     validate(gl, volume);
     const Eigen::Vector3i d = volume.dims;
     // The voxels that changed, exactly (float against float): the light volumes need making
@@ -84,7 +87,7 @@ void GpuVolume::upload(const GlFunctions& gl, const VolumeData& volume, int occu
     }
     const int b = occupancyBlock;
     const Eigen::Vector3i od = (d.array() + b - 1) / b;
-    const std::vector<float> occ = occupancyGrid(volume, b, od);
+    const std::vector<float> occ = occupancyGrid(volume, b, occupancyApron, od);
     if (occupancy) gl.DeleteTextures(1, &occupancy);
     occupancy = makeTexture3D(gl, GL_R32F, od, GL_RED, GL_FLOAT, occ.data(), GL_NEAREST);
     // Light volumes: dims divided by the smallest integer that fits lightVolumeMaxDim.

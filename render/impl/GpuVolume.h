@@ -31,11 +31,12 @@ struct GpuVolume {
     std::vector<float> lastDensity;  // the last upload's densities, to find what changed
 
     /// Uploads a non-empty `volume` (in place when its dims are those of the last one), with
-    /// occupancy blocks of `occupancyBlock` voxels and light volumes of at most
+    /// occupancy blocks of `occupancyBlock` voxels (each the maximum over the block and
+    /// `occupancyApron` voxels around it) and light volumes of at most
     /// `lightVolumeMaxDim` voxels along an axis. Throws ValueError for inconsistent data or
     /// dims beyond the GL limit, before anything changes.
     void upload(const GlFunctions& gl, const VolumeData& volume, int occupancyBlock,
-                int lightVolumeMaxDim);
+                int occupancyApron, int lightVolumeMaxDim);
     void release(const GlFunctions& gl);
     void markLightVolumesMade() {
         allChanged = false;
