@@ -33,8 +33,8 @@ struct RenderSettings {
     int lightVolumeMaxDim = 64;
     int shadowMapSize = 1024;
     /// A spot with a source radius casts its soft shadow on the meshes as the mean of the hard
-    /// shadows from this many points spread over its disc (each a shadow map of
-    /// shadowMapSize^2 at 16 bits), 1..64; 0 for a hard shadow softened over 1.5 texels.
+    /// shadows from this many points spread over its disc (each a shadow map of shadowMapSize
+    /// up to 1024 texels square, 16 bits), 0..64; 0 for a hard shadow softened over 1.5 texels.
     int areaLightSamples = 32;
     /// Edge of the blocks of the empty-space-skipping occupancy grid, in voxels.
     int occupancyBlock = 8;

@@ -22,8 +22,10 @@ constexpr int kUnitDensity = 0, kUnitOccupancy = 1, kUnitInScatter = 2, kUnitHig
 constexpr int kMaxAreaSamples = 64;
 
 /// The edge of those maps: the centre's (RenderSettings::shadowMapSize) up to this, so that a
-/// lamp's maps stay within 64 x 2048^2 x 2 bytes (512 MiB; 256 MiB for the default 32 points).
-constexpr int kMaxAreaShadowSize = 2048;
+/// lamp's maps stay within 64 x 1024^2 x 2 bytes (128 MiB; 64 MiB for the default 32 points).
+/// Each point's hard edge is blurred over one of their texels, a small part of the penumbra
+/// the 32 points spread it over.
+constexpr int kMaxAreaShadowSize = 1024;
 
 /// Edge in texels of the tiles of a spot's shadow map that say where its soft shadow can fall
 /// (shaders/shadowtiles.comp; TILE in the shaders).
