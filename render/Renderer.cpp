@@ -218,8 +218,8 @@ Image Renderer::renderFrame(const Camera& camera, const Lights& lights, bool lin
     // Work not done twice: the shadow maps when neither the lights nor the casters moved, the
     // light volumes when the gel and its optics did not change either (a second camera on the
     // same scene: the stereo microscope's other eye), and where only part of the gel changed,
-    // only the light voxels whose rays towards the lamps cross it. The in-scatter towards the
-    // eye is redone.
+    // only the light voxels whose rays towards the lamps cross it; the in-scatter towards the
+    // eye likewise while the eye holds, else all of it.
     std::vector<double> shadowKey = shadowMapKey(f.lights, s.meshes, s.volume);
     const bool drawShadows = s.shadowKey.empty() || shadowKey != s.shadowKey;
     std::vector<double> lightKey = shadowKey;
