@@ -126,7 +126,8 @@ float meshVisibility(int i, vec3 p, vec3 n, bool soft) {
         // No caster within reach of p's tile: the whole disc is seen, and the loop (a trip
         // count of 0 for a group of pixels, which llvmpipe then skips) takes no lookups.
         ivec2 tiles = textureSize(uAreaTiles[i], 0);
-        float nearest = texelFetch(uAreaTiles[i], min(ivec2(uv * vec2(tiles)), tiles - 1), 0).r;
+        ivec2 tile = ivec2(uv / (uShadowTexel[i] * float(TILE)));  // TILE texels of the map
+        float nearest = texelFetch(uAreaTiles[i], min(tile, tiles - 1), 0).r;
         vec3 lv = (uShadowLightFromWorld[i] * vec4(p, 1.0)).xyz;
         float R = uLightSourceRadius[i];
         float areaBias =
