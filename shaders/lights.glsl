@@ -120,9 +120,10 @@ float meshVisibility(int i, vec3 p, vec3 n, bool soft) {
         // looked up in that point's map (the centre's view shifted by the point's offset o in
         // the light's x and y: uv from (x - o) / -z, depth |(x - o, z)|), with the bias above
         // for those maps' texels.
-        // Stratified over the disc, the mean converges to the area light's visibility, so the
-        // penumbra's width and profile follow the geometry (umbra, penumbra, a blocker that
-        // rises towards the lamp) with no estimate of the blocker's depth.
+        // Stratified over the disc, the mean converges to the area light's visibility (Heckbert
+        // and Herf 1997, scenes/README.md's references), so the penumbra's width and profile
+        // follow the geometry (umbra, penumbra, a blocker that rises towards the lamp) with no
+        // estimate of the blocker's depth.
         // No caster within reach of p's tile: the whole disc is seen, and the loop (a trip
         // count of 0 for a group of pixels, which llvmpipe then skips) takes no lookups.
         ivec2 tiles = textureSize(uAreaTiles[i], 0);
