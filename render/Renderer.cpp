@@ -250,8 +250,7 @@ Image Renderer::renderFrame(const Camera& camera, const Lights& lights, bool lin
     s.inScatterKey.clear();
     for (std::size_t i = 0; i < f.lights.size(); ++i)
         if (impl::wantsAreaShadow(f.lights[i], s.settings))
-            impl::ensureAreaShadowMaps(s.gl, s.targets, int(i), s.settings.areaLightSamples,
-                                       s.settings);
+            impl::ensureAreaShadowMaps(s.gl, s.targets, int(i), s.settings);
     auto t0 = Clock::now();
     impl::renderShadowMaps(f, drawShadows);
     s.stats.shadowMapMs = msSince(t0);

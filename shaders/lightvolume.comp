@@ -54,7 +54,7 @@ void fill(int i) {
     // Only part of the gel changed: a voxel whose ray towards the lamp misses it keeps its
     // value. A loop of 0 or 1 trips: llvmpipe runs an if's body for a whole group of
     // invocations, but skips a loop that none of them enters.
-    bool remake = uPartial == 0 || segmentMeetsBox(pIdx, dIdx, tEnd, uChangedLo, uChangedHi);
+    bool remake = uPartial == 0 || rayToLightMeetsChange(i, pIdx);
     for (int once = remake ? 1 : 0; once > 0; --once) fillAt(i, cell, pIdx, dIdx, tEnd);
 }
 

@@ -77,8 +77,9 @@ bool segmentMeetsBox(vec3 p, vec3 d, float tEnd, vec3 lo, vec3 hi) {
            min(min(tMax.x, tMax.y), min(tMax.z, tEnd));
 }
 
-// Whether the ray from pIdx towards light i (to the lamp, or out of the box for a directional
-// light) meets the changed voxels.
+// Whether the ray from pIdx towards light i (to the lamp, or on for a directional light) meets
+// the changed voxels: the one test lightvolume.comp and inscatter.comp both make, so that the
+// in-scatter is made again wherever its light voxels were.
 bool rayToLightMeetsChange(int i, vec3 pIdx) {
     vec3 dIdx;
     float tEnd;

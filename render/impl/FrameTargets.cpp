@@ -80,24 +80,26 @@ FrameTargets createFrameTargets(const GlFunctions& gl, const RenderSettings& rs)
     return t;
 }
 
-void ensureAreaShadowMaps(const GlFunctions& gl, FrameTargets& t, int slot, int layers,
+int areaShadowMapSize(const RenderSettings& rs) {
+    return std::min(rs.shadowMapSize, kMaxAreaShadowSize);
+}
+
+void ensureAreaShadowMaps(const GlFunctions& gl, FrameTargets& t, int slot,
                           const RenderSettings& rs) {
-    if (t.areaShadow[slot] != 0 && t.areaShadowLayers[slot] == layers) return;
-    if (t.areaShadow[slot] == 0) gl.GenTextures(1, &t.areaShadow[slot]);
+    if (t.areaShadow[slot] != 0) return;
+    gl.GenTextures(1, &t.areaShadow[slot]);
     gl.BindTexture(GL_TEXTURE_2D_ARRAY, t.areaShadow[slot]);
     // 16 bits of depth / far: steps of far / 65535, under a micrometre for an eye, far below
     // the lookups' bias (shaders/lights.glsl); half the memory of 32-bit floats.
-    t.areaShadowSize = std::min(rs.shadowMapSize, kMaxAreaShadowSize);
-    gl.TexImage3D(GL_TEXTURE_2D_ARRAY, 0, GL_DEPTH_COMPONENT16, t.areaShadowSize, t.areaShadowSize,
-                  layers, 0, GL_DEPTH_COMPONENT, GL_UNSIGNED_SHORT, nullptr);
+    const int size = areaShadowMapSize(rs);
+    gl.TexImage3D(GL_TEXTURE_2D_ARRAY, 0, GL_DEPTH_COMPONENT16, size, size, rs.areaLightSamples, 0,
+                  GL_DEPTH_COMPONENT, GL_UNSIGNED_SHORT, nullptr);
     gl.TexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
     gl.TexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
     gl.TexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
     gl.TexParameteri(GL_TEXTURE_2D_ARRAY, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
-    t.areaShadowLayers[slot] = layers;
     const int tiles = (rs.shadowMapSize + kShadowTile - 1) / kShadowTile;
-    if (t.areaTiles[slot] == 0)
-        t.areaTiles[slot] = makeTexture2D(gl, GL_R32F, tiles, tiles, GL_RED, GL_FLOAT, GL_NEAREST);
+    t.areaTiles[slot] = makeTexture2D(gl, GL_R32F, tiles, tiles, GL_RED, GL_FLOAT, GL_NEAREST);
 }
 
 void destroyFrameTargets(const GlFunctions& gl, FrameTargets& t) {

@@ -25,7 +25,6 @@ struct FrameTargets {
     // texture (made for the slots that need one, ensureAreaShadowMaps); drawn through one
     // framebuffer, a layer at a time.
     GLuint areaShadow[kMaxLights] = {}, areaShadowFbo = 0;
-    int areaShadowLayers[kMaxLights] = {}, areaShadowSize = 0;
     // Per tile of a spot's centre map, the nearest caster within the soft shadow's reach
     // (R32F; render/impl/ShadowPass.cpp).
     GLuint areaTiles[kMaxLights] = {};
@@ -37,9 +36,12 @@ struct FrameTargets {
 /// settings.shadowMapSize. Throws GlError when a framebuffer is incomplete.
 FrameTargets createFrameTargets(const GlFunctions& gl, const RenderSettings& settings);
 
-/// Makes light slot `slot`'s array of `layers` shadow maps (settings.shadowMapSize square up
-/// to kMaxAreaShadowSize, 16-bit linear depth) unless it has one of that many layers already.
-void ensureAreaShadowMaps(const GlFunctions& gl, FrameTargets& targets, int slot, int layers,
+/// The edge of a spot's disc-point shadow maps: settings.shadowMapSize up to kMaxAreaShadowSize.
+int areaShadowMapSize(const RenderSettings& settings);
+
+/// Makes light slot `slot`'s array of settings.areaLightSamples shadow maps
+/// (areaShadowMapSize square, 16-bit linear depth) and its tiles, unless it has them.
+void ensureAreaShadowMaps(const GlFunctions& gl, FrameTargets& targets, int slot,
                           const RenderSettings& settings);
 
 void destroyFrameTargets(const GlFunctions& gl, FrameTargets& targets);

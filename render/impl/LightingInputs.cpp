@@ -64,7 +64,7 @@ void setLightingUniforms(ShaderProgram& p, const Frame& f) {
         p.set("uShadowTexel" + k, 1.0f / float(rs.shadowMapSize));
         p.set("uShadowLightFromWorld" + k, l.shadowLightFromWorld);
         p.set("uAreaSamples" + k, l.areaSamples);
-        p.set("uAreaTexel" + k, 1.0f / float(std::max(f.targets.areaShadowSize, 1)));
+        p.set("uAreaTexel" + k, 1.0f / float(areaShadowMapSize(rs)));
         areaSamples = std::max(areaSamples, l.areaSamples);
     }
     if (areaSamples > 0) {

@@ -133,7 +133,7 @@ void drawAreaShadowMaps(const Frame& f, const GpuLight& l, int slot) {
         gl.FramebufferTextureLayer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, f.targets.areaShadow[slot],
                                    0, s);
         drawShadowMap(f, l, l.shadowClipFromLight * pointFromLight * l.shadowLightFromWorld,
-                      l.position + worldFromLight * offset, f.targets.areaShadowSize);
+                      l.position + worldFromLight * offset, areaShadowMapSize(f.settings));
     }
 }
 
@@ -214,8 +214,7 @@ void renderShadowMaps(Frame& f, bool draw) {
         GpuLight& l = f.lights[i];
         fitShadowFrustum(l, bounds);
         l.shadowed = l.wantsShadow && anyCaster;
-        l.areaSamples = l.shadowed && wantsAreaShadow(l, f.settings) &&
-                                f.targets.areaShadowLayers[i] == f.settings.areaLightSamples
+        l.areaSamples = l.shadowed && wantsAreaShadow(l, f.settings) && f.targets.areaShadow[i] != 0
                             ? f.settings.areaLightSamples
                             : 0;
         if (!l.shadowed || !draw) continue;

@@ -29,6 +29,11 @@ Image renderScene(GlContext& ctx) {
     return r.render(scene.camera, scene.lights);
 }
 
+bool bytesEqual(const Image& a, const Image& b) {
+    return a.total() == b.total() && a.elemSize() == b.elemSize() &&
+           std::memcmp(a.data, b.data, a.total() * a.elemSize()) == 0;
+}
+
 std::string outputDir() {
     const std::string dir = std::string(VITREO_BINARY_DIR) + "/test-output";
     std::filesystem::create_directories(dir);
@@ -55,9 +60,6 @@ TEST(Determinism, KeptLightingEqualsLightingMadeAgain) {
     test::FullScene scene(48);
     Camera other = scene.camera;
     other.eye += Eigen::Vector3f(1.5f, 0.0f, 0.0f);  // the stereo microscope's other eye
-    auto bytesEqual = [](const Image& a, const Image& b) {
-        return a.total() == b.total() && std::memcmp(a.data, b.data, a.total() * a.elemSize()) == 0;
-    };
     Renderer fresh(test::sharedContext(), smallSettings());
     scene.load(fresh);
     const Image expected = fresh.render(other, scene.lights);
@@ -97,9 +99,6 @@ TEST(Determinism, KeptLightingEqualsLightingMadeAgain) {
 // (each between two uploads, or two before one frame), and it differs from the last frame.
 TEST(Determinism, PartlyRemadeLightVolumesEqualLightVolumesMadeAgain) {
     test::FullScene scene(48);
-    auto bytesEqual = [](const Image& a, const Image& b) {
-        return a.total() == b.total() && std::memcmp(a.data, b.data, a.total() * a.elemSize()) == 0;
-    };
     Renderer r(test::sharedContext(), smallSettings());
     scene.load(r);
     Image last = r.render(scene.camera, scene.lights);
