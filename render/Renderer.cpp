@@ -162,9 +162,9 @@ void Renderer::setVolume(const VolumeData* volume) {
         s.volume.present = false;
         return;
     }
-    // The march tests a block at the middle of each pair of steps; its samples lie up to a
-    // step from there and read a voxel around them (shaders/volume.frag).
-    const int apron = 1 + int(std::ceil(s.settings.stepVoxels));
+    // The march tests a block at the middle of each four steps; its samples lie up to two
+    // steps from there and read a voxel around them (shaders/volume.frag).
+    const int apron = 1 + int(std::ceil(2.0f * s.settings.stepVoxels));
     s.volume.upload(s.gl, *volume, s.settings.occupancyBlock, apron, s.settings.lightVolumeMaxDim);
 }
 

@@ -5,8 +5,9 @@
 // scatter towards the camera, S = sum_i E_i T_i V_i p(cos theta_i) (E: irradiance, T: gel
 // transmittance, V: mesh shadow, p: the normalised Henyey-Greenstein phase towards the eye),
 // and the light they reflect off gel surfaces (normalised Blinn-Phong on the density gradient,
-// the cue that shows the nearly clear vitreous). The gel march then reads one texture per
-// sample instead of evaluating every lamp. S is stored times w = d^2 + R^2 of the first spot
+// the cue that shows the nearly clear vitreous). The gel march then reads a texture instead
+// of evaluating every lamp; with one lamp, one fetch gives both (the highlight's size in the
+// in-scatter's alpha). S is stored times w = d^2 + R^2 of the first spot
 // lamp (inScatterWeight), which takes out the one factor that varies faster than a light voxel
 // near the fibre: the march divides it out per sample, so the light stays smooth at the tip.
 layout(local_size_x = 8, local_size_y = 8, local_size_z = 4) in;
@@ -59,8 +60,17 @@ void scatterAt(ivec3 cell, vec3 pIdx, vec3 step) {
 #if LIGHT_COUNT > 2
     sum += scatteredFrom(2, cell, pWorld, dir, n, highlight);
 #endif
-    imageStore(uOut, cell, vec4(min(sum * inScatterWeight(pWorld), vec3(65000.0)), 1.0));
-    imageStore(uOutHighlight, cell, vec4(min(uSpecular * surface * highlight, vec3(65000.0)), 1.0));
+    vec3 inScatter = min(sum * inScatterWeight(pWorld), vec3(65000.0));
+    highlight = min(uSpecular * surface * highlight, vec3(65000.0));
+#if LIGHT_COUNT == 1
+    // One lamp: the highlight has the in-scatter's colour (both are the light reaching the
+    // voxel times a number), so its sum over the channels, in alpha, gives it whole, and the
+    // gel march takes both in one fetch (volume.frag, GEL_HIGHLIGHTS 2).
+    imageStore(uOut, cell, vec4(inScatter, highlight.r + highlight.g + highlight.b));
+#else
+    imageStore(uOut, cell, vec4(inScatter, 1.0));
+    imageStore(uOutHighlight, cell, vec4(highlight, 1.0));
+#endif
 }
 
 void main() {

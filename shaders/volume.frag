@@ -32,6 +32,51 @@ vec3 worldAt(vec2 pixel, float depth) {
     return w.xyz / w.w;
 }
 
+// The ray's constants for marchPair, set once in main.
+vec3 oTex, dTex;       // the ray in texture coordinates, per mm from the eye
+vec3 sigmaT, albedo;   // per mm per unit density; sigma_s / sigma_t
+vec3 ambient;          // the in-scatter of the microscope's and the globe's light
+float w0, w1, w2;      // the first spot's inScatterWeight along the ray: w0 + s (w1 + s w2)
+float voxelsPerMm;
+
+// One pair of segments, [a, b] and [b, c] (each possibly empty), lit by the lamps' light
+// fetched once, at tLight: Beer-Lambert per segment, dT = exp(-sigma_t rho h), the in-scatter
+// albedo S T (1 - dT); `counted` (0 or 1) counts its samples.
+void marchPair(float a, float b, float c, float tLight, float counted, inout vec3 T,
+               inout vec3 L, inout float samples) {
+    vec4 lamps = uLightCount > 0 ? textureLod(uInScatter, oTex + dTex * tLight, 0.0) : vec4(0.0);
+#if GEL_HIGHLIGHTS == 2
+    // One lamp: the highlight's channels sum to alpha, in the in-scatter's colour
+    // (inscatter.comp). Its size is interpolated as itself, not as a product.
+    vec3 highlight = lamps.rgb * (lamps.a / max(lamps.r + lamps.g + lamps.b, 1e-30));
+#elif GEL_HIGHLIGHTS == 1
+    vec3 highlight = textureLod(uHighlight, oTex + dTex * tLight, 0.0).rgb;
+#endif
+    float hA = b - a, hB = c - b;
+    float sA = a + 0.5 * hA, sB = b + 0.5 * hB;
+    float rhoA = textureLod(uDensity, oTex + dTex * sA, 0.0).r;
+    float rhoB = textureLod(uDensity, oTex + dTex * sB, 0.0).r;
+    samples += counted * ((hA > 0.0 ? 1.0 : 0.0) + (hB > 0.0 ? 1.0 : 0.0));
+    // Under the cutoff a sample adds nothing: a mask, not a branch (llvmpipe would run the
+    // rest for the group of pixels anyway).
+    float onA = rhoA >= uCutoff ? 1.0 : 0.0, onB = rhoB >= uCutoff ? 1.0 : 0.0;
+    vec3 dTA = exp(-sigmaT * (rhoA * hA * onA)), dTB = exp(-sigmaT * (rhoB * hB * onB));
+    // The distance weight at each segment's middle (a sample at a point lamp adds nothing).
+    float wA = max(w0 + sA * (w1 + sA * w2), 1e-12), wB = max(w0 + sB * (w1 + sB * w2), 1e-12);
+    vec3 emittedA = albedo * (ambient + lamps.rgb / wA) * (1.0 - dTA);
+    vec3 emittedB = albedo * (ambient + lamps.rgb / wB) * (1.0 - dTB);
+#if GEL_HIGHLIGHTS
+    // llvmpipe runs both sides of every branch under a mask, so optional work is compiled in
+    // or out rather than skipped at run time.
+    emittedA += highlight * (min(hA * voxelsPerMm, 1.0) * onA);
+    emittedB += highlight * (min(hB * voxelsPerMm, 1.0) * onB);
+#endif
+    L += T * emittedA;
+    T *= dTA;
+    L += T * emittedB;
+    T *= dTB;
+}
+
 void main() {
     ivec2 pix = ivec2(gl_FragCoord.xy);
     vec4 opaque = texelFetch(uOpaqueColor, pix, 0);
@@ -49,7 +94,7 @@ void main() {
     // March in index space; t is the world distance (mm) from the eye.
     vec3 o = (uIndexFromWorld * vec4(uEye, 1.0)).xyz;
     vec3 d = mat3(uIndexFromWorld) * dir;  // voxels per mm along the ray
-    float voxelsPerMm = length(d);
+    voxelsPerMm = length(d);
     vec3 invD = 1.0 / d;
     float tNear, tFar;
     if (!boxInterval(o, d, tNear, tFar)) {
@@ -60,13 +105,12 @@ void main() {
     tFar = min(tFar, tOpaque);
     float dt = uStep / voxelsPerMm;
     // Attenuation as the light rays' (lightvolume.comp); the in-scatter stays sigma_s S.
-    vec3 sigmaT = uAbsorption + uScattering * (1.0 - uForwardShare);
-    vec3 albedo = uScattering / max(sigmaT, vec3(1e-20));
+    sigmaT = uAbsorption + uScattering * (1.0 - uForwardShare);
+    albedo = uScattering / max(sigmaT, vec3(1e-20));
     // The microscope's light: coaxial, it travels along the rays, so reaches the camera
     // scattered straight back (cos theta = -1); otherwise an isotropic radiance.
-    vec3 ambient = uAmbientCoaxial != 0
-                       ? uAmbient * (uPhaseScale * phaseHG(uAnisotropy, -1.0))
-                       : uAmbient;
+    ambient = uAmbientCoaxial != 0 ? uAmbient * (uPhaseScale * phaseHG(uAnisotropy, -1.0))
+                                   : uAmbient;
     // The globe's interreflected light: a radiance E / pi from every direction, which any phase
     // function scatters unchanged.
     ambient += uPhaseScale * INV_PI * uInterreflection;
@@ -75,63 +119,47 @@ void main() {
     // |eye + s dir - lamp|^2 + R^2 = w0 + s (w1 + s) (1 without a spot in the first slot).
     bool weighted = uLightCount > 0 && uLightType[0] == LIGHT_SPOT;
     vec3 lampToEye = uEye - uLightPos[0];
-    float w0 = weighted ? dot(lampToEye, lampToEye) + uLightSourceRadius[0] * uLightSourceRadius[0]
-                        : 1.0;
-    float w1 = weighted ? 2.0 * dot(dir, lampToEye) : 0.0;
-    float w2 = weighted ? 1.0 : 0.0;
+    w0 = weighted ? dot(lampToEye, lampToEye) + uLightSourceRadius[0] * uLightSourceRadius[0]
+                  : 1.0;
+    w1 = weighted ? 2.0 * dot(dir, lampToEye) : 0.0;
+    w2 = weighted ? 1.0 : 0.0;
 
+    // Segments end on multiples k dt of the distance from the eye (samples stay put as the
+    // box or the opaque depth moves), four to an iteration: quad q spans [4q dt, (4q + 4) dt],
+    // the density at the middle of each segment, the lamps' light once per pair of segments,
+    // at (2j + 1) dt (the light volumes hold at most RenderSettings::lightVolumeMaxDim voxels
+    // a side, half the density's resolution for a 128^3 grid, so one fetch per light voxel),
+    // wherever the march enters or leaves the pair, so that skipping empty blocks moves no
+    // light sample. The segments are clipped to [t, tFar] (the box, the opaque surface, where
+    // a skip ended), so their lengths add up exactly (a segment clipped to nothing adds
+    // nothing); q counts, so rounding cannot stall the loop. The light's distance weight is
+    // divided out at each segment's middle. The march runs in texture coordinates.
+    oTex = texFromIndex(o);
+    dTex = d / uDims;
     vec3 T = vec3(1.0);
     vec3 L = vec3(0.0);
     float samples = 0.0;
-    // Segments end on multiples k dt of the distance from the eye (samples stay put as the
-    // box or the opaque depth moves), two at a time: pair j spans [2j dt, (2j + 2) dt], the
-    // density at the middle of each half, the lamps' light (which the light volumes hold at
-    // most RenderSettings::lightVolumeMaxDim voxels a side, half the density's resolution for
-    // a 128^3 grid, so one fetch per two steps) once, at 2j dt + dt, wherever the march
-    // enters or leaves the pair, so that skipping empty blocks moves no light sample. The
-    // first and last segments are clipped to the box and the opaque surface, so their lengths
-    // add up exactly (a segment clipped to nothing adds nothing); j counts, so rounding cannot
-    // stall the loop. The light's distance weight is divided out at each segment's middle.
     float t = tNear;
-    float j = floor(tNear / (2.0 * dt));
+    float q = floor(tNear / (4.0 * dt));
     while (t < tFar) {
-        float tMid = (2.0 * j + 1.0) * dt;
-        float tA = clamp(tMid, t, tFar), tB = min(tMid + dt, tFar);
-        j += 1.0;
-        float hA = tA - t, hB = tB - tA;
-        float sA = t + 0.5 * hA, sB = tA + 0.5 * hB;
-        vec3 pA = o + d * sA, pB = o + d * sB, pLight = o + d * tMid;
-        // Both samples lie within a step of the pair's middle, and the occupancy grid's
-        // maximum takes in a step and a voxel around each block (render/Renderer.cpp): below
-        // the cutoff there, neither sample adds anything.
-        if (!blockOccupied(pLight)) {
-            t = max(skipEmptyBlock(o, invD, pLight), tB);
-            j = max(j, floor(t / (2.0 * dt)));
-            continue;
-        }
-        t = tB;
-        float rhoA = densityAt(pA), rhoB = densityAt(pB);
-        samples += (hA > 0.0 ? 1.0 : 0.0) + (hB > 0.0 ? 1.0 : 0.0);
-        // Under the cutoff a sample adds nothing: a mask, not a branch (llvmpipe would run
-        // the rest for the group of pixels anyway).
-        float onA = rhoA >= uCutoff ? 1.0 : 0.0, onB = rhoB >= uCutoff ? 1.0 : 0.0;
-        vec3 dTA = exp(-sigmaT * (rhoA * hA * onA)), dTB = exp(-sigmaT * (rhoB * hB * onB));
-        vec3 lamps = uLightCount > 0 ? textureLod(uInScatter, texFromIndex(pLight), 0.0).rgb
-                                     : vec3(0.0);
-        vec3 inScatterA = ambient + lamps / (w0 + sA * (w1 + sA * w2));
-        vec3 inScatterB = ambient + lamps / (w0 + sB * (w1 + sB * w2));
-        vec3 highlightA = vec3(0.0), highlightB = vec3(0.0);
-#if GEL_HIGHLIGHTS
-        // llvmpipe runs both sides of every branch under a mask, so optional work is compiled
-        // in or out rather than skipped at run time.
-        vec3 highlight = textureLod(uHighlight, texFromIndex(pLight), 0.0).rgb;
-        highlightA = highlight * (min(hA * voxelsPerMm, 1.0) * onA);
-        highlightB = highlight * (min(hB * voxelsPerMm, 1.0) * onB);
-#endif
-        L += T * (albedo * inScatterA * (vec3(1.0) - dTA) + highlightA);
-        T *= dTA;
-        L += T * (albedo * inScatterB * (vec3(1.0) - dTB) + highlightB);
-        T *= dTB;
+        float t0 = 4.0 * q * dt;
+        q += 1.0;
+        float tStart = t, tEnd = min(t0 + 4.0 * dt, tFar);
+        vec3 pMid = o + d * (t0 + 2.0 * dt);
+        // Every sample of the quad lies within two steps of its middle, and the occupancy
+        // grid's maximum takes in two steps and a voxel around each block (render/Renderer.cpp):
+        // below the cutoff there, none adds anything.
+        bool occupied = blockOccupied(pMid);
+        t = occupied ? tEnd : max(skipEmptyBlock(o, invD, pMid), tEnd);
+        q = max(q, floor(t / (4.0 * dt)));
+        // A skipped quad is marched all the same, adding nothing (its densities are under the
+        // cutoff), and its samples are not counted: llvmpipe runs the code behind an if for
+        // the whole group of pixels, and a loop of 0 or 1 trips around it was slower.
+        float counted = occupied ? 1.0 : 0.0;
+        float c1 = clamp(t0 + dt, tStart, tEnd), c2 = clamp(t0 + 2.0 * dt, tStart, tEnd),
+              c3 = clamp(t0 + 3.0 * dt, tStart, tEnd);
+        marchPair(tStart, c1, c2, t0 + dt, counted, T, L, samples);
+        marchPair(c2, c3, tEnd, t0 + 3.0 * dt, counted, T, L, samples);
         if (max(T.r, max(T.g, T.b)) < uMinT) break;
     }
     float transmittance = (T.r + T.g + T.b) / 3.0;

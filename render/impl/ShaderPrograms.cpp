@@ -53,12 +53,15 @@ ShaderPrograms::ShaderPrograms(const GlFunctions& gl) {
         std::make_unique<ShaderProgram>(gl, volumeStages, defines + "#define GEL_HIGHLIGHTS 0\n");
     volumeHighlight =
         std::make_unique<ShaderProgram>(gl, volumeStages, defines + "#define GEL_HIGHLIGHTS 1\n");
+    volumeHighlightInAlpha =
+        std::make_unique<ShaderProgram>(gl, volumeStages, defines + "#define GEL_HIGHLIGHTS 2\n");
     encode = std::make_unique<ShaderProgram>(
         gl, Stages{{GL_VERTEX_SHADER, "fullscreen.vert"}, {GL_FRAGMENT_SHADER, "encode.frag"}},
         defines);
     shadowTiles = std::make_unique<ShaderProgram>(
         gl, Stages{{GL_COMPUTE_SHADER, "shadowtiles.comp"}}, defines);
-    for (ShaderProgram* p : {labels.get(), volume.get(), volumeHighlight.get(), encode.get()})
+    for (ShaderProgram* p : {labels.get(), volume.get(), volumeHighlight.get(),
+                             volumeHighlightInAlpha.get(), encode.get()})
         bindSamplerUnits(*p);
 }
 

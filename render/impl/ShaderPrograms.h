@@ -15,8 +15,9 @@ struct ShaderPrograms {
 
     std::unique_ptr<ShaderProgram> labels;  // mesh.vert + labels.frag
     std::unique_ptr<ShaderProgram> shadow;  // shadow.vert + shadow.frag
-    /// fullscreen.vert + volume.frag, without and with the gel's gradient highlights.
-    std::unique_ptr<ShaderProgram> volume, volumeHighlight;
+    /// fullscreen.vert + volume.frag: without the gel's gradient highlights, with them from
+    /// their own texture, and with them as the in-scatter's alpha (one light).
+    std::unique_ptr<ShaderProgram> volume, volumeHighlight, volumeHighlightInAlpha;
     std::unique_ptr<ShaderProgram> encode;       // fullscreen.vert + encode.frag
     std::unique_ptr<ShaderProgram> shadowTiles;  // shadowtiles.comp
 

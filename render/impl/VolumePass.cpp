@@ -20,7 +20,9 @@ void marchVolume(const Frame& f) {
     bindTexture(gl, kUnitOpaqueDepth, GL_TEXTURE_2D, f.targets.opaqueDepth);
     // The highlights are a separate program: llvmpipe runs both sides of a branch.
     const bool highlights = f.transfer.specular > 0.0f && !f.lights.empty();
-    ShaderProgram& p = highlights ? *f.programs.volumeHighlight : *f.programs.volume;
+    ShaderProgram& p = !highlights            ? *f.programs.volume
+                       : f.lights.size() == 1 ? *f.programs.volumeHighlightInAlpha
+                                              : *f.programs.volumeHighlight;
     setLightingUniforms(p, f);
     p.set("uWorldFromClip", f.worldFromClip);
     // Rays from the camera's axes rather than by unprojecting the far plane (shaders/volume.frag).
