@@ -18,8 +18,10 @@ struct GpuVolume {
     bool present = false;
     GLuint density = 0, occupancy = 0;
     GLuint lightVolume[kMaxLights] = {};
-    GLuint inScatter = 0;  // the lamps' light scattered towards the eye, per light voxel
-    GLuint highlight = 0;  // the lamps' light reflected off gel surfaces towards the eye
+    // The lamps' light scattered towards the eye, per light voxel; with one lamp its alpha is
+    // the highlight's sum over the channels (shaders/inscatter.comp).
+    GLuint inScatter = 0;
+    GLuint highlight = 0;  // the light reflected off gel surfaces towards the eye (2+ lamps)
     Eigen::Vector3i dims = Eigen::Vector3i::Zero(), occupancyDims = Eigen::Vector3i::Ones();
     Eigen::Vector3i lightVolumeDims = Eigen::Vector3i::Zero();
     Eigen::Affine3f worldFromIndex = Eigen::Affine3f::Identity();
