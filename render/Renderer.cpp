@@ -162,8 +162,9 @@ void Renderer::setVolume(const VolumeData* volume) {
         s.volume.present = false;
         return;
     }
-    // The march tests a block at the middle of each four steps; its samples lie up to two
-    // steps from there and read a voxel around them (shaders/volume.frag).
+    // The march skips the quads of four steps whose middle lies in an empty block, before the
+    // gel and after it; a quad's samples lie up to two steps from its middle and read a voxel
+    // around them (shaders/volume.frag).
     const int apron = 1 + int(std::ceil(2.0f * s.settings.stepVoxels));
     s.volume.upload(s.gl, *volume, s.settings.occupancyBlock, apron, s.settings.lightVolumeMaxDim);
 }

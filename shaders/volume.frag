@@ -5,8 +5,8 @@
 // scattering (Beer-Lambert per step: dT = exp(-sigma_t h), in-scatter albedo * S * T (1 - dT),
 // the form vdb_render integrates, S = sum_i E_i T_i V_i p(cos theta_i) precomputed per light
 // voxel by inscatter.comp, its distance weight divided out per sample), gradient highlights
-// (also per light voxel), stopping at the opaque depth, early ray termination and empty-space
-// skipping over the occupancy grid.
+// (also per light voxel), stopping at the opaque depth, early ray termination, and the empty
+// space before and after the gel skipped over the occupancy grid.
 uniform mat4 uWorldFromClip;
 uniform vec3 uEye;
 uniform mat3 uWorldRayFromNdc;  // camera axes scaled by tan(half fov)
@@ -41,9 +41,9 @@ float voxelsPerMm;
 
 // One pair of segments, [a, b] and [b, c] (each possibly empty), lit by the lamps' light
 // fetched once, at tLight: Beer-Lambert per segment, dT = exp(-sigma_t rho h), the in-scatter
-// albedo S T (1 - dT); `counted` (0 or 1) counts its samples.
-void marchPair(float a, float b, float c, float tLight, float counted, inout vec3 T,
-               inout vec3 L, inout float samples) {
+// albedo S T (1 - dT).
+void marchPair(float a, float b, float c, float tLight, inout vec3 T, inout vec3 L,
+               inout float samples) {
     vec4 lamps = uLightCount > 0 ? textureLod(uInScatter, oTex + dTex * tLight, 0.0) : vec4(0.0);
 #if GEL_HIGHLIGHTS == 2
     // One lamp: the highlight's channels sum to alpha, in the in-scatter's colour
@@ -56,7 +56,7 @@ void marchPair(float a, float b, float c, float tLight, float counted, inout vec
     float sA = a + 0.5 * hA, sB = b + 0.5 * hB;
     float rhoA = textureLod(uDensity, oTex + dTex * sA, 0.0).r;
     float rhoB = textureLod(uDensity, oTex + dTex * sB, 0.0).r;
-    samples += counted * ((hA > 0.0 ? 1.0 : 0.0) + (hB > 0.0 ? 1.0 : 0.0));
+    samples += (hA > 0.0 ? 1.0 : 0.0) + (hB > 0.0 ? 1.0 : 0.0);
     // Under the cutoff a sample adds nothing: a mask, not a branch (llvmpipe would run the
     // rest for the group of pixels anyway).
     float onA = rhoA >= uCutoff ? 1.0 : 0.0, onB = rhoB >= uCutoff ? 1.0 : 0.0;
@@ -141,25 +141,37 @@ void main() {
     float samples = 0.0;
     float t = tNear;
     float q = floor(tNear / (4.0 * dt));
+    // Every sample of a quad lies within two steps of its middle, and the occupancy grid's
+    // maximum takes in two steps and a voxel around each block (render/Renderer.cpp): a quad
+    // whose middle lies in a block under the cutoff adds nothing. So the march starts at the
+    // first quad whose block holds gel and ends with the last, skipping whole blocks before
+    // and after. Between them it marches every quad: testing each quad against the grid cost
+    // more than the stretches of clear gel it let the march skip.
+    while (t < tFar) {
+        vec3 pMid = o + d * ((4.0 * q + 2.0) * dt);
+        if (blockOccupied(pMid)) break;
+        t = max(skipEmptyBlock(o, invD, pMid), min((4.0 * q + 4.0) * dt, tFar));
+        q = max(q + 1.0, floor(t / (4.0 * dt)));
+    }
+    // From the far end: the quads whose middles lie in the empty block holding the last
+    // one's middle all add nothing; the march ends before the first of them.
+    float qLast = floor(tFar / (4.0 * dt));
+    while (qLast >= q && t < tFar) {
+        vec3 pMid = o + d * ((4.0 * qLast + 2.0) * dt);
+        if (blockOccupied(pMid)) break;
+        float kMin = min(ceil((enterBlock(o, invD, pMid) / dt - 2.0) / 4.0), qLast);
+        tFar = min(tFar, 4.0 * kMin * dt);
+        qLast = kMin - 1.0;
+    }
     while (t < tFar) {
         float t0 = 4.0 * q * dt;
         q += 1.0;
-        float tStart = t, tEnd = min(t0 + 4.0 * dt, tFar);
-        vec3 pMid = o + d * (t0 + 2.0 * dt);
-        // Every sample of the quad lies within two steps of its middle, and the occupancy
-        // grid's maximum takes in two steps and a voxel around each block (render/Renderer.cpp):
-        // below the cutoff there, none adds anything.
-        bool occupied = blockOccupied(pMid);
-        t = occupied ? tEnd : max(skipEmptyBlock(o, invD, pMid), tEnd);
-        q = max(q, floor(t / (4.0 * dt)));
-        // A skipped quad is marched all the same, adding nothing (its densities are under the
-        // cutoff), and its samples are not counted: llvmpipe runs the code behind an if for
-        // the whole group of pixels, and a loop of 0 or 1 trips around it was slower.
-        float counted = occupied ? 1.0 : 0.0;
-        float c1 = clamp(t0 + dt, tStart, tEnd), c2 = clamp(t0 + 2.0 * dt, tStart, tEnd),
-              c3 = clamp(t0 + 3.0 * dt, tStart, tEnd);
-        marchPair(tStart, c1, c2, t0 + dt, counted, T, L, samples);
-        marchPair(c2, c3, tEnd, t0 + 3.0 * dt, counted, T, L, samples);
+        float tStart = t;
+        t = min(t0 + 4.0 * dt, tFar);
+        float c1 = clamp(t0 + dt, tStart, t), c2 = clamp(t0 + 2.0 * dt, tStart, t),
+              c3 = clamp(t0 + 3.0 * dt, tStart, t);
+        marchPair(tStart, c1, c2, t0 + dt, T, L, samples);
+        marchPair(c2, c3, t, t0 + 3.0 * dt, T, L, samples);
         if (max(T.r, max(T.g, T.b)) < uMinT) break;
     }
     float transmittance = (T.r + T.g + T.b) / 3.0;

@@ -59,6 +59,15 @@ float skipEmptyBlock(vec3 o, vec3 invD, vec3 pIdx) {
     return exitT(o, invD, lo, hi);
 }
 
+// Where the ray enters the occupancy block containing pIdx (index-space parameter).
+float enterBlock(vec3 o, vec3 invD, vec3 pIdx) {
+    vec3 b = floor((pIdx + 0.5) / uOccBlock);
+    vec3 lo = b * uOccBlock - 0.5, hi = lo + uOccBlock;
+    vec3 t0 = (lo - o) * invD, t1 = (hi - o) * invD;
+    vec3 tMin = min(t0, t1);
+    return max(tMin.x, max(tMin.y, tMin.z));
+}
+
 // Only part of the gel changed since the light volumes were made (render/impl/LightVolumePass.h):
 // the voxels in [uChangedLo, uChangedHi] (index space, with the one voxel that trilinear
 // reads reach); the light volumes' voxels whose rays towards the lamps miss it keep their

@@ -1,7 +1,8 @@
 // Empty-space skipping changes no pixel: the full scene, with its gel cut away over a box whose
-// faces fall inside occupancy blocks, rendered with the occupancy grid's 8-voxel blocks and
-// with one block spanning the whole volume (nothing skipped) gives the same 8-bit image within
-// 1/255, and so no seam where blocks meet.
+// faces fall inside occupancy blocks, rendered with the occupancy grid's 8-voxel blocks (the
+// march skips the empty blocks before and after the gel along each ray) and with one block
+// spanning the whole volume (nothing skipped) gives the same 8-bit image within 1/255, and so
+// no seam where blocks meet.
 #include "tests/render/RenderTestScene.h"
 #include "tests/render/RenderTestUtil.h"
 
