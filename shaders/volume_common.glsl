@@ -42,6 +42,13 @@ float exitT(vec3 o, vec3 invD, vec3 lo, vec3 hi) {
     return min(tMax.x, min(tMax.y, tMax.z));
 }
 
+// Ray parameter where the ray o + t d (index space) enters the box [lo, hi].
+float entryT(vec3 o, vec3 invD, vec3 lo, vec3 hi) {
+    vec3 t0 = (lo - o) * invD, t1 = (hi - o) * invD;
+    vec3 tMin = min(t0, t1);
+    return max(tMin.x, max(tMin.y, tMin.z));
+}
+
 // Entry and exit of the volume box; returns false when missed.
 bool boxInterval(vec3 o, vec3 d, out float tNear, out float tFar) {
     vec3 invD = 1.0 / d;
@@ -52,20 +59,24 @@ bool boxInterval(vec3 o, vec3 d, out float tNear, out float tFar) {
     return tFar > max(tNear, 0.0);
 }
 
-// End of the empty occupancy block containing pIdx along the ray (index-space parameter).
+// The index-space box [lo, hi] of the occupancy block containing pIdx.
+void occupancyBlockAt(vec3 pIdx, out vec3 lo, out vec3 hi) {
+    lo = floor((pIdx + 0.5) / uOccBlock) * uOccBlock - 0.5;
+    hi = lo + uOccBlock;
+}
+
+// Where the ray leaves the occupancy block containing pIdx (index-space parameter).
 float skipEmptyBlock(vec3 o, vec3 invD, vec3 pIdx) {
-    vec3 b = floor((pIdx + 0.5) / uOccBlock);
-    vec3 lo = b * uOccBlock - 0.5, hi = lo + uOccBlock;
+    vec3 lo, hi;
+    occupancyBlockAt(pIdx, lo, hi);
     return exitT(o, invD, lo, hi);
 }
 
 // Where the ray enters the occupancy block containing pIdx (index-space parameter).
 float enterBlock(vec3 o, vec3 invD, vec3 pIdx) {
-    vec3 b = floor((pIdx + 0.5) / uOccBlock);
-    vec3 lo = b * uOccBlock - 0.5, hi = lo + uOccBlock;
-    vec3 t0 = (lo - o) * invD, t1 = (hi - o) * invD;
-    vec3 tMin = min(t0, t1);
-    return max(tMin.x, max(tMin.y, tMin.z));
+    vec3 lo, hi;
+    occupancyBlockAt(pIdx, lo, hi);
+    return entryT(o, invD, lo, hi);
 }
 
 // Only part of the gel changed since the light volumes were made (render/impl/LightVolumePass.h):

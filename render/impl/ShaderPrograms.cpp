@@ -47,22 +47,12 @@ ShaderPrograms::ShaderPrograms(const GlFunctions& gl) {
     shadow = std::make_unique<ShaderProgram>(
         gl, Stages{{GL_VERTEX_SHADER, "shadow.vert"}, {GL_FRAGMENT_SHADER, "shadow.frag"}},
         defines);
-    const Stages volumeStages{{GL_VERTEX_SHADER, "fullscreen.vert"},
-                              {GL_FRAGMENT_SHADER, "volume.frag"}};
-    volume =
-        std::make_unique<ShaderProgram>(gl, volumeStages, defines + "#define GEL_HIGHLIGHTS 0\n");
-    volumeHighlight =
-        std::make_unique<ShaderProgram>(gl, volumeStages, defines + "#define GEL_HIGHLIGHTS 1\n");
-    volumeHighlightInAlpha =
-        std::make_unique<ShaderProgram>(gl, volumeStages, defines + "#define GEL_HIGHLIGHTS 2\n");
     encode = std::make_unique<ShaderProgram>(
         gl, Stages{{GL_VERTEX_SHADER, "fullscreen.vert"}, {GL_FRAGMENT_SHADER, "encode.frag"}},
         defines);
     shadowTiles = std::make_unique<ShaderProgram>(
         gl, Stages{{GL_COMPUTE_SHADER, "shadowtiles.comp"}}, defines);
-    for (ShaderProgram* p : {labels.get(), volume.get(), volumeHighlight.get(),
-                             volumeHighlightInAlpha.get(), encode.get()})
-        bindSamplerUnits(*p);
+    for (ShaderProgram* p : {labels.get(), encode.get()}) bindSamplerUnits(*p);
 }
 
 namespace {
@@ -98,6 +88,13 @@ ShaderProgram& ShaderPrograms::lightVolume(const GlFunctions& gl, int slot) {
 ShaderProgram& ShaderPrograms::inScatter(const GlFunctions& gl, int lights) {
     return compiled(mInScatter[lights], gl, {{GL_COMPUTE_SHADER, "inscatter.comp"}},
                     define("LIGHT_COUNT", lights));
+}
+
+ShaderProgram& ShaderPrograms::volume(const GlFunctions& gl, GelHighlights highlights) {
+    const int h = static_cast<int>(highlights);
+    return compiled(mVolume[h], gl,
+                    {{GL_VERTEX_SHADER, "fullscreen.vert"}, {GL_FRAGMENT_SHADER, "volume.frag"}},
+                    define("GEL_HIGHLIGHTS", h));
 }
 
 }  // namespace vitreo::render::impl

@@ -18,11 +18,12 @@ void marchVolume(const Frame& f) {
     gl.Viewport(0, 0, rs.width, rs.height);
     bindTexture(gl, kUnitOpaqueColor, GL_TEXTURE_2D, f.targets.opaqueColor);
     bindTexture(gl, kUnitOpaqueDepth, GL_TEXTURE_2D, f.targets.opaqueDepth);
-    // The highlights are a separate program: llvmpipe runs both sides of a branch.
+    // The highlights are a separate program: llvmpipe runs both sides of a branch. With one
+    // lamp they come in the in-scatter's alpha (shaders/inscatter.comp writes them so).
     const bool highlights = f.transfer.specular > 0.0f && !f.lights.empty();
-    ShaderProgram& p = !highlights            ? *f.programs.volume
-                       : f.lights.size() == 1 ? *f.programs.volumeHighlightInAlpha
-                                              : *f.programs.volumeHighlight;
+    ShaderProgram& p = f.programs.volume(gl, !highlights            ? GelHighlights::None
+                                             : f.lights.size() == 1 ? GelHighlights::InScatterAlpha
+                                                                    : GelHighlights::OwnTexture);
     setLightingUniforms(p, f);
     p.set("uWorldFromClip", f.worldFromClip);
     // Rays from the camera's axes rather than by unprojecting the far plane (shaders/volume.frag).
