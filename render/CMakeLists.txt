@@ -8,6 +8,7 @@ set(VITREO_RENDER_SOURCES
     Mesh.cpp
     Renderer.cpp
     Volume.cpp
+    impl/DensityRecords.cpp
     impl/FrameTargets.cpp
     impl/GlObjects.cpp
     impl/GpuLights.cpp

@@ -82,7 +82,7 @@ public:
 
     const RenderSettings& settings() const;
 
-    /// Uploads the gel (R16F 3D texture plus its occupancy grid); nullptr or an empty volume
+    /// Uploads the gel (its density records and occupancy grid); nullptr or an empty volume
     /// removes it. A volume of the same dims as the last one is updated in place. Throws
     /// ValueError for inconsistent data.
     void setVolume(const VolumeData* volume);

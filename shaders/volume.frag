@@ -6,7 +6,8 @@
 // the form vdb_render integrates, S = sum_i E_i T_i V_i p(cos theta_i) precomputed per light
 // voxel by inscatter.comp, its distance weight divided out per sample), gradient highlights
 // (also per light voxel), stopping at the opaque depth, early ray termination, and the empty
-// space before and after the gel skipped over the occupancy grid.
+// space before and after the gel skipped over the occupancy grid. The density comes from its
+// records (volume_common.glsl), the light from textures.
 uniform mat4 uWorldFromClip;
 uniform vec3 uEye;
 uniform mat3 uWorldRayFromNdc;  // camera axes scaled by tan(half fov)
@@ -33,33 +34,41 @@ vec3 worldAt(vec2 pixel, float depth) {
 }
 
 // The ray's constants for marchPair, set once in main.
-vec3 oTex, dTex;       // the ray in texture coordinates, per mm from the eye
+vec3 oIdx, dIdx;       // the ray in index space, per mm from the eye
+vec3 oTex, dTex;       // the same in texture coordinates
 vec3 sigmaT, albedo;   // per mm per unit density; sigma_s / sigma_t
 vec3 ambient;          // the in-scatter of the microscope's and the globe's light
 float w0, w1, w2;      // the first spot's inScatterWeight along the ray: w0 + s (w1 + s w2)
 float voxelsPerMm;
+float cutoff, minT;    // uCutoff and uMinT, read once per ray
+bool anyLamp;          // uLightCount > 0
 
-// One pair of segments, [a, b] and [b, c] (each possibly empty), lit by the lamps' light
-// fetched once, at tLight: Beer-Lambert per segment, dT = exp(-sigma_t rho h), the in-scatter
-// albedo S T (1 - dT).
-void marchPair(float a, float b, float c, float tLight, inout vec3 T, inout vec3 L,
-               inout float samples) {
-    vec4 lamps = uLightCount > 0 ? textureLod(uInScatter, oTex + dTex * tLight, 0.0) : vec4(0.0);
+// The lamps' light at t along the ray: the in-scatter, and the highlight (GEL_HIGHLIGHTS).
+void lampsAt(float t, out vec4 lamps, out vec3 highlight) {
+    lamps = anyLamp ? textureLod(uInScatter, oTex + dTex * t, 0.0) : vec4(0.0);
 #if GEL_HIGHLIGHTS == 2
     // One lamp: the highlight's channels sum to alpha, in the in-scatter's colour
     // (inscatter.comp). Its size is interpolated as itself, not as a product.
-    vec3 highlight = lamps.rgb * (lamps.a / max(lamps.r + lamps.g + lamps.b, 1e-30));
+    highlight = lamps.rgb * (lamps.a / max(lamps.r + lamps.g + lamps.b, 1e-30));
 #elif GEL_HIGHLIGHTS == 1
-    vec3 highlight = textureLod(uHighlight, oTex + dTex * tLight, 0.0).rgb;
+    highlight = textureLod(uHighlight, oTex + dTex * t, 0.0).rgb;
+#else
+    highlight = vec3(0.0);
 #endif
+}
+
+// One pair of segments, [a, b] and [b, c] (each possibly empty), lit by the lamps' light
+// fetched once for both (lampsAt): Beer-Lambert per segment, dT = exp(-sigma_t rho h), the
+// in-scatter albedo S T (1 - dT).
+void marchPair(float a, float b, float c, vec4 lamps, vec3 highlight, inout vec3 T,
+               inout vec3 L, inout float samples) {
     float hA = b - a, hB = c - b;
     float sA = a + 0.5 * hA, sB = b + 0.5 * hB;
-    float rhoA = textureLod(uDensity, oTex + dTex * sA, 0.0).r;
-    float rhoB = textureLod(uDensity, oTex + dTex * sB, 0.0).r;
+    float rhoA = densityInGrid(oIdx + dIdx * sA), rhoB = densityInGrid(oIdx + dIdx * sB);
     samples += (hA > 0.0 ? 1.0 : 0.0) + (hB > 0.0 ? 1.0 : 0.0);
     // Under the cutoff a sample adds nothing: a mask, not a branch (llvmpipe would run the
     // rest for the group of pixels anyway).
-    float onA = rhoA >= uCutoff ? 1.0 : 0.0, onB = rhoB >= uCutoff ? 1.0 : 0.0;
+    float onA = rhoA >= cutoff ? 1.0 : 0.0, onB = rhoB >= cutoff ? 1.0 : 0.0;
     vec3 dTA = exp(-sigmaT * (rhoA * hA * onA)), dTB = exp(-sigmaT * (rhoB * hB * onB));
     // The distance weight at each segment's middle (a sample at a point lamp adds nothing).
     float wA = max(w0 + sA * (w1 + sA * w2), 1e-12), wB = max(w0 + sB * (w1 + sB * w2), 1e-12);
@@ -133,7 +142,13 @@ void main() {
     // light sample. The segments are clipped to [t, tFar] (the box, the opaque surface, where
     // a skip ended), so their lengths add up exactly (a segment clipped to nothing adds
     // nothing); q counts, so rounding cannot stall the loop. The light's distance weight is
-    // divided out at each segment's middle. The march runs in texture coordinates.
+    // divided out at each segment's middle. The density is read in index space, the light in
+    // texture coordinates.
+    cutoff = uCutoff;
+    minT = uMinT;
+    anyLamp = uLightCount > 0;
+    oIdx = o;
+    dIdx = d;
     oTex = texFromIndex(o);
     dTex = d / uDims;
     vec3 T = vec3(1.0);
@@ -170,9 +185,15 @@ void main() {
         t = min(t0 + 4.0 * dt, tFar);
         float c1 = clamp(t0 + dt, tStart, t), c2 = clamp(t0 + 2.0 * dt, tStart, t),
               c3 = clamp(t0 + 3.0 * dt, tStart, t);
-        marchPair(tStart, c1, c2, t0 + dt, T, L, samples);
-        marchPair(c2, c3, t, t0 + 3.0 * dt, T, L, samples);
-        if (max(T.r, max(T.g, T.b)) < uMinT) break;
+        // Both pairs' light first: each lookup is a call in llvmpipe, which saves the march's
+        // state around it; two calls back to back save it once.
+        vec4 lamps1, lamps2;
+        vec3 highlight1, highlight2;
+        lampsAt(t0 + dt, lamps1, highlight1);
+        lampsAt(t0 + 3.0 * dt, lamps2, highlight2);
+        marchPair(tStart, c1, c2, lamps1, highlight1, T, L, samples);
+        marchPair(c2, c3, t, lamps2, highlight2, T, L, samples);
+        if (all(lessThan(T, vec3(minT)))) break;
     }
     float transmittance = (T.r + T.g + T.b) / 3.0;
     outColor = vec4(L + T * opaque.rgb, 1.0 - transmittance * (1.0 - opaque.a));

@@ -2,7 +2,9 @@
 // Index space: voxel centres at integer (i, j, k), the texture spanning [-0.5, dims - 0.5].
 
 uniform int uHasVolume;
-uniform sampler3D uDensity;    // R16F, trilinear
+// The density as records of four (render/impl/DensityRecords.h): record floor(p) + 1 and the
+// one above it in z hold the eight densities a trilinear lookup at p takes.
+layout(rgba32f, binding = DENSITY_RECORDS_UNIT) readonly uniform image3D uDensityRecords;
 uniform sampler3D uOccupancy;  // R32F: max density of a block plus an apron (GpuVolume.h)
 uniform vec3 uDims;
 uniform float uOccBlock;  // block edge in voxels
@@ -23,9 +25,24 @@ vec3 texFromIndex(vec3 pIdx) {
     return (pIdx + 0.5) / uDims;
 }
 
-// textureLod: no implicit derivatives, which llvmpipe computes slowly in divergent loops.
+// The density at pIdx, trilinear with GL's clamp to edge, for pIdx in [-1, dims] (the records'
+// padding replicates the grid's faces). Two image loads: llvmpipe inlines them, where it
+// would call a function for each texture lookup (Mesa's gallivm/lp_bld_sample_soa.c).
+float densityInGrid(vec3 pIdx) {
+    vec3 u = pIdx + 1.0;
+    vec3 i0 = floor(u);
+    vec3 f = u - i0;
+    ivec3 i = ivec3(i0);
+    vec4 below = imageLoad(uDensityRecords, i);
+    vec4 above = imageLoad(uDensityRecords, ivec3(i.xy, i.z + 1));
+    vec4 atZ = mix(below, above, f.z);         // (x0 y0, x1 y0, x0 y1, x1 y1)
+    vec2 atX = mix(atZ.xz, atZ.yw, f.x);       // (y0, y1)
+    return mix(atX.x, atX.y, f.y);
+}
+
+// The same anywhere: beyond the grid, its faces' density.
 float densityAt(vec3 pIdx) {
-    return textureLod(uDensity, texFromIndex(pIdx), 0.0).r;
+    return densityInGrid(clamp(pIdx, vec3(-0.5), uDims - 0.5));
 }
 
 uniform ivec3 uOccDims;

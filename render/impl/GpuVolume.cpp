@@ -8,6 +8,7 @@
 
 #include "render/Error.h"
 #include "render/Volume.h"
+#include "render/impl/DensityRecords.h"
 #include "render/impl/GlObjects.h"
 
 namespace vitreo::render::impl {
@@ -23,9 +24,11 @@ void validate(const GlFunctions& gl, const VolumeData& volume) {
         throw ValueError("volume: worldFromIndex must be finite and invertible");
     GLint max3d = 0;
     gl.GetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &max3d);
-    if (volume.dims.maxCoeff() > max3d)
+    // The density records pad the grid by up to two voxels along an axis (DensityRecords.h).
+    if (densityRecordDims(volume.dims).maxCoeff() > max3d)
         throw ValueError("volume: " + std::to_string(volume.dims.maxCoeff()) +
-                         " voxels along an axis exceed the GL limit of " + std::to_string(max3d));
+                         " voxels along an axis exceed the GL limit of " +
+                         std::to_string(max3d - 2));
 }
 
 // Max density over each block of b^3 voxels plus an apron of `apron` voxels (what trilinear
@@ -61,29 +64,48 @@ void GpuVolume::upload(const GlFunctions& gl, const VolumeData& volume, int occu
     validate(gl, volume);
     const Eigen::Vector3i d = volume.dims;
     // The voxels that changed, exactly (float against float): the light volumes need making
-    // again only where a ray towards a lamp crosses them (shaders/lightvolume.comp).
-    if (present && dims == d && worldFromIndex.matrix() == volume.worldFromIndex.matrix() &&
-        lastDensity.size() == volume.density.size()) {
+    // again only where a ray towards a lamp crosses them (shaders/lightvolume.comp), and the
+    // density records only in the layers that read them.
+    Eigen::AlignedBox3i sinceLast;
+    const bool inPlace = present && dims == d && densityRecords &&
+                         worldFromIndex.matrix() == volume.worldFromIndex.matrix() &&
+                         lastDensity.size() == volume.density.size();
+    if (inPlace) {
         for (int z = 0; z < d.z(); ++z)
             for (int y = 0; y < d.y(); ++y) {
                 const std::size_t row = std::size_t(d.x()) * (y + std::size_t(d.y()) * z);
                 const float* now = &volume.density[row];
                 const float* before = &lastDensity[row];
                 for (int x = 0; x < d.x(); ++x)
-                    if (now[x] != before[x]) changed.extend(Eigen::Vector3i(x, y, z));
+                    if (now[x] != before[x]) sinceLast.extend(Eigen::Vector3i(x, y, z));
             }
+        if (!sinceLast.isEmpty()) changed.extend(sinceLast);
     } else {
         allChanged = true;
     }
     lastDensity = volume.density;
-    if (present && dims == d && density) {
-        gl.BindTexture(GL_TEXTURE_3D, density);
-        gl.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
-        gl.TexSubImage3D(GL_TEXTURE_3D, 0, 0, 0, 0, d.x(), d.y(), d.z(), GL_RED, GL_FLOAT,
-                         volume.density.data());
+    // Record layer Z reads grid layer Z - 1 (clamped): the layers from the first changed one
+    // to the one after the last, and the padding layer beyond an edge that changed.
+    const Eigen::Vector3i rd = densityRecordDims(d);
+    int zFirst = 0, zLast = rd.z() - 1;
+    if (inPlace) {
+        if (sinceLast.isEmpty()) {
+            zLast = -1;
+        } else {
+            zFirst = sinceLast.min().z() == 0 ? 0 : sinceLast.min().z() + 1;
+            zLast = sinceLast.max().z() == d.z() - 1 ? rd.z() - 1 : sinceLast.max().z() + 1;
+        }
     } else {
-        if (density) gl.DeleteTextures(1, &density);
-        density = makeTexture3D(gl, GL_R16F, d, GL_RED, GL_FLOAT, volume.density.data(), GL_LINEAR);
+        if (densityRecords) gl.DeleteTextures(1, &densityRecords);
+        densityRecords = makeTexture3D(gl, GL_RGBA32F, rd, GL_RGBA, GL_FLOAT, nullptr, GL_NEAREST);
+    }
+    gl.BindTexture(GL_TEXTURE_3D, densityRecords);
+    gl.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    std::vector<float> layer;
+    for (int z = zFirst; z <= zLast; ++z) {
+        densityRecordLayer(volume.density, d, z, layer);
+        gl.TexSubImage3D(GL_TEXTURE_3D, 0, 0, 0, z, rd.x(), rd.y(), 1, GL_RGBA, GL_FLOAT,
+                         layer.data());
     }
     const int b = occupancyBlock;
     const Eigen::Vector3i od = (d.array() + b - 1) / b;
@@ -112,7 +134,7 @@ void GpuVolume::upload(const GlFunctions& gl, const VolumeData& volume, int occu
 }
 
 void GpuVolume::release(const GlFunctions& gl) {
-    GLuint tex[] = {density, occupancy, inScatter, highlight};
+    GLuint tex[] = {densityRecords, occupancy, inScatter, highlight};
     gl.DeleteTextures(4, tex);
     gl.DeleteTextures(kMaxLights, lightVolume);
     *this = GpuVolume{};

@@ -1,4 +1,4 @@
-// The gel on the GPU: its density texture, the occupancy grid for empty-space skipping, and
+// The gel on the GPU: its density records, the occupancy grid for empty-space skipping, and
 // the per-frame light volumes (one per light slot) with the in-scatter and highlight volumes.
 #pragma once
 
@@ -16,7 +16,10 @@ namespace vitreo::render::impl {
 
 struct GpuVolume {
     bool present = false;
-    GLuint density = 0, occupancy = 0;
+    // The density as trilinear records (DensityRecords.h; RGBA32F, read as an image: llvmpipe
+    // samples textures through a function call, but inlines image loads).
+    GLuint densityRecords = 0;
+    GLuint occupancy = 0;
     GLuint lightVolume[kMaxLights] = {};
     // The lamps' light scattered towards the eye, per light voxel; with one lamp its alpha is
     // the highlight's sum over the channels (shaders/inscatter.comp).

@@ -15,7 +15,10 @@ void bindLightingTextures(const Frame& f) {
     const GlFunctions& gl = f.gl;
     const FrameTargets& t = f.targets;
     const GpuVolume& v = f.volume;
-    bindTexture(gl, kUnitDensity, GL_TEXTURE_3D, v.present ? v.density : t.dummy3d);
+    // Read only where the gel is present (uHasVolume), so no placeholder is bound without it.
+    if (v.present)
+        gl.BindImageTexture(kImageDensityRecords, v.densityRecords, 0, GL_TRUE, 0, GL_READ_ONLY,
+                            GL_RGBA32F);
     bindTexture(gl, kUnitOccupancy, GL_TEXTURE_3D, v.present ? v.occupancy : t.dummy3d);
     for (int i = 0; i < kMaxLights; ++i) {
         const bool sh = i < int(f.lights.size()) && f.lights[i].shadowed;

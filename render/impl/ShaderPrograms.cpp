@@ -13,14 +13,14 @@ namespace {
 
 std::string commonDefines() {
     return "#define MAX_LIGHTS " + std::to_string(kMaxLights) + "\n#define MAX_AREA_SAMPLES " +
-           std::to_string(kMaxAreaSamples) + "\n#define TILE " + std::to_string(kShadowTile) + "\n";
+           std::to_string(kMaxAreaSamples) + "\n#define TILE " + std::to_string(kShadowTile) +
+           "\n#define DENSITY_RECORDS_UNIT " + std::to_string(kImageDensityRecords) + "\n";
 }
 
 using Stages = std::vector<std::pair<GLenum, std::string>>;
 
 void bindSamplerUnits(ShaderProgram& p) {
     p.use();
-    p.set("uDensity", kUnitDensity);
     p.set("uOccupancy", kUnitOccupancy);
     p.set("uOpaqueColor", kUnitOpaqueColor);
     p.set("uOpaqueDepth", kUnitOpaqueDepth);

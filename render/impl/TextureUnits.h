@@ -10,12 +10,16 @@ constexpr int kMaxLights = Lights::kMaxSpotLights + Lights::kMaxDirectionalLight
 
 // Texture units, fixed per role (each sampler uniform has its own unit). The gel march's
 // samplers come first: llvmpipe generates much slower code for high sampler units.
-constexpr int kUnitDensity = 0, kUnitOccupancy = 1, kUnitInScatter = 2, kUnitHighlight = 3,
-              kUnitOpaqueColor = 4, kUnitOpaqueDepth = 5, kUnitLightVolume = 6,
+constexpr int kUnitOccupancy = 0, kUnitInScatter = 1, kUnitHighlight = 2, kUnitOpaqueColor = 3,
+              kUnitOpaqueDepth = 4, kUnitLightVolume = 5,
               kUnitShadowDepth = kUnitLightVolume + kMaxLights,
               kUnitShadowCompare = kUnitShadowDepth + kMaxLights,
               kUnitMaterial = kUnitShadowCompare + kMaxLights, kUnitLinear = kUnitMaterial + 1,
               kUnitAreaShadow = kUnitLinear + 1, kUnitAreaTiles = kUnitAreaShadow + kMaxLights;
+
+/// The image unit of the gel's density records (GpuVolume::densityRecords; DENSITY_RECORDS_UNIT
+/// in the shaders). Units 0 and 1 are the compute passes' outputs.
+constexpr int kImageDensityRecords = 2;
 
 /// The most points of a lamp's disc whose shadow maps make its soft shadow
 /// (RenderSettings::areaLightSamples; MAX_AREA_SAMPLES in the shaders).

@@ -1,5 +1,6 @@
 vitreo_add_test_suite(vitreo_tests_render
-  BadInputTest.cpp BeerLambertTest.cpp DeterminismTest.cpp EmptySpaceTest.cpp GelHighlightTest.cpp
+  BadInputTest.cpp BeerLambertTest.cpp DensityRecordsTest.cpp DeterminismTest.cpp EmptySpaceTest.cpp
+  GelHighlightTest.cpp
   MeshCacheTest.cpp
   RadiometryTest.cpp
   ShadowPenumbraTest.cpp SmokeTest.cpp SpotShadowTest.cpp)

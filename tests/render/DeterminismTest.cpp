@@ -103,9 +103,11 @@ TEST(Determinism, PartlyRemadeLightVolumesEqualLightVolumesMadeAgain) {
     scene.load(r);
     Image last = r.render(scene.camera, scene.lights);
     VolumeData gel = scene.gel;
-    // Blocks of 6^3 voxels made denser: in the middle, towards the lamp, off to one side.
-    const Eigen::Vector3i corners[] = {{21, 21, 21}, {30, 28, 26}, {8, 30, 20}, {36, 10, 30}};
-    for (int k = 0; k < 4; ++k) {
+    // Blocks of 6^3 voxels made denser: in the middle, towards the lamp, off to one side, and
+    // on the grid's first and last layers (the density records pad the grid beyond them).
+    const Eigen::Vector3i corners[] = {{21, 21, 21}, {30, 28, 26}, {8, 30, 20},
+                                       {36, 10, 30}, {20, 18, 0},  {18, 22, 42}};
+    for (int k = 0; k < 6; ++k) {
         for (int z = 0; z < 6; ++z)
             for (int y = 0; y < 6; ++y)
                 for (int x = 0; x < 6; ++x) {
@@ -125,6 +127,40 @@ TEST(Determinism, PartlyRemadeLightVolumesEqualLightVolumesMadeAgain) {
         EXPECT_TRUE(bytesEqual(partial, expected)) << k;
         EXPECT_FALSE(bytesEqual(partial, last)) << k;
         last = partial;
+    }
+}
+
+// A gel updated in place where it changed, its first or last layer included (the density
+// records pad the grid beyond them, render/impl/DensityRecords.h), is the bytes a fresh
+// renderer makes of it: a slab seen face on, so that the rays cross both faces.
+TEST(Determinism, UpdatedInPlaceEqualsUploadedAfreshOnTheGridsFaces) {
+    RenderSettings rs;
+    rs.width = 64;
+    rs.height = 48;
+    TransferFunction tf;
+    tf.absorption = Eigen::Vector3f(0.6f, 0.7f, 0.8f);
+    tf.scattering = Eigen::Vector3f::Zero();
+    const Camera camera = Camera::lookAt({0.3f, 0.2f, 12}, {0, 0, 0}, {0, 1, 0}, 12.0f);
+    VolumeData gel = test::centredVolume({24, 24, 8}, 0.25f, 1.0f);
+    for (int z = 0; z < 8; ++z)
+        for (int y = 0; y < 24; ++y)
+            for (int x = 0; x < 24; ++x)
+                gel.at(x, y, z) = 0.5f + 0.05f * float((x * 7 + y * 3 + z) % 11);
+    Renderer r(test::sharedContext(), rs);
+    r.setTransferFunction(tf);
+    r.setVolume(&gel);
+    Image last = r.renderLinear(camera, Lights{});
+    for (int layer : {0, 7, 3}) {
+        for (int y = 4; y < 20; ++y)
+            for (int x = 4; x < 20; ++x) gel.at(x, y, layer) += 1.5f;
+        r.setVolume(&gel);
+        const Image updated = r.renderLinear(camera, Lights{});
+        Renderer fresh(test::sharedContext(), rs);
+        fresh.setTransferFunction(tf);
+        fresh.setVolume(&gel);
+        EXPECT_TRUE(bytesEqual(updated, fresh.renderLinear(camera, Lights{}))) << layer;
+        EXPECT_FALSE(bytesEqual(updated, last)) << layer;
+        last = updated;
     }
 }
 

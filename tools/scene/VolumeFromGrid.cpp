@@ -20,9 +20,9 @@ void checkDenseCopyFits(const openvdb::CoordBBox& box, const std::string& where)
     // The dense copy holds the whole active bounding box: a grid of one huge tile is a few bytes
     // in its file and could be more than the machine's memory here. Per voxel: the copy's
     // float, the renderer's float of the last upload (what changed between frames) and its
-    // 16-bit texture.
+    // density record of four floats (render/impl/DensityRecords.h).
     const openvdb::Coord dim = box.dim();
-    const double bytesPerVoxel = 2 * sizeof(float) + 2;
+    const double bytesPerVoxel = 6 * sizeof(float);
     checkMemoryNeed(double(dim.x()) * double(dim.y()) * double(dim.z()) * bytesPerVoxel, where,
                     "its active region of " + std::to_string(dim.x()) + " x " +
                         std::to_string(dim.y()) + " x " + std::to_string(dim.z()) +
