@@ -101,17 +101,20 @@ void main() {
     float tOpaque = depth < 1.0 ? length(worldAt(gl_FragCoord.xy, depth) - uEye) : 1e30;
 
     // March in index space; t is the world distance (mm) from the eye.
-    vec3 o = (uIndexFromWorld * vec4(uEye, 1.0)).xyz;
-    vec3 d = mat3(uIndexFromWorld) * dir;  // voxels per mm along the ray
-    voxelsPerMm = length(d);
-    vec3 invD = 1.0 / d;
+    oIdx = (uIndexFromWorld * vec4(uEye, 1.0)).xyz;
+    dIdx = mat3(uIndexFromWorld) * dir;  // voxels per mm along the ray
+    voxelsPerMm = length(dIdx);
+    vec3 invD = 1.0 / dIdx;
     float tNear, tFar;
-    if (!boxInterval(o, d, tNear, tFar)) {
+    if (!boxInterval(oIdx, dIdx, tNear, tFar)) {
         outColor = opaque;
         return;
     }
     tNear = max(tNear, 0.0);
     tFar = min(tFar, tOpaque);
+    cutoff = uCutoff;
+    minT = uMinT;
+    anyLamp = uLightCount > 0;
     float dt = uStep / voxelsPerMm;
     // Attenuation as the light rays' (lightvolume.comp); the in-scatter stays sigma_s S.
     sigmaT = uAbsorption + uScattering * (1.0 - uForwardShare);
@@ -126,7 +129,7 @@ void main() {
 
     // inScatterWeight along the ray: a quadratic in the distance s from the eye,
     // |eye + s dir - lamp|^2 + R^2 = w0 + s (w1 + s) (1 without a spot in the first slot).
-    bool weighted = uLightCount > 0 && uLightType[0] == LIGHT_SPOT;
+    bool weighted = anyLamp && uLightType[0] == LIGHT_SPOT;
     vec3 lampToEye = uEye - uLightPos[0];
     w0 = weighted ? dot(lampToEye, lampToEye) + uLightSourceRadius[0] * uLightSourceRadius[0]
                   : 1.0;
@@ -144,13 +147,8 @@ void main() {
     // nothing); q counts, so rounding cannot stall the loop. The light's distance weight is
     // divided out at each segment's middle. The density is read in index space, the light in
     // texture coordinates.
-    cutoff = uCutoff;
-    minT = uMinT;
-    anyLamp = uLightCount > 0;
-    oIdx = o;
-    dIdx = d;
-    oTex = texFromIndex(o);
-    dTex = d / uDims;
+    oTex = texFromIndex(oIdx);
+    dTex = dIdx / uDims;
     vec3 T = vec3(1.0);
     vec3 L = vec3(0.0);
     float samples = 0.0;
@@ -163,18 +161,18 @@ void main() {
     // and after. Between them it marches every quad: testing each quad against the grid cost
     // more than the stretches of clear gel it let the march skip.
     while (t < tFar) {
-        vec3 pMid = o + d * ((4.0 * q + 2.0) * dt);
+        vec3 pMid = oIdx + dIdx * ((4.0 * q + 2.0) * dt);
         if (blockOccupied(pMid)) break;
-        t = max(skipEmptyBlock(o, invD, pMid), min((4.0 * q + 4.0) * dt, tFar));
+        t = max(skipEmptyBlock(oIdx, invD, pMid), min((4.0 * q + 4.0) * dt, tFar));
         q = max(q + 1.0, floor(t / (4.0 * dt)));
     }
     // From the far end: the quads whose middles lie in the empty block holding the last
     // one's middle all add nothing; the march ends before the first of them.
     float qLast = floor(tFar / (4.0 * dt));
     while (qLast >= q && t < tFar) {
-        vec3 pMid = o + d * ((4.0 * qLast + 2.0) * dt);
+        vec3 pMid = oIdx + dIdx * ((4.0 * qLast + 2.0) * dt);
         if (blockOccupied(pMid)) break;
-        float kMin = min(ceil((enterBlock(o, invD, pMid) / dt - 2.0) / 4.0), qLast);
+        float kMin = min(ceil((enterBlock(oIdx, invD, pMid) / dt - 2.0) / 4.0), qLast);
         tFar = min(tFar, 4.0 * kMin * dt);
         qLast = kMin - 1.0;
     }
