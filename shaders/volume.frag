@@ -37,6 +37,7 @@ vec3 worldAt(vec2 pixel, float depth) {
 vec3 oIdx, dIdx;       // the ray in index space, per mm from the eye
 vec3 oTex, dTex;       // the same in texture coordinates
 vec3 sigmaT, albedo;   // per mm per unit density; sigma_s / sigma_t
+float sigmaTMean;      // sigma_t's mean over the channels
 vec3 ambient;          // the in-scatter of the microscope's and the globe's light
 float w0, w1, w2;      // the first spot's inScatterWeight along the ray: w0 + s (w1 + s w2)
 float voxelsPerMm;
@@ -59,7 +60,8 @@ void lampsAt(float t, out vec4 lamps, out vec3 highlight) {
 
 // One pair of segments, [a, b] and [b, c] (each possibly empty), lit by the lamps' light
 // fetched once for both (lampsAt): Beer-Lambert per segment, dT = exp(-sigma_t rho h), the
-// in-scatter albedo S T (1 - dT).
+// in-scatter albedo S T (1 - dT). With one S for the pair, the two segments' sum
+// S T (1 - dT_A) + S T dT_A (1 - dT_B) is S T (1 - dT_A dT_B): one exp per channel a pair.
 void marchPair(float a, float b, float c, vec4 lamps, vec3 highlight, inout vec3 T,
                inout vec3 L, inout float samples) {
     float hA = b - a, hB = c - b;
@@ -68,22 +70,25 @@ void marchPair(float a, float b, float c, vec4 lamps, vec3 highlight, inout vec3
     samples += (hA > 0.0 ? 1.0 : 0.0) + (hB > 0.0 ? 1.0 : 0.0);
     // Under the cutoff a sample adds nothing: a mask, not a branch (llvmpipe would run the
     // rest for the group of pixels anyway).
-    float onA = rhoA >= cutoff ? 1.0 : 0.0, onB = rhoB >= cutoff ? 1.0 : 0.0;
-    vec3 dTA = exp(-sigmaT * (rhoA * hA * onA)), dTB = exp(-sigmaT * (rhoB * hB * onB));
-    // The distance weight at each segment's middle (a sample at a point lamp adds nothing).
+    float tauA = rhoA >= cutoff ? rhoA * hA : 0.0, tauB = rhoB >= cutoff ? rhoB * hB : 0.0;
+    // The distance weight w at each segment's middle varies within a pair near the lamp: the
+    // pair's S takes the mean of 1 / w weighted by the segments' optical depths, the two
+    // segments' sum to first order in them (a sample at a point lamp adds nothing).
     float wA = max(w0 + sA * (w1 + sA * w2), 1e-12), wB = max(w0 + sB * (w1 + sB * w2), 1e-12);
-    vec3 emittedA = albedo * (ambient + lamps.rgb / wA) * (1.0 - dTA);
-    vec3 emittedB = albedo * (ambient + lamps.rgb / wB) * (1.0 - dTB);
+    float invW = (tauA * wB + tauB * wA) / (wA * wB * max(tauA + tauB, 1e-30));
+    vec3 S = albedo * (ambient + lamps.rgb * invW);
+    vec3 dT = exp(-sigmaT * (tauA + tauB));
 #if GEL_HIGHLIGHTS
     // llvmpipe runs both sides of every branch under a mask, so optional work is compiled in
     // or out rather than skipped at run time.
-    emittedA += highlight * (min(hA * voxelsPerMm, 1.0) * onA);
-    emittedB += highlight * (min(hB * voxelsPerMm, 1.0) * onB);
+    // The highlight is added per segment, the second one seen through the first: its
+    // attenuation in one channel, by the mean sigma_t (exact for a grey gel), one exp.
+    float hlA = rhoA >= cutoff ? min(hA * voxelsPerMm, 1.0) : 0.0;
+    float hlB = rhoB >= cutoff ? min(hB * voxelsPerMm, 1.0) : 0.0;
+    L += T * highlight * (hlA + exp(-sigmaTMean * tauA) * hlB);
 #endif
-    L += T * emittedA;
-    T *= dTA;
-    L += T * emittedB;
-    T *= dTB;
+    L += T * S * (1.0 - dT);
+    T *= dT;
 }
 
 void main() {
@@ -112,13 +117,17 @@ void main() {
     }
     tNear = max(tNear, 0.0);
     tFar = min(tFar, tOpaque);
-    cutoff = uCutoff;
-    minT = uMinT;
+    // llvmpipe reads a uniform where it is used, inside the loop too, as a load per lane
+    // under the lanes' mask; a value computed from the ray stays in a register. Densities and
+    // transmittances are at least 0, so a max with a negative number changes no comparison.
+    cutoff = max(uCutoff, -1.0 - tNear);
+    minT = max(uMinT, -1.0 - tNear);
     anyLamp = uLightCount > 0;
     float dt = uStep / voxelsPerMm;
     // Attenuation as the light rays' (lightvolume.comp); the in-scatter stays sigma_s S.
     sigmaT = uAbsorption + uScattering * (1.0 - uForwardShare);
     albedo = uScattering / max(sigmaT, vec3(1e-20));
+    sigmaTMean = (sigmaT.r + sigmaT.g + sigmaT.b) / 3.0;
     // The microscope's light: coaxial, it travels along the rays, so reaches the camera
     // scattered straight back (cos theta = -1); otherwise an isotropic radiance.
     ambient = uAmbientCoaxial != 0 ? uAmbient * (uPhaseScale * phaseHG(uAnisotropy, -1.0))
