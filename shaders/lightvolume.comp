@@ -23,12 +23,20 @@ void fillAt(int i, ivec3 cell, vec3 pIdx, vec3 dIdx, float tEnd) {
     // fixed trip count with no test inside is the cheapest march (a density under the cutoff
     // adds nothing by its mask).
     vec3 tau = vec3(0.0);
-    int steps = int(ceil(max(tEnd, 0.0) / uShadowStep));
+    // The uniforms the loop reads (densityAt's clamp included), as values of this invocation:
+    // llvmpipe loads a uniform per lane where it is used, in the loop too, but keeps a
+    // computed value in a register. The step is positive, the gain and the grid's far corner
+    // at least 0, densities too (a cutoff under 0 cuts nothing), so the max with a negative
+    // number changes nothing.
+    float below = -1.0 - abs(tEnd);
+    float stepV = max(uShadowStep, below), cutoff = max(uCutoff, below), gain = max(uGain, below);
+    vec3 hi = max(uDims - 0.5, vec3(below));
+    int steps = int(ceil(max(tEnd, 0.0) / stepV));
     for (int s = 0; s < steps; ++s) {
-        float t = float(s) * uShadowStep;
-        float h = min(uShadowStep, tEnd - t);
-        float d = densityAt(pIdx + dIdx * (t + 0.5 * h));
-        tau += sigmaT * ((d >= uCutoff ? d : 0.0) * h / (1.0 + uGain * t));
+        float t = float(s) * stepV;
+        float h = min(stepV, tEnd - t);
+        float d = densityInGrid(clamp(pIdx + dIdx * (t + 0.5 * h), vec3(-0.5), hi));
+        tau += sigmaT * ((d >= cutoff ? d : 0.0) * h / (1.0 + gain * t));
     }
     float vis = meshVisibility(i, pWorld, vec3(0.0), false);
     imageStore(uOut, cell, vec4(exp(-tau), vis));

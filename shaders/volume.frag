@@ -122,6 +122,9 @@ void main() {
     // transmittances are at least 0, so a max with a negative number changes no comparison.
     cutoff = max(uCutoff, -1.0 - tNear);
     minT = max(uMinT, -1.0 - tNear);
+    // The block is at least 1 voxel, the grid at least 1 block.
+    Occupancy occ = Occupancy(max(uOccBlock, -1.0 - tNear), max(uOccDims - 1, ivec3(-1.0 - tNear)),
+                              cutoff);
     anyLamp = uLightCount > 0;
     float dt = uStep / voxelsPerMm;
     // Attenuation as the light rays' (lightvolume.comp); the in-scatter stays sigma_s S.
@@ -171,8 +174,8 @@ void main() {
     // more than the stretches of clear gel it let the march skip.
     while (t < tFar) {
         vec3 pMid = oIdx + dIdx * ((4.0 * q + 2.0) * dt);
-        if (blockOccupied(pMid)) break;
-        t = max(skipEmptyBlock(oIdx, invD, pMid), min((4.0 * q + 4.0) * dt, tFar));
+        if (blockOccupied(occ, pMid)) break;
+        t = max(skipEmptyBlock(occ, oIdx, invD, pMid), min((4.0 * q + 4.0) * dt, tFar));
         q = max(q + 1.0, floor(t / (4.0 * dt)));
     }
     // From the far end: the quads whose middles lie in the empty block holding the last
@@ -180,8 +183,8 @@ void main() {
     float qLast = floor(tFar / (4.0 * dt));
     while (qLast >= q && t < tFar) {
         vec3 pMid = oIdx + dIdx * ((4.0 * qLast + 2.0) * dt);
-        if (blockOccupied(pMid)) break;
-        float kMin = min(ceil((enterBlock(oIdx, invD, pMid) / dt - 2.0) / 4.0), qLast);
+        if (blockOccupied(occ, pMid)) break;
+        float kMin = min(ceil((enterBlock(occ, oIdx, invD, pMid) / dt - 2.0) / 4.0), qLast);
         tFar = min(tFar, 4.0 * kMin * dt);
         qLast = kMin - 1.0;
     }

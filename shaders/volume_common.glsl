@@ -47,9 +47,17 @@ float densityAt(vec3 pIdx) {
 
 uniform ivec3 uOccDims;
 
-bool blockOccupied(vec3 pIdx) {
-    ivec3 b = clamp(ivec3(floor((pIdx + 0.5) / uOccBlock)), ivec3(0), uOccDims - 1);
-    return texelFetch(uOccupancy, b, 0).r >= uCutoff;
+// The occupancy grid's uniforms as values of the caller (a loop that reads a uniform in
+// llvmpipe loads it per lane on every trip; a computed value stays in a register).
+struct Occupancy {
+    float block;     // uOccBlock
+    ivec3 last;      // uOccDims - 1
+    float cutoff;    // uCutoff
+};
+
+bool blockOccupied(Occupancy occ, vec3 pIdx) {
+    ivec3 b = clamp(ivec3(floor((pIdx + 0.5) / occ.block)), ivec3(0), occ.last);
+    return texelFetch(uOccupancy, b, 0).r >= occ.cutoff;
 }
 
 // Ray parameter where the ray o + t d (index space) leaves the box [lo, hi].
@@ -77,22 +85,22 @@ bool boxInterval(vec3 o, vec3 d, out float tNear, out float tFar) {
 }
 
 // The index-space box [lo, hi] of the occupancy block containing pIdx.
-void occupancyBlockAt(vec3 pIdx, out vec3 lo, out vec3 hi) {
-    lo = floor((pIdx + 0.5) / uOccBlock) * uOccBlock - 0.5;
-    hi = lo + uOccBlock;
+void occupancyBlockAt(Occupancy occ, vec3 pIdx, out vec3 lo, out vec3 hi) {
+    lo = floor((pIdx + 0.5) / occ.block) * occ.block - 0.5;
+    hi = lo + occ.block;
 }
 
 // Where the ray leaves the occupancy block containing pIdx (index-space parameter).
-float skipEmptyBlock(vec3 o, vec3 invD, vec3 pIdx) {
+float skipEmptyBlock(Occupancy occ, vec3 o, vec3 invD, vec3 pIdx) {
     vec3 lo, hi;
-    occupancyBlockAt(pIdx, lo, hi);
+    occupancyBlockAt(occ, pIdx, lo, hi);
     return exitT(o, invD, lo, hi);
 }
 
 // Where the ray enters the occupancy block containing pIdx (index-space parameter).
-float enterBlock(vec3 o, vec3 invD, vec3 pIdx) {
+float enterBlock(Occupancy occ, vec3 o, vec3 invD, vec3 pIdx) {
     vec3 lo, hi;
-    occupancyBlockAt(pIdx, lo, hi);
+    occupancyBlockAt(occ, pIdx, lo, hi);
     return entryT(o, invD, lo, hi);
 }
 
