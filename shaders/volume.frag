@@ -122,9 +122,10 @@ void main() {
     // transmittances are at least 0, so a max with a negative number changes no comparison.
     cutoff = max(uCutoff, -1.0 - tNear);
     minT = max(uMinT, -1.0 - tNear);
-    // The block is at least 1 voxel, the grid at least 1 block.
-    Occupancy occ = Occupancy(max(uOccBlock, -1.0 - tNear), max(uOccDims - 1, ivec3(-1.0 - tNear)),
-                              cutoff);
+    // The block is at least 1 voxel, the grid at least 1 block (and -2 <= int(-1 - min(tNear,
+    // 1)) <= -1).
+    Occupancy occ = Occupancy(max(uOccBlock, -1.0 - tNear),
+                              max(uOccDims - 1, ivec3(-1.0 - min(tNear, 1.0))), cutoff);
     anyLamp = uLightCount > 0;
     float dt = uStep / voxelsPerMm;
     // Attenuation as the light rays' (lightvolume.comp); the in-scatter stays sigma_s S.
