@@ -23,7 +23,7 @@ void fillAt(int i, ivec3 cell, vec3 pIdx, vec3 dIdx, float tEnd) {
     // fixed trip count with no test inside is the cheapest march (a density under the cutoff
     // adds nothing by its mask).
     vec3 tau = vec3(0.0);
-    // The uniforms the loop reads (densityAt's clamp included), as values of this invocation:
+    // The uniforms the loop reads (densityAt's far corner included), as values of this invocation:
     // llvmpipe loads a uniform per lane where it is used, in the loop too, but keeps a
     // computed value in a register. The step is positive, the gain and the grid's far corner
     // at least 0, densities too (a cutoff under 0 cuts nothing), so the max with a negative
@@ -35,7 +35,7 @@ void fillAt(int i, ivec3 cell, vec3 pIdx, vec3 dIdx, float tEnd) {
     for (int s = 0; s < steps; ++s) {
         float t = float(s) * stepV;
         float h = min(stepV, tEnd - t);
-        float d = densityInGrid(clamp(pIdx + dIdx * (t + 0.5 * h), vec3(-0.5), hi));
+        float d = densityClampedTo(pIdx + dIdx * (t + 0.5 * h), hi);
         tau += sigmaT * ((d >= cutoff ? d : 0.0) * h / (1.0 + gain * t));
     }
     float vis = meshVisibility(i, pWorld, vec3(0.0), false);

@@ -40,9 +40,14 @@ float densityInGrid(vec3 pIdx) {
     return mix(atX.x, atX.y, f.y);
 }
 
-// The same anywhere: beyond the grid, its faces' density.
+// The same anywhere: beyond the grid, its faces' density; hi is the grid's far corner,
+// uDims - 0.5 (a loop passes it as its own value, lightvolume.comp).
+float densityClampedTo(vec3 pIdx, vec3 hi) {
+    return densityInGrid(clamp(pIdx, vec3(-0.5), hi));
+}
+
 float densityAt(vec3 pIdx) {
-    return densityInGrid(clamp(pIdx, vec3(-0.5), uDims - 0.5));
+    return densityClampedTo(pIdx, uDims - 0.5);
 }
 
 uniform ivec3 uOccDims;
